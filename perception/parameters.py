@@ -1,0 +1,43 @@
+"""Thresholds taken from the thesis (Paus, KIT 2022), in one place.
+
+Every module that needs one of these numbers receives a parameter object; nothing
+reads them from a global. Section numbers refer to the thesis.
+"""
+
+from dataclasses import dataclass
+from math import radians
+
+
+@dataclass(frozen=True)
+class SupportParameters:
+    """Support-relation extraction (§3.3, parameters of §3.4.1)."""
+
+    contact_margin_m: float = 0.010
+    """δc: objects are enlarged by this margin for contact detection (§3.4.1: 10 mm)."""
+    vertical_plane_angle_max_rad: float = radians(10.0)
+    """α_max: separating planes closer than this to vertical give unknown ACT (§3.3.1)."""
+    support_area_ratio_min: float = 0.7
+    """r_s,min: below this supported-area ratio an object may be held from above (§3.4.1)."""
+    probability_threshold: float = 0.5
+    """P(SUPP) at or above which `supp` holds in the symbolic state (DESIGN §2)."""
+    monte_carlo_samples: int = 100
+    """m: sampled scene geometries for the probabilistic extraction (§3.3.2)."""
+    bimanual_joint_probability_min: float = 0.1
+    """Above this P(SUPP(B, A) ∧ SUPP(A, B)), manipulating A needs a second hand on B (§5.1.2;
+    the thesis leaves the threshold open)."""
+
+
+@dataclass(frozen=True)
+class FallDetectionParameters:
+    """Wrist force/torque filter and fall detector (§5.1.2, experiments of §5.1.3)."""
+
+    force_threshold_n: float = 0.2
+    """F_max: filtered force along gravity above which a fall is detected (§5.1.3)."""
+    short_window_s: float = 0.3
+    """Median window of the recent force, v = 11 samples at the thesis's rate (§5.1.3)."""
+    long_window_s: float = 3.0
+    """Median window of the reference force, w = 101 samples at the thesis's rate (§5.1.3)."""
+
+
+SUPPORT = SupportParameters()
+FALL_DETECTION = FallDetectionParameters()

@@ -1,0 +1,99 @@
+"""Support graphs (who supports whom, with probabilities) and the safe manipulation order."""
+
+from dataclasses import dataclass
+from enum import StrEnum
+
+import networkx as nx
+
+
+class SupportKind(StrEnum):
+    """How a support edge was found (thesis Fig. 3.5 colours)."""
+
+    ACT = "act"
+    """Bottom-up support from the ACT relation (black)."""
+    UNKNOWN = "unknown"
+    """Across a near-vertical separating plane (blue)."""
+    TOP_DOWN = "top-down"
+    """Support from above, found by support polygon analysis (red)."""
+    REMOVAL = "removal"
+    """Ground truth: the supported object moved when the supporter was removed."""
+    CONTACT = "contact"
+    """Ground truth for the table: the object rests on it."""
+
+
+@dataclass(frozen=True)
+class SupportEdge:
+    supporter: str
+    supported: str
+    probability: float
+    kind: SupportKind
+    direct: bool = True
+    """False when the two objects do not touch (support through other objects)."""
+
+    def to_json(self) -> dict:
+        entry = {
+            "supporter": self.supporter,
+            "supported": self.supported,
+            "p": round(float(self.probability), 4),
+            "kind": str(self.kind),
+        }
+        if not self.direct:
+            entry["direct"] = False
+        return entry
+
+
+@dataclass(frozen=True)
+class SupportGraph:
+    """Probabilistic support relation over the objects of a scene; pairs not listed have p = 0."""
+
+    objects: tuple[str, ...]
+    """Object names, `table` first."""
+    edges: tuple[SupportEdge, ...]
+
+    def probability(self, supporter: str, supported: str) -> float:
+        for edge in self.edges:
+            if edge.supporter == supporter and edge.supported == supported:
+                return edge.probability
+        return 0.0
+
+    def direct_edges(self) -> tuple[SupportEdge, ...]:
+        return tuple(edge for edge in self.edges if edge.direct)
+
+    def to_networkx(self) -> nx.DiGraph:
+        graph = nx.DiGraph()
+        graph.add_nodes_from(self.objects)
+        for edge in self.edges:
+            graph.add_edge(
+                edge.supporter, edge.supported, p=edge.probability, kind=str(edge.kind),
+                direct=edge.direct,
+            )
+        return graph
+
+    def safe_order(self, table: str = "table") -> list[str]:
+        """Thesis §5.1.1: repeatedly take the object most likely to support nothing else."""
+        remaining = [name for name in self.objects if name != table]
+        order: list[str] = []
+        while remaining:
+            def p_safe(candidate: str) -> float:
+                product = 1.0
+                for other in remaining:
+                    if other != candidate:
+                        product *= 1.0 - self.probability(candidate, other)
+                return product
+
+            def supported_count(candidate: str) -> float:
+                return sum(self.probability(candidate, other) for other in remaining)
+
+            # Equal P(SAFE) (e.g. 0 on a support cycle): take the object expected to hold up
+            # the fewest others; then the scene's object order (min keeps the first).
+            best = min(remaining, key=lambda name: (-p_safe(name), supported_count(name)))
+            order.append(best)
+            remaining.remove(best)
+        return order
+
+    def to_json(self, table: str = "table") -> dict:
+        return {
+            "objects": list(self.objects),
+            "support": [edge.to_json() for edge in self.edges],
+            "order": self.safe_order(table),
+        }

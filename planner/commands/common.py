@@ -1,0 +1,61 @@
+"""Helpers shared by the subcommands: argument types and printed summaries."""
+
+import argparse
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table as RichTable
+
+from perception.scene import Scene
+from perception.support_graph import SupportGraph
+from planner.scenario import DEFAULT_SCENARIO, Scenario, load_scenario
+from robot.settle import SettleResult
+
+
+def add_scenario_argument(parser: argparse.ArgumentParser, optional: bool = False) -> None:
+    if optional:
+        parser.add_argument("scenario", nargs="?", type=Path, default=DEFAULT_SCENARIO,
+                            help=f"scenario YAML file (default: {DEFAULT_SCENARIO.name})")
+    else:
+        parser.add_argument("scenario", type=Path, help="scenario YAML file (see scenarios/)")
+
+
+def load(args: argparse.Namespace) -> Scenario:
+    return load_scenario(args.scenario)
+
+
+def objects_table(scene: Scene, title: str) -> RichTable:
+    table = RichTable(title=title, title_justify="left")
+    for column in ("object", "shape", "size [m]", "mass [kg]", "x [m]", "y [m]", "z [m]",
+                   "yaw [deg]"):
+        table.add_column(column, justify="left" if column in ("object", "shape") else "right")
+    for obj in scene.objects:
+        x, y, z = obj.pose.position_m
+        table.add_row(
+            obj.name, obj.primitive.shape,
+            " x ".join(f"{s:.3f}" for s in obj.primitive.to_size_list()),
+            f"{obj.mass_kg:.3f}", f"{x:.3f}", f"{y:.3f}", f"{z:.3f}",
+            f"{obj.pose.yaw_rad * 180 / 3.141592653589793:.1f}",
+        )
+    return table
+
+
+def support_table(graph: SupportGraph, title: str) -> RichTable:
+    table = RichTable(title=title, title_justify="left")
+    for column in ("supporter", "supported", "p", "kind", "touching"):
+        table.add_column(column)
+    for edge in graph.edges:
+        table.add_row(edge.supporter, edge.supported, f"{edge.probability:.2f}", str(edge.kind),
+                      "yes" if edge.direct else "no (through other objects)")
+    return table
+
+
+def settle_line(result: SettleResult) -> str:
+    if result.at_rest:
+        return f"settled: all objects at rest after {result.time_s:.2f} s of simulation"
+    return (f"settled: NOT at rest after {result.time_s:.2f} s; still moving: "
+            f"{', '.join(result.moving)}")
+
+
+def console() -> Console:
+    return Console(highlight=False)

@@ -1,0 +1,43 @@
+"""`stacktamp show`: a picture of the settled scene."""
+
+import argparse
+from pathlib import Path
+
+from planner.commands.common import add_scenario_argument, console, load, settle_line
+from robot.render import render_world, save_picture
+from robot.settle import build_and_settle
+from robot.world import OVERVIEW_CAMERA
+
+
+def run(args: argparse.Namespace) -> int:
+    scenario = load(args)
+    world, data, result = build_and_settle(scenario.scene)
+    cameras = [world.model.camera(i).name for i in range(world.model.ncam)]
+    if args.camera not in cameras:
+        from perception.errors import InputError
+
+        raise InputError(f"--camera: found {args.camera!r}, expected one of: {', '.join(cameras)}")
+    picture = render_world(world, data, camera=args.camera, width=args.width, height=args.height)
+    save_picture(picture, args.output, title=scenario.name)
+    out = console()
+    out.print(settle_line(result))
+    out.print(f"wrote {args.output}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "show", help="render the settled scene to a PNG",
+        description="Builds the scenario's world, lets it settle in MuJoCo and renders it "
+        "offscreen (set MUJOCO_GL=egl on headless machines). Object names are drawn at their "
+        "centres.",
+    )
+    add_scenario_argument(parser)
+    parser.add_argument("-o", "--output", type=Path, default=Path("scene.png"),
+                        help="PNG file to write (default: scene.png)")
+    parser.add_argument("--camera", default=OVERVIEW_CAMERA,
+                        help="camera to render from: 'overview' (default) or a robot camera "
+                        "such as 'head_depth' once a robot is in the world")
+    parser.add_argument("--width", type=int, default=960)
+    parser.add_argument("--height", type=int, default=720)
+    parser.set_defaults(func=run)

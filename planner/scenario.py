@@ -1,0 +1,263 @@
+"""Loading and validating scenario files (DESIGN §3) into a `Scenario`."""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydantic import ValidationError
+
+from perception.pose import Pose, quat_from_yaw, rotation_from_quat
+from perception.primitives import primitive_from_size
+from perception.scene import DEFAULT_FRICTION, TABLE, Scene, SceneObject, Table
+from planner.scenario_schema import ObjectFile, ScenarioFile
+from planner.schema_errors import describe_validation_error
+from planner.sexpr import SExprError, domain_predicates, goal_atoms, parse_sexpr, render
+from planner.yaml_source import YamlSource, read_yaml
+
+REPOSITORY = Path(__file__).resolve().parents[1]
+DOMAINS_DIR = REPOSITORY / "domains"
+SCENARIOS_DIR = REPOSITORY / "scenarios"
+DEFAULT_SCENARIO = SCENARIOS_DIR / "default.yaml"
+
+SIDES = ("front", "behind", "left", "right")
+HANDS = ("left", "right")
+OVERLAP_TOLERANCE_M = 0.002
+"""Penetration at the start that is accepted (hand-computed stack heights round)."""
+
+PALETTE = (
+    (0.55, 0.35, 0.20, 1.0), (0.80, 0.15, 0.12, 1.0), (0.95, 0.80, 0.15, 1.0),
+    (0.15, 0.40, 0.75, 1.0), (0.25, 0.60, 0.30, 1.0), (0.55, 0.30, 0.60, 1.0),
+    (0.95, 0.55, 0.15, 1.0), (0.45, 0.45, 0.45, 1.0),
+)
+
+_SIZE_MEANING = {
+    "box": (3, "box extents along its x, y, z in m"),
+    "cylinder": (2, "cylinder [radius, height] in m"),
+    "sphere": (1, "sphere [radius] in m"),
+}
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    mode: str
+    noise: str
+    support_samples: int
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    domain_path: Path
+    goal: str | None
+    """PDDL goal formula over scene objects, or None when `problem_path` is given."""
+    problem_path: Path | None
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    samples_per_action: int
+    max_replans: int
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    robot: str
+    seed: int
+    scene: Scene
+    perception: PerceptionConfig
+    task: TaskConfig | None
+    planner: PlannerConfig
+    source_path: Path
+
+
+def available_domains() -> list[str]:
+    return sorted(path.stem for path in DOMAINS_DIR.glob("*.pddl"))
+
+
+def _object_pose(index: int, item: ObjectFile, table: Table, source: YamlSource) -> Pose:
+    here = ("objects", index)
+    if item.yaw is not None and item.quat is not None:
+        raise source.error((*here, "yaw"), "found both yaw and quat, expected one of them")
+    if item.quat is not None:
+        quat = np.asarray(item.quat)
+        if not np.isfinite(quat).all() or np.linalg.norm(quat) < 1e-9:
+            raise source.error((*here, "quat"), f"found {item.quat}, expected a nonzero "
+                               "quaternion [w, x, y, z]")
+    else:
+        quat = quat_from_yaw(item.yaw or 0.0)
+    quat = quat / np.linalg.norm(quat)
+    if len(item.pos) == 3:
+        position = np.asarray(item.pos)
+    else:
+        primitive = primitive_from_size(item.shape, item.size)
+        lift = primitive.half_height_m(rotation_from_quat(quat))
+        position = np.array([item.pos[0], item.pos[1], table.top_z_m + lift])
+    if not np.isfinite(position).all():
+        raise source.error((*here, "pos"), f"found {item.pos}, expected finite numbers")
+    return Pose(position, quat)
+
+
+def _scene_object(index: int, item: ObjectFile, table: Table, source: YamlSource) -> SceneObject:
+    count, meaning = _SIZE_MEANING[item.shape]
+    if len(item.size) != count or min(item.size) <= 0:
+        raise source.error(
+            ("objects", index, "size"),
+            f"found {item.size}, expected {count} number{'s' * (count > 1)} > 0 ({meaning})",
+        )
+    return SceneObject(
+        name=item.name,
+        primitive=primitive_from_size(item.shape, item.size),
+        pose=_object_pose(index, item, table, source),
+        mass_kg=item.mass,
+        friction=item.friction if item.friction is not None else DEFAULT_FRICTION,
+        com_offset_m=tuple(item.com_offset),
+        rgba=tuple(item.color) + (1.0,) * (4 - len(item.color)) if item.color
+        else PALETTE[index % len(PALETTE)],
+    )
+
+
+def _check_names(parsed: ScenarioFile, source: YamlSource) -> None:
+    seen: dict[str, int] = {}
+    for index, item in enumerate(parsed.objects):
+        if item.name.lower() == TABLE:
+            raise source.error(("objects", index, "name"),
+                               "found 'table', a reserved name; expected another name")
+        if item.name.lower() in seen:
+            raise source.error(
+                ("objects", index, "name"),
+                f"found {item.name!r}, which objects[{seen[item.name.lower()]}] already uses; "
+                "expected unique object names",
+            )
+        seen[item.name.lower()] = index
+
+
+def _check_on_table(scene: Scene, source: YamlSource) -> None:
+    table = scene.table
+    (cx, cy), (sx, sy, _) = table.center_xy_m, table.size_m
+    for index, obj in enumerate(scene.objects):
+        x, y = obj.pose.position_m[:2]
+        if abs(x - cx) > sx / 2 or abs(y - cy) > sy / 2:
+            raise source.error(
+                ("objects", index, "pos"),
+                f"found {obj.name!r} centred at x={x:.3f}, y={y:.3f}, off the table; expected "
+                f"x in [{cx - sx / 2:.3f}, {cx + sx / 2:.3f}] and y in "
+                f"[{cy - sy / 2:.3f}, {cy + sy / 2:.3f}] (table.pos, table.size)",
+            )
+        if obj.bottom_z_m < table.top_z_m - OVERLAP_TOLERANCE_M:
+            raise source.error(
+                ("objects", index, "pos"),
+                f"found {obj.name!r} reaching {1000 * (table.top_z_m - obj.bottom_z_m):.0f} mm "
+                f"below the table top (z = {table.top_z_m}); expected it on or above the table",
+            )
+
+
+def _check_overlaps(scene: Scene, source: YamlSource) -> None:
+    """Objects must not interpenetrate as placed; MuJoCo's collision detection decides."""
+    from robot.world import build_world  # the world builder is the one collision model we trust
+
+    world = build_world(scene)
+    data = world.new_data()
+    index_of = {name: i for i, name in enumerate(scene.names)}
+    for contact in data.contact[: data.ncon]:
+        if contact.dist >= -OVERLAP_TOLERANCE_M:
+            continue
+        bodies = [world.model.body(world.model.geom_bodyid[g]).name for g in contact.geom]
+        if all(body in index_of for body in bodies):
+            first, second = sorted(bodies, key=index_of.__getitem__)
+            raise source.error(
+                ("objects", index_of[second], "pos"),
+                f"found {second!r} overlapping {first!r} (objects[{index_of[first]}]) by "
+                f"{-1000 * contact.dist:.0f} mm at the start; expected objects placed apart "
+                "(give pos as [x, y, z] to stack them)",
+            )
+
+
+def _domain_path(domain: str, source: YamlSource) -> Path:
+    candidates = [DOMAINS_DIR / f"{domain}.pddl", DOMAINS_DIR / domain,
+                  source.path.parent / domain, Path(domain)]
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate
+    raise source.error(
+        ("task", "domain"),
+        f"found {domain!r}, expected a domain in domains/ ({', '.join(available_domains())}) "
+        "or a path to a PDDL domain file",
+    )
+
+
+def _check_goal(goal: str, domain_path: Path, scene: Scene, source: YamlSource) -> None:
+    key = ("task", "goal")
+    try:
+        atoms = goal_atoms(parse_sexpr(goal))
+    except SExprError as error:
+        raise source.error(key, f"found {goal!r}: {error}; expected a PDDL goal formula such "
+                           "as (on-side large_box small_box right)") from None
+    try:
+        predicates = domain_predicates(parse_sexpr(domain_path.read_text(encoding="utf-8")))
+    except (SExprError, OSError) as error:
+        raise source.error(("task", "domain"), f"cannot read PDDL domain {domain_path}: "
+                           f"{error}") from None
+    known = {name.lower() for name in scene.names} | {TABLE, *SIDES, *HANDS}
+    for atom in atoms:
+        name, arguments = atom[0], atom[1:]
+        if predicates and name not in predicates:
+            raise source.error(key, f"found predicate {name!r} in {render(atom)}, which domain "
+                               f"{domain_path.name} does not declare; expected one of: "
+                               f"{', '.join(sorted(predicates))}")
+        if predicates and len(arguments) != predicates[name]:
+            raise source.error(key, f"found {render(atom)} with {len(arguments)} arguments; "
+                               f"expected {predicates[name]} for {name!r}")
+        for argument in arguments:
+            if not argument.startswith("?") and argument not in known:
+                raise source.error(
+                    key, f"found unknown object {argument!r} in {render(atom)}; expected one of "
+                    f"the scene's objects ({', '.join([TABLE, *scene.names])}) or a side "
+                    f"({', '.join(SIDES)})",
+                )
+
+
+def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig | None:
+    if parsed.task is None:
+        return None
+    task = parsed.task
+    if (task.goal is None) == (task.problem is None):
+        raise source.error(("task",), "expected exactly one of goal (a PDDL formula) and "
+                           "problem (a path to a PDDL problem file)")
+    domain_path = _domain_path(task.domain, source)
+    problem_path = None
+    if task.problem is not None:
+        problem_path = (source.path.parent / task.problem)
+        if not problem_path.is_file():
+            raise source.error(("task", "problem"), f"found {task.problem!r}: file not found "
+                               f"(looked at {problem_path})")
+    if task.goal is not None:
+        _check_goal(task.goal, domain_path, scene, source)
+    return TaskConfig(domain_path=domain_path, goal=task.goal, problem_path=problem_path)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Reads, validates and builds a scenario; every problem is an InputError naming the key."""
+    source = read_yaml(Path(path))
+    if not isinstance(source.data, dict):
+        raise source.error((), f"found {type(source.data).__name__}, expected a mapping with "
+                           "keys name, objects, ... (see scenarios/default.yaml)")
+    try:
+        parsed = ScenarioFile.model_validate(source.data)
+    except ValidationError as error:
+        raise describe_validation_error(error, source, ScenarioFile) from None
+    _check_names(parsed, source)
+    t = parsed.table
+    table = Table(size_m=tuple(t.size), top_z_m=t.top_z, center_xy_m=tuple(t.pos))
+    objects = tuple(_scene_object(i, item, table, source) for i, item in enumerate(parsed.objects))
+    scene = Scene(table=table, objects=objects)
+    _check_on_table(scene, source)
+    _check_overlaps(scene, source)
+    return Scenario(
+        name=parsed.name, robot=parsed.robot, seed=parsed.seed, scene=scene,
+        perception=PerceptionConfig(**parsed.perception.model_dump()),
+        task=_task(parsed, scene, source),
+        planner=PlannerConfig(**parsed.planner.model_dump()),
+        source_path=source.path,
+    )
+
+

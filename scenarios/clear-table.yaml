@@ -1,0 +1,45 @@
+# A clear-the-table pile (thesis §5.1.1, Fig. 5.1): two blocks on a base box, a board
+# bridging them, a cup on the board and a can beside the pile. Taking the objects in the
+# safe manipulation order never pulls one from under another. No PDDL task: "clear the
+# table" is the executive's job (take objects in the safe order).
+name: clear-table
+robot: armar6
+seed: 0
+table: {size: [1.2, 1.6, 0.04], top_z: 0.85, pos: [0.75, 0.0]}
+objects:
+  - name: base_box
+    shape: box
+    size: [0.30, 0.20, 0.08]
+    pos: [0.65, 0.0]
+    mass: 0.6
+    color: [0.55, 0.35, 0.20, 1]
+  - name: left_block
+    shape: box
+    size: [0.08, 0.08, 0.08]
+    pos: [0.65, 0.055, 0.97]
+    mass: 0.15
+    color: [0.80, 0.12, 0.10, 1]
+  - name: right_block
+    shape: box
+    size: [0.08, 0.08, 0.08]
+    pos: [0.65, -0.055, 0.97]
+    mass: 0.15
+    color: [0.15, 0.40, 0.75, 1]
+  - name: board
+    shape: box
+    size: [0.10, 0.20, 0.03]
+    pos: [0.65, 0.0, 1.025]
+    mass: 0.1
+    color: [0.95, 0.80, 0.15, 1]
+  - name: cup
+    shape: cylinder
+    size: [0.035, 0.10]
+    pos: [0.65, 0.0, 1.09]
+    mass: 0.12
+    color: [0.25, 0.60, 0.30, 1]
+  - name: can
+    shape: cylinder
+    size: [0.04, 0.12]
+    pos: [0.52, -0.28]
+    mass: 0.3
+    color: [0.55, 0.30, 0.60, 1]
