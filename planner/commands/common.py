@@ -1,7 +1,10 @@
 """Helpers shared by the subcommands: argument types and printed summaries."""
 
 import argparse
+import sys
 from pathlib import Path
+
+import numpy as np
 
 from rich.console import Console
 from rich.table import Table as RichTable
@@ -26,16 +29,16 @@ def load(args: argparse.Namespace) -> Scenario:
 
 def objects_table(scene: Scene, title: str) -> RichTable:
     table = RichTable(title=title, title_justify="left")
-    for column in ("object", "shape", "size [m]", "mass [kg]", "x [m]", "y [m]", "z [m]",
-                   "yaw [deg]"):
+    for column in ("object", "shape", "size (m)", "mass (kg)", "x (m)", "y (m)", "z (m)",
+                   "yaw (°)"):
         table.add_column(column, justify="left" if column in ("object", "shape") else "right")
     for obj in scene.objects:
         x, y, z = obj.pose.position_m
         table.add_row(
             obj.name, obj.primitive.shape,
-            " x ".join(f"{s:.3f}" for s in obj.primitive.to_size_list()),
+            "×".join(f"{s:g}" for s in obj.primitive.to_size_list()),
             f"{obj.mass_kg:.3f}", f"{x:.3f}", f"{y:.3f}", f"{z:.3f}",
-            f"{obj.pose.yaw_rad * 180 / 3.141592653589793:.1f}",
+            f"{round(float(np.degrees(obj.pose.yaw_rad)), 1) + 0.0:.1f}",
         )
     return table
 
@@ -58,4 +61,5 @@ def settle_line(result: SettleResult) -> str:
 
 
 def console() -> Console:
-    return Console(highlight=False)
+    # Piped output (CI logs, files) gets 120 columns instead of rich's 80, so tables fit.
+    return Console(highlight=False, width=None if sys.stdout.isatty() else 120)
