@@ -14,6 +14,7 @@ COMMAND_MODULES = (
     "planner.commands.show",
     "planner.commands.support_truth",
     "planner.commands.plan",
+    "planner.commands.plan",
 )
 
 EXIT_OK = 0

@@ -1,0 +1,41 @@
+"""Support relations (thesis §3.3, §5.1): contacts, ACT, support polygon analysis,
+Monte-Carlo probabilities, and the decisions made from them."""
+
+from perception.support.bench import benchmark_scene, benchmark_support
+from perception.support.decisions import BimanualNeed, SecuredObject, bimanual_need, safe_order
+from perception.support.distribution import GaussianGeometry, GeometryDistribution, GeometryNoise
+from perception.support.estimate import SupportEstimate
+from perception.support.extraction import (
+    deterministic_support,
+    extract_support,
+    probabilistic_support,
+    support_codes,
+    support_from_samples,
+)
+from perception.support.polygon import support_area_ratio
+from perception.support.samples import PosedPrimitive, SceneSamples
+from perception.support.strategy import DEFAULT_STRATEGY, ExtractionStrategy, VerticalPlanePolicy
+
+__all__ = [
+    "DEFAULT_STRATEGY",
+    "BimanualNeed",
+    "ExtractionStrategy",
+    "GaussianGeometry",
+    "GeometryDistribution",
+    "GeometryNoise",
+    "PosedPrimitive",
+    "SceneSamples",
+    "SecuredObject",
+    "SupportEstimate",
+    "VerticalPlanePolicy",
+    "benchmark_scene",
+    "benchmark_support",
+    "bimanual_need",
+    "deterministic_support",
+    "extract_support",
+    "probabilistic_support",
+    "safe_order",
+    "support_area_ratio",
+    "support_codes",
+    "support_from_samples",
+]

@@ -1,0 +1,73 @@
+"""Support polygon analysis (thesis §3.3.1, Algorithm 2): potential top-down support.
+
+For B acting on A, A's footprint P_A is intersected with the footprints of the objects A acts
+on (its supporters below, the table included); the support polygon P_s is the convex hull of
+those intersections and r_s = area(P_s) / area(P_A). Below r_s,min, A may be held by B from
+above, and a top-down edge (B, A) is added.
+"""
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from perception.support.act import ACT_EDGE, NO_EDGE, TOP_DOWN_EDGE
+from perception.support.samples import SceneSamples
+
+
+def support_area_ratio(footprint: Polygon, supporter_footprints: list[Polygon]) -> float:
+    """r_s of one object: hull of its footprint's overlaps with its supporters', over its area."""
+    if footprint.area <= 0.0 or not supporter_footprints:
+        return 0.0
+    overlaps = shapely.intersection(footprint, np.asarray(supporter_footprints, dtype=object))
+    hull = shapely.convex_hull(shapely.geometrycollections(list(overlaps)))
+    return float(min(1.0, hull.area / footprint.area))
+
+
+def add_top_down_support(
+    kinds: np.ndarray, samples: SceneSamples, area_ratio_min: float
+) -> np.ndarray:
+    """Kinds (m, N, N) with Algorithm 2's top-down edges added; the input is not changed.
+
+    Batched over samples: footprints are made only for objects that are acted on (and their
+    supporters), the intersections, hulls and areas in vectorized shapely calls.
+    """
+    kinds = kinds.copy()
+    acted_on = (kinds[:, 1:, 1:] == ACT_EDGE).any(axis=2)  # (m, n): some object acts on it
+    cases = np.argwhere(acted_on)  # rows (k, i) with object i = node i + 1
+    if len(cases) == 0:
+        return kinds
+    footprints: dict[tuple[int, int], Polygon] = {}
+
+    def footprint(k: int, node: int) -> Polygon:
+        if (k, node) not in footprints:
+            if node == 0:
+                footprints[(k, node)] = samples.table.top_polygon()
+            else:
+                posed = samples.geometry[node - 1][k]
+                footprints[(k, node)] = posed.primitive.footprint(posed.pose)
+        return footprints[(k, node)]
+
+    own, other, group = [], [], []
+    for case, (k, i) in enumerate(cases):
+        for c in np.flatnonzero(kinds[k, :, i + 1] == ACT_EDGE):
+            own.append(footprint(k, i + 1))
+            other.append(footprint(k, int(c)))
+            group.append(case)
+    ratios = np.zeros(len(cases))
+    if group:
+        overlaps = shapely.intersection(
+            np.asarray(own, dtype=object), np.asarray(other, dtype=object)
+        )
+        supported_cases, rank = np.unique(np.asarray(group), return_inverse=True)
+        collections = shapely.geometrycollections(overlaps, indices=rank)
+        hull_area = shapely.area(shapely.convex_hull(collections))
+        own_area = np.array([footprint(int(k), int(i) + 1).area for k, i in cases[supported_cases]])
+        ratios[supported_cases] = np.divide(
+            hull_area, own_area, out=np.zeros_like(hull_area), where=own_area > 0
+        )
+    for (k, i), ratio in zip(cases, ratios, strict=True):
+        if ratio < area_ratio_min:
+            actors = np.flatnonzero(kinds[k, i + 1, :] == ACT_EDGE)
+            actors = actors[(actors > 0) & (kinds[k, actors, i + 1] == NO_EDGE)]
+            kinds[k, actors, i + 1] = TOP_DOWN_EDGE
+    return kinds

@@ -1,0 +1,66 @@
+"""Safe manipulation order (thesis §5.1.1) and the need for a second hand (§5.1.2)."""
+
+import numpy as np
+
+from perception.parameters import SupportParameters
+from perception.primitives import Box
+from perception.scene import Scene
+from perception.support import (
+    BimanualNeed,
+    ExtractionStrategy,
+    GaussianGeometry,
+    GeometryNoise,
+    SecuredObject,
+    bimanual_need,
+    deterministic_support,
+    probabilistic_support,
+    safe_order,
+)
+from tests.perception.test_support_scenes import (
+    overhang_scene,
+    placed,
+    side_by_side_scene,
+    stack_scene,
+    top_of,
+    two_stack_scene,
+)
+
+
+def test_stack_is_taken_from_the_top() -> None:
+    assert safe_order(deterministic_support(stack_scene())) == ["B", "A", "C"]
+    assert safe_order(deterministic_support(stack_scene()).graph()) == ["B", "A", "C"]
+
+
+def test_two_stacks_order_takes_tops_before_bottoms() -> None:
+    order = safe_order(deterministic_support(two_stack_scene()))
+    assert order.index("a2") < order.index("a1") and order.index("b2") < order.index("b1")
+
+
+def test_top_object_over_an_overhang_needs_a_second_hand() -> None:
+    support = deterministic_support(overhang_scene())  # Fig. 3.7b: B holds A from above
+    assert bimanual_need(support, "B") == BimanualNeed("B", (SecuredObject("A", 1.0),))
+    assert not bimanual_need(support, "A").needed
+    assert not bimanual_need(support, "C").needed
+
+
+def test_plain_stack_and_side_by_side_need_one_hand() -> None:
+    for built, strategy in [(stack_scene(), "a10n+spa"), (side_by_side_scene(), "a10s+spa")]:
+        support = deterministic_support(built, ExtractionStrategy.from_name(strategy))
+        assert not any(bimanual_need(support, name).needed for name in built.names)
+
+
+def test_threshold_is_a_parameter() -> None:
+    c = placed("C", Box((0.34, 0.14, 0.10)), 0.47, 0.0)
+    a = placed("A", Box((0.40, 0.10, 0.05)), 0.56, 0.0, top_of(c))  # r_s = 0.7 exactly
+    b = placed("B", Box((0.08, 0.08, 0.08)), 0.45, 0.0, top_of(a))
+    built = Scene(stack_scene().table, (c, a, b))
+    noise = GeometryNoise(position_std_m=0.002, yaw_std_rad=0.01, size_std_m=0.001)
+    distributions = {o.name: GaussianGeometry.from_object(o, noise) for o in built.objects}
+    support = probabilistic_support(built.table, distributions, np.random.default_rng(1), 100)
+    p = support.joint("A", "B")
+    assert 0.1 < p < 0.9
+    need = bimanual_need(support, "B")
+    assert need.needed and need.secure[0].name == "A"
+    assert need.secure[0].probability == support.top_down_probability[3, 2] == p
+    strict = SupportParameters(bimanual_joint_probability_min=0.95)
+    assert not bimanual_need(support, "B", strict).needed
