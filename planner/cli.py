@@ -13,8 +13,10 @@ COMMAND_MODULES = (
     "planner.commands.demo",
     "planner.commands.show",
     "planner.commands.support_truth",
+    "planner.commands.support",
     "planner.commands.plan",
-    "planner.commands.plan",
+    "planner.commands.robot",
+    "planner.commands.bench",
 )
 
 EXIT_OK = 0

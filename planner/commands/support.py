@@ -1,0 +1,87 @@
+"""`stacktamp support`: the support graph of a scene (thesis §3.3), as JSON or a picture."""
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from perception.errors import InputError
+from perception.parameters import SUPPORT
+from perception.support import (
+    ExtractionStrategy,
+    GaussianGeometry,
+    GeometryNoise,
+    extract_support,
+    probabilistic_support,
+)
+from planner.commands.common import add_scenario_argument, console, load, support_table
+from planner.support_plot import draw_support_graph
+from robot.settle import build_and_settle
+
+STRATEGIES = ("a0", "a10n", "a10s", "a0+spa", "a10n+spa", "a10s+spa", "prob")
+
+GROUND_TRUTH_NOISE = GeometryNoise(
+    position_std_m=0.004, yaw_std_rad=0.03, tilt_std_rad=0.01, size_std_m=0.004
+)
+"""Without perception, `prob` samples the true geometry with noise of single-view fitting
+(about the thesis's centre and extent errors, §3.4)."""
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.perceive:
+        raise InputError("--perceive: camera perception is not available yet (issue 4); "
+                         "run without it to use the true geometry")
+    if args.samples is not None and args.samples < 1:
+        raise InputError(f"--samples: found {args.samples}, expected an integer >= 1")
+    scenario = load(args)
+    world, data, _ = build_and_settle(scenario.scene)
+    scene = world.current_scene(data)
+    if args.strategy == "prob":
+        distributions = {obj.name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
+                         for obj in scene.objects}
+        samples = args.samples or scenario.perception.support_samples
+        estimate = probabilistic_support(
+            scene.table, distributions, np.random.default_rng(scenario.seed), samples,
+            ExtractionStrategy.from_name("a10n+spa"), SUPPORT,
+        )
+        graph = estimate.graph()
+    else:
+        graph = extract_support(scene, args.strategy)
+    if args.output is not None:
+        draw_support_graph(graph, scene, args.output,
+                           f"{scenario.name}: support ({args.strategy})")
+    if args.json:
+        print(json.dumps(graph.to_json()))
+        return 0
+    out = console()
+    out.print(support_table(graph, f"support ({args.strategy}): {scenario.name}"))
+    out.print(f"safe manipulation order: {' -> '.join(graph.safe_order())}")
+    if args.output is not None:
+        out.print(f"wrote {args.output}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "support", help="support graph from geometry (ACT, support polygons, Monte-Carlo)",
+        description=(
+            "Extracts support relations from the settled scene's geometry (thesis §3.3). "
+            "Strategies: a0 / a10n / a10s treat near-vertical separating planes as a hard "
+            "decision / no support / support; '+spa' adds top-down support by support polygon "
+            "analysis; 'prob' estimates P(SUPP) by Monte-Carlo over noisy geometry with "
+            "a10n+spa (the thesis's best)."
+        ),
+    )
+    add_scenario_argument(parser)
+    parser.add_argument("--strategy", choices=STRATEGIES, default="prob",
+                        help="extraction strategy (default: prob)")
+    parser.add_argument("--samples", type=int, default=None,
+                        help="Monte-Carlo samples for 'prob' (default: the scenario's "
+                        "perception.support_samples)")
+    parser.add_argument("--perceive", action="store_true",
+                        help="use the depth camera and primitive fitting (not available yet)")
+    parser.add_argument("--json", action="store_true", help="print the DESIGN §4 support JSON")
+    parser.add_argument("-o", "--output", type=Path, default=None,
+                        help="also draw the graph to this PNG")
+    parser.set_defaults(func=run)

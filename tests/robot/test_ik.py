@@ -1,0 +1,44 @@
+"""IK reaches FK targets, fails cleanly on unreachable ones, and respects limits."""
+
+import numpy as np
+import pytest
+
+from robot.ik import IkResult, arm_solver, bimanual_solver, sample_reachable_targets
+from robot.kinematics import robot_kinematics
+from robot.models.robot_data import ROBOT_NAMES
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_single_arm_reaches_fk_targets(name, side):
+    solver = arm_solver(name, side)
+    targets = sample_reachable_targets(solver, 10, seed=5)
+    results = [solver.solve(t) for t in targets]
+    assert sum(r.success for r in results) >= 9
+    kin = robot_kinematics(name)
+    for target, result in zip(targets, results, strict=True):
+        if result.success:  # FK of the returned q (Pinocchio) hits the target
+            q = result.q[kin.qpos_indices(solver.full_model)]
+            assert np.all(kin.distance_to_limits(q) > -1e-6)
+            np.testing.assert_allclose(kin.tcp_pose(q, side)[:3, 3], target[side][:3, 3], atol=2e-3)
+
+
+def test_bimanual_reaches_fk_targets():
+    solver = bimanual_solver("armar6")
+    targets = sample_reachable_targets(solver, 5, seed=2)
+    assert sum(solver.solve(t).success for t in targets) >= 4
+
+
+def test_unreachable_target_gives_failure_result():
+    solver = arm_solver("armar3", "left")
+    target = np.eye(4)
+    target[:3, 3] = [3.0, 0.0, 1.0]
+    result = solver.solve({"left": target})
+    assert isinstance(result, IkResult)
+    assert not result.success and result.position_error_m > 1.0
+    assert not result.q.flags.writeable
+
+
+def test_unknown_side_is_rejected():
+    with pytest.raises(ValueError):
+        arm_solver("armar6", "middle")
