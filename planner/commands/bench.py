@@ -11,15 +11,16 @@ import numpy as np
 from perception.errors import InputError
 from robot.models.robot_data import ROBOT_NAMES, SIDES
 
-# Each entry registers one benchmark under `stacktamp bench`; add yours to this tuple.
-BENCHMARKS = ("ik",)
-
 
 def register(subparsers) -> None:
-    parser = subparsers.add_parser("bench", help="benchmarks (IK, ...)")
+    parser = subparsers.add_parser(
+        "bench", help="benchmarks (IK, support, ...)",
+        description="Speed and accuracy benchmarks; results and commands go to "
+        "docs/benchmarks.md. Timings on shared machines are noisy: compare medians.",
+    )
     benches = parser.add_subparsers(title="benchmarks", metavar="BENCH", required=True)
-    for name in BENCHMARKS:
-        globals()[f"_register_{name}"](benches)
+    for register_benchmark in BENCHMARKS:
+        register_benchmark(benches)
 
 
 def _register_ik(benches) -> None:
@@ -77,3 +78,34 @@ def ik_benchmark(robot: str, n: int, bimanual: bool, side: str, seed: int) -> di
         "p95_ms": float(np.percentile(times_ms, 95)),
         "n": n,
     }
+
+
+def _register_support(benches) -> None:
+    parser = benches.add_parser(
+        "support", help="wall time of Monte-Carlo support extraction (thesis Alg. 4)",
+    )
+    parser.add_argument("--objects", type=int, default=10, help="objects in the random pile")
+    parser.add_argument("--samples", type=int, default=100, help="Monte-Carlo samples")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=run_support)
+
+
+def run_support(args: argparse.Namespace) -> int:
+    from perception.support import benchmark_support
+
+    for flag in ("objects", "samples", "repeats"):
+        if getattr(args, flag) < 1:
+            raise InputError(f"--{flag}: expected an integer >= 1, got {getattr(args, flag)}")
+    result = benchmark_support(args.objects, args.samples, args.seed, args.repeats)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"support {args.objects} objects x {args.samples} samples: median "
+              f"{result['median_s']:.3f} s, min {result['min_s']:.3f} s over {args.repeats}")
+    return 0
+
+
+# Each entry registers one benchmark under `stacktamp bench`; add yours to this tuple.
+BENCHMARKS = (_register_ik, _register_support)
