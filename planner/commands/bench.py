@@ -107,5 +107,33 @@ def run_support(args: argparse.Namespace) -> int:
     return 0
 
 
+def _register_fitting(benches) -> None:
+    parser = benches.add_parser(
+        "fitting", help="wall time of probabilistic RANSAC fitting of a synthetic scene",
+    )
+    parser.add_argument("--objects", type=int, default=8, help="objects in the synthetic scene")
+    parser.add_argument("--points", type=int, default=1000, help="points per object")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=run_fitting)
+
+
+def run_fitting(args: argparse.Namespace) -> int:
+    from perception.fitting import benchmark_fitting
+
+    for flag in ("objects", "points", "repeats"):
+        if getattr(args, flag) < 1:
+            raise InputError(f"--{flag}: expected an integer >= 1, got {getattr(args, flag)}")
+    result = benchmark_fitting(args.objects, args.seed, args.points, repeats=args.repeats)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"fitting {args.objects} objects x {args.points} points: median "
+              f"{result['total_s']:.3f} s, types correct {result['types_correct']}/"
+              f"{args.objects}, worst centre error {100 * result['max_centre_error_m']:.2f} cm")
+    return 0
+
+
 # Each entry registers one benchmark under `stacktamp bench`; add yours to this tuple.
-BENCHMARKS = (_register_ik, _register_support)
+BENCHMARKS = (_register_ik, _register_support, _register_fitting)
