@@ -17,6 +17,8 @@ COMMAND_MODULES = (
     "planner.commands.plan",
     "planner.commands.robot",
     "planner.commands.bench",
+    "planner.commands.simulate",
+    "planner.commands.datagen",
 )
 
 EXIT_OK = 0

@@ -1,0 +1,193 @@
+"""Push data sets on disk: HDF5 shards, written atomically, resumable, made in parallel.
+
+A data set folder holds `dataset.json` (the parameters) and `push-00000.h5`, ... Each
+shard covers `scenes_per_shard` consecutive scenes and is written to a temporary file
+that is renamed into place only when complete (`os.replace`), so an interrupted run
+leaves whole shards and stray temporaries; a rerun deletes the temporaries, skips the
+whole shards and makes the rest. Scenes are seeded by (seed, scene index): the data
+are the same however often the run was interrupted and however many workers ran.
+
+Shard layout (M pushes, K = max_objects, objects padded with zeros beyond `n_objects`):
+`qpos_before`, `qpos_after` (M, K, 7) [x, y, z, qw, qx, qy, qz]; `size_m` (M, K, 3);
+`mass_kg`, `friction` (M, K); `mask` (M, K) bool; `n_objects` (M,); `direction` (M, 3);
+`end_m` (M, 3); `table_top_z_m` (M,); `scene_index`, `push_index` (M,);
+`settled`, `reset_after` (M,) bool. Attributes: format, seed, shard index, scene range,
+pushes per scene, physics / hand / motion / scene parameters (JSON), code version.
+"""
+
+import dataclasses
+import hashlib
+import json
+import multiprocessing
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from perception.errors import InputError
+from prediction.push.datagen import DATAGEN, DatagenConfig, PushRecord, scene_pushes
+from prediction.push.hand import ARMAR6_HAND
+from prediction.push.simulate import PUSH_REST
+from prediction.push.trajectory import PUSH_MOTION
+from robot.physics import PHYSICS
+
+FORMAT = "stacktamp-push-v1"
+MANIFEST = "dataset.json"
+
+
+@dataclass(frozen=True)
+class DatasetSpec:
+    """What a push data set holds; fixed for the life of its folder."""
+
+    seed: int
+    scenes: int
+    pushes_per_scene: int
+    scenes_per_shard: int = 10
+
+    def __post_init__(self) -> None:
+        for name in ("scenes", "pushes_per_scene", "scenes_per_shard"):
+            if getattr(self, name) < 1:
+                raise InputError(f"--{name.replace('_', '-')} must be at least 1, "
+                                 f"got {getattr(self, name)}")
+
+    @property
+    def n_shards(self) -> int:
+        return -(-self.scenes // self.scenes_per_shard)
+
+    def shard_scenes(self, shard: int) -> range:
+        start = shard * self.scenes_per_shard
+        return range(start, min(start + self.scenes_per_shard, self.scenes))
+
+
+def code_version() -> str:
+    """Package version plus a hash of the push code: data from other code get another tag."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(path.read_bytes())
+    try:
+        version = metadata.version("stacktamp")
+    except metadata.PackageNotFoundError:
+        version = "unknown"
+    return f"{version}+{digest.hexdigest()[:12]}"
+
+
+def shard_path(out_dir: Path, shard: int) -> Path:
+    return out_dir / f"push-{shard:05d}.h5"
+
+
+def _parameters() -> dict[str, str]:
+    return {name: json.dumps(dataclasses.asdict(value)) for name, value in (
+        ("physics", PHYSICS), ("hand", ARMAR6_HAND), ("motion", PUSH_MOTION),
+        ("rest", PUSH_REST), ("scenes", DATAGEN))}
+
+
+def _stack(records: list[PushRecord], max_objects: int) -> dict[str, np.ndarray]:
+    m = len(records)
+    arrays = {
+        "qpos_before": np.zeros((m, max_objects, 7)), "qpos_after": np.zeros((m, max_objects, 7)),
+        "size_m": np.zeros((m, max_objects, 3)), "mass_kg": np.zeros((m, max_objects)),
+        "friction": np.zeros((m, max_objects)), "mask": np.zeros((m, max_objects), dtype=bool),
+    }
+    for i, record in enumerate(records):
+        n = len(record.size_m)
+        for key, value in (("qpos_before", record.qpos_before), ("qpos_after", record.qpos_after),
+                           ("size_m", record.size_m), ("mass_kg", record.mass_kg),
+                           ("friction", record.friction)):
+            arrays[key][i, :n] = value
+        arrays["mask"][i, :n] = True
+    arrays["n_objects"] = arrays["mask"].sum(axis=1).astype(np.int8)
+    arrays["direction"] = np.array([r.direction for r in records]).reshape(m, 3)
+    arrays["end_m"] = np.array([r.end_m for r in records]).reshape(m, 3)
+    for key, dtype in (("table_top_z_m", float), ("scene_index", np.int32),
+                       ("push_index", np.int32), ("settled", bool), ("reset_after", bool)):
+        arrays[key] = np.array([getattr(r, key) for r in records], dtype=dtype)
+    return arrays
+
+
+def write_shard(out_dir: Path, spec: DatasetSpec, shard: int,
+                config: DatagenConfig = DATAGEN) -> int:
+    """Generates shard `shard` and renames it into place; returns its number of pushes."""
+    scenes = spec.shard_scenes(shard)
+    records = [record for index in scenes
+               for record in scene_pushes(spec.seed, index, spec.pushes_per_scene, config)]
+    final = shard_path(out_dir, shard)
+    temporary = final.with_name(f"{final.name}.tmp-{os.getpid()}")
+    with h5py.File(temporary, "w") as file:
+        for key, value in _stack(records, config.max_objects).items():
+            file.create_dataset(key, data=value)
+        file.attrs.update({
+            "format": FORMAT, "seed": spec.seed, "shard": shard, "scene_start": scenes.start,
+            "scene_stop": scenes.stop, "pushes_per_scene": spec.pushes_per_scene,
+            "max_objects": config.max_objects, "code_version": code_version(), **_parameters(),
+        })
+    os.replace(temporary, final)
+    return len(records)
+
+
+def _check_manifest(out_dir: Path, spec: DatasetSpec) -> None:
+    manifest = out_dir / MANIFEST
+    wanted = {"format": FORMAT, **dataclasses.asdict(spec)}
+    if manifest.exists():
+        try:
+            found = json.loads(manifest.read_text())
+        except (OSError, json.JSONDecodeError) as error:
+            raise InputError(f"{manifest}: unreadable ({error})") from error
+        if found != wanted:
+            raise InputError(f"{out_dir} holds a data set with other parameters: {found}; "
+                             f"asked for {wanted}. Use another --out folder.")
+    else:
+        temporary = manifest.with_name(f"{MANIFEST}.tmp-{os.getpid()}")
+        temporary.write_text(json.dumps(wanted, indent=2) + "\n")
+        os.replace(temporary, manifest)
+
+
+def pending_shards(out_dir: Path, spec: DatasetSpec) -> list[int]:
+    """Shards not yet on disk; deletes the temporaries an interrupted run left behind."""
+    for stray in out_dir.glob("*.tmp-*"):
+        stray.unlink()
+    return [s for s in range(spec.n_shards) if not shard_path(out_dir, s).exists()]
+
+
+def _work(job: tuple[Path, DatasetSpec, int]) -> tuple[int, int]:
+    out_dir, spec, shard = job
+    return shard, write_shard(out_dir, spec, shard)
+
+
+def generate(out_dir: Path, spec: DatasetSpec, workers: int = 1,
+             on_shard: Callable[[int, int], None] | None = None) -> list[int]:
+    """Writes every missing shard of the data set in `out_dir`; returns the shards made.
+
+    `on_shard(shard, n_pushes)` is called as each shard lands (for progress display).
+    """
+    if workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    _check_manifest(out_dir, spec)
+    todo = pending_shards(out_dir, spec)
+    jobs = [(out_dir, spec, shard) for shard in todo]
+    if workers == 1 or len(jobs) <= 1:
+        results = map(_work, jobs)
+        for shard, count in results:
+            if on_shard:
+                on_shard(shard, count)
+        return todo
+    with multiprocessing.get_context("spawn").Pool(min(workers, len(jobs))) as pool:
+        for shard, count in pool.imap_unordered(_work, jobs):
+            if on_shard:
+                on_shard(shard, count)
+    return todo
+
+
+def read_dataset(out_dir: Path) -> dict[str, np.ndarray]:
+    """All shards of a data set concatenated in shard order (for tests and small sets)."""
+    paths = sorted(out_dir.glob("push-*.h5"))
+    parts: dict[str, list[np.ndarray]] = {}
+    for path in paths:
+        with h5py.File(path, "r") as file:
+            for key in file:
+                parts.setdefault(key, []).append(file[key][()])
+    return {key: np.concatenate(values) for key, values in parts.items()}
