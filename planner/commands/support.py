@@ -16,8 +16,11 @@ from perception.support import (
     probabilistic_support,
 )
 from planner.commands.common import add_scenario_argument, console, load, support_table
+from planner.perception_pipeline import perceive
 from planner.support_plot import draw_support_graph
+from robot.depth_camera import NamedCamera, head_camera
 from robot.settle import build_and_settle
+from robot.world import OVERVIEW_CAMERA
 
 STRATEGIES = ("a0", "a10n", "a10s", "a0+spa", "a10n+spa", "a10s+spa", "prob")
 
@@ -29,17 +32,22 @@ GROUND_TRUTH_NOISE = GeometryNoise(
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.perceive:
-        raise InputError("--perceive: camera perception is not available yet (issue 4); "
-                         "run without it to use the true geometry")
     if args.samples is not None and args.samples < 1:
         raise InputError(f"--samples: found {args.samples}, expected an integer >= 1")
     scenario = load(args)
     world, data, _ = build_and_settle(scenario.scene)
     scene = world.current_scene(data)
+    perception = None
+    if args.perceive:
+        view = NamedCamera(OVERVIEW_CAMERA) if args.camera == "overview" else head_camera(world)
+        perception = perceive(world, data, np.random.default_rng(scenario.seed),
+                              scenario.perception.noise, view)
     if args.strategy == "prob":
-        distributions = {obj.name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
-                         for obj in scene.objects}
+        if perception is not None:
+            distributions = dict(perception.objects)
+        else:
+            distributions = {obj.name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
+                             for obj in scene.objects}
         samples = args.samples or scenario.perception.support_samples
         estimate = probabilistic_support(
             scene.table, distributions, np.random.default_rng(scenario.seed), samples,
@@ -47,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
         )
         graph = estimate.graph()
     else:
-        graph = extract_support(scene, args.strategy)
+        graph = extract_support(scene if perception is None else perception.mean_scene(scene),
+                                args.strategy)
     if args.output is not None:
         draw_support_graph(graph, scene, args.output,
                            f"{scenario.name}: support ({args.strategy})")
@@ -80,7 +89,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="Monte-Carlo samples for 'prob' (default: the scenario's "
                         "perception.support_samples)")
     parser.add_argument("--perceive", action="store_true",
-                        help="use the depth camera and primitive fitting (not available yet)")
+                        help="perceive the settled scene with the simulated depth camera "
+                        "(the scenario's perception.noise) and probabilistic primitive "
+                        "fitting; deterministic strategies use each object's mean primitive")
+    parser.add_argument("--camera", choices=("head", "overview"), default="head",
+                        help="viewpoint for --perceive: a head pose above the robot base "
+                        "looking at the table centre (default), or the overview camera")
     parser.add_argument("--json", action="store_true", help="print the DESIGN §4 support JSON")
     parser.add_argument("-o", "--output", type=Path, default=None,
                         help="also draw the graph to this PNG")

@@ -1,0 +1,194 @@
+"""A simulated depth camera: MuJoCo depth and segmentation images of a world, and their
+back-projection to a labelled world-frame point cloud (N, 3).
+
+A view is a named camera of the model (`NamedCamera("overview")`, a robot's head camera)
+or a free pose (`FreeCamera(eye_m, target_m)`), which needs no camera in the model: the
+renderer's OpenGL camera is set to it directly.
+"""
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from perception.depth_noise import CameraIntrinsics, DepthNoiseModel, apply_depth_noise
+from perception.errors import InputError
+from perception.pose import rotation_from_quat
+from perception.scene import TABLE
+from robot.world import World, look_at_quat
+
+BACKGROUND = -1
+"""Label of pixels that show no object and no table (floor, sky, robot)."""
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array = np.asarray(array)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class NamedCamera:
+    """A camera of the model, by name; its fovy comes from the model."""
+
+    name: str
+
+
+@dataclass(frozen=True)
+class FreeCamera:
+    """A camera at `eye_m` (3,) looking at `target_m` (3,), image y axis toward world up."""
+
+    eye_m: tuple[float, float, float]
+    target_m: tuple[float, float, float]
+    fovy_deg: float = 45.0
+
+    def __post_init__(self) -> None:
+        forward = np.subtract(self.target_m, self.eye_m)
+        norm = np.linalg.norm(forward)
+        if norm < 1e-9 or np.linalg.norm(np.cross(forward / norm, [0.0, 0.0, 1.0])) < 1e-6:
+            raise InputError(f"FreeCamera: eye and target must differ and not be vertically "
+                             f"aligned; got {self}")
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """Camera-to-world rotation (3, 3): columns are the camera's x (right), y (up), z
+        (backward) axes."""
+        return rotation_from_quat(look_at_quat(np.asarray(self.eye_m, float),
+                                               np.asarray(self.target_m, float)))
+
+
+View = NamedCamera | FreeCamera
+
+HEAD_CAMERA_EYE_M = (0.1, 0.0, 1.55)
+"""A humanoid head's viewpoint above the robot base (ARMAR-III's head is about 1.5 m up)."""
+
+
+def head_camera(world: World, fovy_deg: float = 45.0) -> FreeCamera:
+    """A free camera at the head pose looking at the centre of the table top."""
+    (cx, cy), top_z = world.scene.table.center_xy_m, world.scene.table.top_z_m
+    return FreeCamera(HEAD_CAMERA_EYE_M, (float(cx), float(cy), float(top_z)), fovy_deg)
+
+
+@dataclass(frozen=True)
+class DepthImage:
+    """A depth image with per-pixel labels and the camera that took it."""
+
+    depth_m: np.ndarray
+    """(H, W) planar depth along the optical axis; NaN where nothing is seen or the sensor
+    returned nothing."""
+    labels: np.ndarray
+    """(H, W) int index into `label_names`; `BACKGROUND` (−1) for anything else."""
+    label_names: tuple[str, ...]
+    """`table`, then the world's objects in scene order."""
+    intrinsics: CameraIntrinsics
+    position_m: np.ndarray
+    """Camera position in the world (3,)."""
+    rotation: np.ndarray
+    """Camera-to-world rotation (3, 3); the camera looks along its −z axis."""
+
+    def __post_init__(self) -> None:
+        for name in ("depth_m", "labels", "position_m", "rotation"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+
+    def point_cloud(self, keep_table: bool = True) -> "PointCloud":
+        """World-frame points of every labelled pixel with a depth (background dropped)."""
+        points = self.depth_m[..., None] * self.intrinsics.rays()
+        keep = np.isfinite(self.depth_m) & (self.labels != BACKGROUND)
+        if not keep_table:
+            keep &= self.labels != self.label_names.index(TABLE)
+        world = points[keep] @ self.rotation.T + self.position_m
+        return PointCloud(world, self.labels[keep], self.label_names, self.position_m)
+
+
+@dataclass(frozen=True)
+class PointCloud:
+    """Labelled world-frame points from one viewpoint."""
+
+    points_m: np.ndarray
+    """(N, 3) world frame."""
+    labels: np.ndarray
+    """(N,) index into `label_names`."""
+    label_names: tuple[str, ...]
+    viewpoint_m: np.ndarray
+    """Camera position (3,), for orienting normals."""
+
+    def __post_init__(self) -> None:
+        for name in ("points_m", "labels", "viewpoint_m"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+
+    def of(self, name: str) -> np.ndarray:
+        """The points (K, 3) labelled `name` (oracle segmentation)."""
+        if name not in self.label_names:
+            raise InputError(f"no label {name!r}; labels: {list(self.label_names)}")
+        return self.points_m[self.labels == self.label_names.index(name)]
+
+    def counts(self) -> dict[str, int]:
+        """Number of points of each label."""
+        return {name: int(np.sum(self.labels == i)) for i, name in enumerate(self.label_names)}
+
+
+def _geom_labels(world: World) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Label (index into names) of each geom id, shape (ngeom,), and the label names."""
+    model = world.model
+    names = (TABLE, *world.scene.names)
+    body_label = {model.body(name).id: i for i, name in enumerate(names)}
+    labels = np.array([body_label.get(int(b), BACKGROUND) for b in model.geom_bodyid], dtype=int)
+    return labels, names
+
+
+def _set_gl_camera(scene: mujoco.MjvScene, camera: FreeCamera) -> None:
+    rotation = camera.rotation
+    for gl in scene.camera:
+        gl.pos[:] = camera.eye_m
+        gl.forward[:] = -rotation[:, 2]
+        gl.up[:] = rotation[:, 1]
+        half_height = gl.frustum_near * np.tan(np.deg2rad(camera.fovy_deg) / 2)
+        gl.frustum_center = 0.0
+        gl.frustum_top = half_height
+        gl.frustum_bottom = -half_height
+        gl.frustum_width = 0.0
+        gl.orthographic = 0
+
+
+def render_depth(
+    world: World,
+    data: mujoco.MjData,
+    view: View,
+    width_px: int = 640,
+    height_px: int = 480,
+    noise: DepthNoiseModel | None = None,
+    rng: np.random.Generator | None = None,
+) -> DepthImage:
+    """Depth and oracle segmentation of the world from `view`, optionally with sensor noise
+    (`noise` needs `rng`). Free cameras use their own fovy; named cameras the model's."""
+    model = world.model
+    if isinstance(view, NamedCamera):
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, view.name) < 0:
+            available = [model.camera(i).name for i in range(model.ncam)]
+            raise InputError(f"no camera {view.name!r} in the model; available: {available}")
+        cam = model.camera(view.name).id
+        intrinsics = CameraIntrinsics(width_px, height_px, float(model.cam_fovy[cam]))
+        position, rotation = data.cam_xpos[cam].copy(), data.cam_xmat[cam].reshape(3, 3).copy()
+    else:
+        intrinsics = CameraIntrinsics(width_px, height_px, view.fovy_deg)
+        position, rotation = np.asarray(view.eye_m, float), view.rotation
+    if noise is not None and rng is None:
+        raise InputError("render_depth: a noise model needs an explicit rng")
+    geom_labels, names = _geom_labels(world)
+    with mujoco.Renderer(model, height=height_px, width=width_px) as renderer:
+        renderer.update_scene(data, camera=view.name if isinstance(view, NamedCamera) else -1)
+        if isinstance(view, FreeCamera):
+            _set_gl_camera(renderer.scene, view)
+        renderer.enable_depth_rendering()
+        depth = renderer.render().astype(float)
+        renderer.disable_depth_rendering()
+        renderer.enable_segmentation_rendering()
+        segmentation = renderer.render()
+    is_geom = (segmentation[..., 1] == mujoco.mjtObj.mjOBJ_GEOM) & (segmentation[..., 0] >= 0)
+    labels = np.full(depth.shape, BACKGROUND, dtype=int)
+    labels[is_geom] = geom_labels[segmentation[..., 0][is_geom]]
+    depth[~is_geom] = np.nan
+    if noise is not None:
+        noisy = apply_depth_noise(depth, intrinsics, rng, noise)
+        depth, labels = noisy.depth_m, labels.ravel()[noisy.source_index]
+    return DepthImage(depth, labels, names, intrinsics, position, rotation)
