@@ -1,0 +1,76 @@
+"""Push skill (thesis §5.2.3) executed by ARMAR-6 in MuJoCo."""
+
+import numpy as np
+import pytest
+
+from perception.scene import Scene
+from robot.scene_world import build_robot_world, new_robot_data
+from robot.settle import settle
+from robot.skills.push import (
+    PUSH,
+    PushStatus,
+    execute_push,
+    extent_along_m,
+    push_for_displacement,
+    push_waypoints,
+)
+from tests.robot.scenes import TABLE, TABLE_TOP_Z_M, box
+
+
+def _cube_world():
+    scene = Scene(TABLE, (box("cube", (0.08, 0.08, 0.08), 0.6, 0.0, TABLE_TOP_Z_M, 0.2),))
+    world = build_robot_world(scene, "armar6")
+    data = new_robot_data(world)
+    settle(world, data)
+    return world, data
+
+
+def test_waypoints_pass_the_start_point_ten_cm_before_the_object() -> None:
+    obj = box("cube", (0.08, 0.08, 0.08), 0.6, 0.0, TABLE_TOP_Z_M)
+    d = np.array([0.0, 1.0, 0.0])
+    end = push_for_displacement(obj, d, 0.10)
+    path, end_index = push_waypoints(obj, d, end)
+    np.testing.assert_allclose(path[end_index], end)
+    np.testing.assert_allclose(path[0], path[-1])  # back to the pre-pose
+    assert path[0][2] == pytest.approx(end[2] + PUSH.pre_height_m)
+    low = path[np.isclose(path[:, 2], end[2])]
+    start_y = low[:, 1].min()
+    # the hand's leading face is 10 cm before the object's rear face at the start point
+    assert (0.0 - 0.04) - (start_y + PUSH.hand_half_width_m) == pytest.approx(0.10)
+    assert extent_along_m(obj, d) == pytest.approx(0.04)
+    # at e the hand's face has moved the object's rear face by 10 cm
+    assert end[1] + PUSH.hand_half_width_m == pytest.approx(-0.04 + 0.10)
+    assert end[2] == pytest.approx(TABLE_TOP_Z_M + PUSH.tcp_height_above_support_m)
+
+
+@pytest.mark.parametrize("direction", [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0)])
+def test_armar6_pushes_a_cube_ten_cm(direction) -> None:
+    world, data = _cube_world()
+    before = world.object_poses(data)["cube"].position_m.copy()
+    obj = world.current_scene(data).object("cube")
+    outcome = execute_push(world, data, "armar6", "cube", direction,
+                           push_for_displacement(obj, direction, 0.10))
+    assert outcome.success and outcome.status is PushStatus.SUCCEEDED, outcome.reason
+    assert outcome.arm in ("left", "right")
+    assert -np.pi / 2 <= outcome.yaw_rad <= np.pi / 2
+    moved = outcome.object_poses["cube"].position_m - before
+    assert np.linalg.norm(moved - 0.10 * np.asarray(direction)) < 0.02, moved
+    assert outcome.object_poses["cube"].position_m[2] == pytest.approx(before[2], abs=2e-3)
+
+
+def test_unreachable_push_reports_no_trajectory() -> None:
+    scene = Scene(TABLE, (box("cube", (0.08, 0.08, 0.08), 1.3, 0.0, TABLE_TOP_Z_M, 0.2),))
+    world = build_robot_world(scene, "armar6")
+    data = new_robot_data(world)
+    obj = world.current_scene(data).object("cube")
+    outcome = execute_push(world, data, "armar6", "cube", (1, 0, 0),
+                           push_for_displacement(obj, (1, 0, 0), 0.1))
+    assert not outcome.success and outcome.status is PushStatus.NO_TRAJECTORY
+    assert outcome.arm is None
+    np.testing.assert_allclose(outcome.object_poses["cube"].position_m, obj.pose.position_m)
+
+
+def test_direction_must_be_horizontal() -> None:
+    obj = box("cube", (0.08, 0.08, 0.08), 0.6, 0.0, TABLE_TOP_Z_M)
+    with pytest.raises(ValueError):
+        push_for_displacement(obj, (0.0, 0.0, 1.0), 0.1)
