@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "planner.commands.bench",
     "planner.commands.simulate",
     "planner.commands.datagen",
+    "planner.commands.eval",
 )
 
 EXIT_OK = 0

@@ -1,0 +1,19 @@
+"""`stacktamp eval ...`: evaluation tables; one module per topic registers a sub-subcommand."""
+
+import argparse
+import importlib
+
+# Each module defines `register_eval(kinds)`, adding its parser to `stacktamp eval`.
+EVAL_MODULES: tuple[str, ...] = ()
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    if not EVAL_MODULES:
+        return
+    parser = subparsers.add_parser(
+        "eval", help="evaluation tables (support, perception, push, ...)",
+        description="Evaluation protocols of DESIGN §5; results go to docs/benchmarks.md.",
+    )
+    kinds = parser.add_subparsers(title="evaluations", metavar="WHAT", required=True)
+    for module_name in EVAL_MODULES:
+        importlib.import_module(module_name).register_eval(kinds)
