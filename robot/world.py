@@ -12,6 +12,8 @@ from robot.physics import PHYSICS, PhysicsConfig, apply_contact, apply_physics
 
 TABLE_TOP_GEOM = "table_top"
 OVERVIEW_CAMERA = "overview"
+SIDE_CAMERA = "side"
+"""Looks at the table from the robot's left, so a robot at the origin stays in view."""
 
 _GEOM_TYPE = {
     "box": mujoco.mjtGeom.mjGEOM_BOX,
@@ -100,6 +102,12 @@ def _add_stage(spec: mujoco.MjSpec, scene: Scene) -> None:
     eye = target + np.array([-1.05, 0.6, 0.8])
     spec.worldbody.add_camera(
         name=OVERVIEW_CAMERA, pos=list(eye), quat=list(look_at_quat(eye, target)), fovy=45.0
+    )
+    side_target = np.array([cx - 0.35, cy, top_z + 0.1])
+    side_eye = side_target + np.array([0.35, 1.6, 0.9])
+    spec.worldbody.add_camera(
+        name=SIDE_CAMERA, pos=list(side_eye), quat=list(look_at_quat(side_eye, side_target)),
+        fovy=50.0,
     )
 
 
