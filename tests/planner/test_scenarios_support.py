@@ -62,3 +62,16 @@ def test_demo_prints_summary_and_writes_picture(tmp_path: Path,
     out = capsys.readouterr().out
     assert "large_box" in out and "support relations" in out
     assert (tmp_path / "scene.png").stat().st_size > 10_000
+
+
+def test_show_with_robot_renders_from_the_side(tmp_path: Path) -> None:
+    output = tmp_path / "robot.png"
+    assert main(["show", str(SCENARIOS_DIR / "chips-can.yaml"), "--robot", "-o",
+                 str(output)]) == 0
+    assert output.stat().st_size > 10_000
+
+
+def test_show_unknown_camera_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["show", str(SCENARIOS_DIR / "default.yaml"), "--camera", "nope", "-o",
+                 str(tmp_path / "x.png")]) == 2
+    assert "--camera" in capsys.readouterr().err
