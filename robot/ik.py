@@ -3,8 +3,9 @@
 A solver works on a reduced MuJoCo model in which only its joints move (every other
 joint is folded into the body frames at the given posture), so each mink step
 solves a QP over 7-8 (single arm) or ~17 (bimanual) velocities with daqp. Limits:
-joint limits, and collision avoidance between the two forearms/hands and with a
-geom named `table` when the model has one. A posture task regularizes towards the
+joint limits, and collision avoidance between the two forearms/hands and of the moving
+robot with a geom named `table` when the model has one (a converged solution that
+penetrates is rejected). A posture task regularizes towards the
 start posture. Unreachable targets give `IkResult(success=False, ...)`, never an
 exception.
 """
@@ -22,6 +23,8 @@ from robot.models.mjcf_builder import PROFILES, build_robot_spec
 from robot.models.robot_data import SIDES, RobotName, Side, load_robot_data
 
 QP_SOLVER = "daqp"
+PENETRATION_TOLERANCE_M = 1e-3
+"""A converged solution whose collision pairs overlap deeper than this is not a solution."""
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,9 @@ class IkOptions:
     lm_damping: float = 1e-2
     collision_margin_m: float = 0.01
     collision_detection_m: float = 0.08
+    limit_margin_rad: float = 0.0
+    """Keep limited joints this far inside their range [rad] (or [m] for slides); a start
+    inside the margin is pushed out. 0 allows solutions on the limits."""
     seed: int = 0
 
 
@@ -121,7 +127,9 @@ class IkSolver:
         self.posture_task = mink.PostureTask(self.model, cost=options.posture_cost)
         self.posture_task.set_target(self.q_start)
         self.tasks = [*self.frame_tasks.values(), self.posture_task]
-        self.limits: list[mink.Limit] = [mink.ConfigurationLimit(self.model)]
+        self.limits: list[mink.Limit] = [
+            mink.ConfigurationLimit(self.model, min_distance_from_limits=options.limit_margin_rad)
+        ]
         pairs = self._collision_pairs()
         if pairs:
             self.limits.append(
@@ -148,6 +156,16 @@ class IkSolver:
         table = [g for g in range(self.model.ngeom) if self.model.geom(g).name == "table"]
         if table:
             pairs.append((left + right, table))
+            # the rest of the robot that the active joints move (upper arms, and the torso
+            # when it is active) must not lean into the table either
+            hands = set(left + right) | set(table)
+            moving = [
+                g for g in range(self.model.ngeom)
+                if g not in hands and self.model.body_weldid[self.model.geom_bodyid[g]] != 0
+                and self.model.geom_conaffinity[g] & 1
+            ]
+            if moving:
+                pairs.append((moving, table))
         return pairs
 
     def _errors(self) -> tuple[float, float]:
@@ -169,10 +187,38 @@ class IkSolver:
             except mink.NoSolutionFound:
                 return False, iteration
             self.configuration.integrate_inplace(velocity, 1.0)
-            pos, rot = self._errors()
-            if pos <= options.position_tolerance_m and rot <= options.orientation_tolerance_rad:
+            if self._within_tolerance():
+                # a step from a random start can carry a limb through the thin table top,
+                # where the distance constraint no longer pushes it out: reject that
+                if self._penetration_m() > PENETRATION_TOLERANCE_M:
+                    return False, iteration
                 return True, iteration
         return False, options.max_iterations
+
+    def _within_tolerance(self) -> bool:
+        pos, rot = self._errors()
+        return pos <= self.options.position_tolerance_m and \
+            rot <= self.options.orientation_tolerance_rad
+
+    def _penetration_m(self) -> float:
+        """Deepest penetration among the collision-avoidance pairs at the current q [m]."""
+        deepest = 0.0
+        for limit in self.limits:
+            if isinstance(limit, mink.CollisionAvoidanceLimit):
+                for g1, g2 in limit.geom_id_pairs:
+                    distance = mujoco.mj_geomDistance(
+                        self.model, self.configuration.data, g1, g2, 0.0, None
+                    )
+                    deepest = max(deepest, -distance)
+        return deepest
+
+    def random_q(self, rng: np.random.Generator) -> np.ndarray:
+        """Uniform in-limit values of the active joints (continuous ones in +-pi), shape (n,)."""
+        return rng.uniform(self._lower, self._upper)
+
+    def active_q(self, q_full: np.ndarray) -> np.ndarray:
+        """The active joints' values, shape (n,), of a full robot qpos (robot model order)."""
+        return np.asarray(q_full, dtype=float)[self._full_index]
 
     def solve(
         self, targets: Mapping[Side, np.ndarray], q_init: np.ndarray | None = None
@@ -189,18 +235,14 @@ class IkSolver:
             ok, used = self._attempt(q0)
             iterations += used
             pos, rot = self._errors()
-            if best is None or pos + rot < best[0] + best[1]:
-                best = (pos, rot, self.configuration.q.copy())
+            if best is None or ok or (not best[0] and pos + rot < best[1] + best[2]):
+                best = (ok, pos, rot, self.configuration.q.copy())
             if ok:
                 break
-        pos, rot, q = best
+        success, pos, rot, q = best
         full = self._full_q.copy()
         full[self._full_index] = q
         full.setflags(write=False)
-        success = (
-            pos <= self.options.position_tolerance_m
-            and rot <= self.options.orientation_tolerance_rad
-        )
         return IkResult(bool(success), pos, rot, iterations, full)
 
 

@@ -7,14 +7,21 @@ world spec (`robot.world.build_world_spec`) with an empty prefix, so every robot
 element is rejected. The robot stands at the origin facing +x (its model's own frame).
 
 The compiled model has a keyframe `start`: objects as placed and the robot in its start
-posture (both hands 20 cm above the table top, fingers down, in front of the shoulders;
-for an arm that cannot hold that pose, its home posture if its hand is above the table)
-with `ctrl` equal to that posture, so the position actuators hold it while the objects
-settle. `new_robot_data` resets to it.
+posture (both hands 20 cm above the table top, fingers down, in front of the shoulders,
+the IK solution over a few hand headings and starts that is farthest from the joint
+limits; ARMAR-III leans its hip 0.3 rad towards the table; for an arm that cannot hold
+that pose, its home posture if its hand is above the table) with `ctrl` equal to that
+posture, so the position actuators hold it while the objects settle. `new_robot_data`
+resets to it.
 
-Reach (measured with `reachable_mask`, fingers-down hand 7 cm above a 0.85 m table):
-ARMAR-6 reaches x 0.3-0.9 m in front of it with either hand, ARMAR-III less far; use
-`reachable_mask` to check a scenario's points.
+Fingers down (`fingers_down_rotation`): ARMAR-6's fingers hang vertically from a level
+palm; ARMAR-III's hand is pitched 40 deg, fingertips forward (`FINGERS_DOWN_TILT_RAD`),
+because its wrist cannot point the fingers straight down.
+
+Reach (measured with `reachable_mask`, fingers down, fingertips 1.5 cm above a 0.85 m
+table): ARMAR-6 reaches x 0.3-0.9 m in front of it with either hand; ARMAR-III x 0.3-0.7 m
+with each hand from its own side to the midline (y 0 to +-0.3 m), less at 20 cm above
+the table. Use `reachable_mask` to check a scenario's points.
 """
 
 from __future__ import annotations
@@ -30,7 +37,13 @@ import numpy as np
 
 from perception.scene import TABLE, Scene
 from robot.ik import IkOptions, arm_solver, home_posture
-from robot.models.hands import gripper_joint_names
+from robot.kinematics import robot_kinematics
+from robot.models.hands import (
+    HAND_GEOMETRY,
+    finger_box_corners_m,
+    gripper_joint_names,
+    palm_box_corners_m,
+)
 from robot.models.mjcf_builder import build_robot_spec
 from robot.models.robot_data import SIDES, RobotName, Side, load_robot_data
 from robot.physics import PHYSICS, PhysicsConfig
@@ -41,6 +54,16 @@ IK_TABLE_GEOM = "table"
 """Name `robot.ik` looks for; the IK spec carries a copy of the table top under it."""
 START_HEIGHT_ABOVE_TABLE_M = 0.20
 START_TCP_XY_M: dict[str, tuple[float, float]] = {"left": (0.35, 0.30), "right": (0.35, -0.30)}
+START_HEADINGS_RAD = (0.0, np.pi / 4, -np.pi / 4, np.pi / 2, -np.pi / 2)
+"""Hand headings tried for the start posture; the one farthest from the joint limits wins."""
+START_LIMIT_MARGIN_RAD = 0.1
+START_SEEDS = 3
+"""IK starts per heading (home posture, then random); the start posture is the solution
+farthest from the joint limits (Δq_min of §5.2.3), so later IK warm-started from it and
+regularized towards it does not begin on a limit."""
+START_TORSO_POSTURE: dict[str, dict[str, float]] = {"armar6": {}, "armar3": {"Hip Pitch": -0.3}}
+"""Torso joints of the start posture: ARMAR-III leans 17 deg towards the table (its shoulders
+are 0.5 m above the table top and its forearm is 0.24 m long)."""
 
 # Hand axes (in the palm body frame) for a fingers-down hand: `down` points from the palm
 # to the fingertips, `heading` is the horizontal axis that yaw 0 aligns with a direction.
@@ -48,6 +71,16 @@ FINGERS_DOWN_AXES: dict[str, tuple[tuple[float, float, float], tuple[float, floa
     "armar6": ((0.0, -1.0, 0.0), (1.0, 0.0, 0.0)),  # fingers hang along -y, x distal
     "armar3": ((0.0, 0.0, 1.0), (-1.0, 0.0, 0.0)),  # fingers past the palm along z
 }
+FINGERS_DOWN_TILT_RAD: dict[str, float] = {"armar6": 0.0, "armar3": 0.70}
+"""How far the `down` axis is pitched from the vertical towards the heading (fingertips ahead).
+
+ARMAR-III's fingers extend along its hand's distal axis, and its wrist (Wrist 1 +-0.5 rad,
+Wrist 2 -0.54..0.89 rad) cannot bend that axis vertical except at a wrist limit in a thin
+band of arm postures: with the hand pointing straight down it reaches almost nothing at
+table height. Pitched 40 deg (forearm pointing down-forward, wrist near its middle), the
+hand reaches the table front; the data's own grasp frames (`GCP`, `TCP Power`) are turned
+45 deg the same way. The pitch is about the gripper's closing axis, so the fingers still
+close horizontally. ARMAR-6's fingers hang from the palm, so its hand stays level."""
 
 
 @dataclass(frozen=True)
@@ -106,7 +139,9 @@ class RobotHandles:
 def fingers_down_rotation(robot: RobotName, side: Side, heading_rad: float) -> np.ndarray:
     """World rotation (3x3) of the `side` TCP site for a fingers-down hand.
 
-    The hand's heading axis points along the horizontal direction `heading_rad`.
+    The hand's heading axis points along the horizontal direction `heading_rad`; for a
+    robot with `FINGERS_DOWN_TILT_RAD` > 0 the hand is then pitched about the horizontal
+    axis across the heading, fingertips forward (and the heading axis forward-up).
     """
     spec_model = _robot_model(robot)
     site = spec_model.site(f"tcp_{side}")
@@ -119,8 +154,70 @@ def fingers_down_rotation(robot: RobotName, side: Side, heading_rad: float) -> n
     world_axes = np.column_stack(
         [world_heading, [0.0, 0.0, -1.0], np.cross(world_heading, [0.0, 0.0, -1.0])]
     )
-    palm_in_world = world_axes @ palm_axes.T
+    palm_in_world = _axis_rotation(np.cross(world_heading, [0.0, 0.0, 1.0]),
+                                   FINGERS_DOWN_TILT_RAD[robot]) @ world_axes @ palm_axes.T
     return palm_in_world @ tcp_in_palm.reshape(3, 3)
+
+
+def finger_points_m(
+    robot: RobotName, side: Side, tcp_rotation: np.ndarray, closing_m: float | None = None
+) -> np.ndarray:
+    """Corners of both fingers relative to the TCP, in world axes, shape (16, 3) [m].
+
+    `tcp_rotation` is the TCP site's world rotation (3x3); `closing_m` each finger's
+    closing travel (default: closed). The support of the closed fingers' points along a
+    direction is how far the finger paddle leads the TCP when pushing that way.
+    """
+    closing = HAND_GEOMETRY[robot].stroke_m if closing_m is None else closing_m
+    return hand_frame_points_m(robot, side, tcp_rotation,
+                               finger_box_corners_m(robot, side, closing))
+
+
+def palm_points_m(robot: RobotName, side: Side, tcp_rotation: np.ndarray) -> np.ndarray:
+    """Corners of the palm box relative to the TCP, in world axes, shape (8, 3) [m]."""
+    return hand_frame_points_m(robot, side, tcp_rotation, palm_box_corners_m(robot, side))
+
+
+def hand_frame_points_m(
+    robot: RobotName, side: Side, tcp_rotation: np.ndarray, points_in_palm: np.ndarray
+) -> np.ndarray:
+    """Points (N, 3) given in the palm link frame, relative to the TCP in world axes [m]
+    (the palm link's origin, [0, 0, 0], is the wrist)."""
+    site = _robot_model(robot).site(f"tcp_{side}")
+    tcp_in_palm = np.zeros(9)
+    mujoco.mju_quat2Mat(tcp_in_palm, site.quat)
+    in_tcp = (points_in_palm - np.asarray(site.pos)) @ tcp_in_palm.reshape(3, 3)
+    return in_tcp @ np.asarray(tcp_rotation, dtype=float).T
+
+
+def tcp_rotation_from_palm(robot: RobotName, side: Side, palm_in_world: np.ndarray) -> np.ndarray:
+    """World rotation (3x3) of the `side` TCP site when its palm link has `palm_in_world`."""
+    site = _robot_model(robot).site(f"tcp_{side}")
+    tcp_in_palm = np.zeros(9)
+    mujoco.mju_quat2Mat(tcp_in_palm, site.quat)
+    return np.asarray(palm_in_world, dtype=float) @ tcp_in_palm.reshape(3, 3)
+
+
+def hand_rotation(
+    robot: RobotName, side: Side, approach: np.ndarray, closing: np.ndarray
+) -> np.ndarray:
+    """World rotation (3x3) of the TCP site for a hand whose fingers point along `approach`
+    (the `FINGERS_DOWN_AXES` down axis) and close along `closing` (orthogonal unit vectors).
+    """
+    down = np.array(FINGERS_DOWN_AXES[robot][0])
+    close = np.array(HAND_GEOMETRY[robot].closing_axis)
+    a, c = np.asarray(approach, dtype=float), np.asarray(closing, dtype=float)
+    palm_axes = np.column_stack([down, close, np.cross(down, close)])
+    world_axes = np.column_stack([a, c, np.cross(a, c)])
+    return tcp_rotation_from_palm(robot, side, world_axes @ palm_axes.T)
+
+
+def _axis_rotation(axis: np.ndarray, angle_rad: float) -> np.ndarray:
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, dtype=float), angle_rad)
+    matrix = np.zeros(9)
+    mujoco.mju_quat2Mat(matrix, quat)
+    return matrix.reshape(3, 3)
 
 
 @functools.cache
@@ -158,25 +255,51 @@ def start_posture(scene: Scene, robot: RobotName) -> dict[str, float]:
 def _start_posture_cached(robot: RobotName, table) -> tuple[tuple[str, float], ...]:
     scene = Scene(table, ())
     spec = ik_spec(scene, robot)
-    posture = home_posture(robot)
+    posture = {**home_posture(robot), **START_TORSO_POSTURE[robot]}
     z = table.top_z_m + START_HEIGHT_ABOVE_TABLE_M
+    options = IkOptions(max_attempts=4, limit_margin_rad=START_LIMIT_MARGIN_RAD)
     for side in SIDES:
-        solver = arm_solver(robot, side, spec=spec, options=IkOptions(max_attempts=4))
-        for heading in (0.0, -np.pi / 4 if side == "left" else np.pi / 4, np.pi / 2, -np.pi / 2):
-            x, y = START_TCP_XY_M[side]
+        solver = arm_solver(robot, side, spec=spec, posture=posture, options=options)
+        x, y = START_TCP_XY_M[side]
+        best: tuple[float, np.ndarray] | None = None
+        rng = np.random.default_rng(0)
+        for heading in START_HEADINGS_RAD:
             target = tcp_pose(np.array([x, y, z]), fingers_down_rotation(robot, side, heading))
-            result = solver.solve({side: target})
-            if result.success:
-                break
-        else:
+            for seed in range(START_SEEDS):
+                result = solver.solve({side: target}, None if seed == 0 else solver.random_q(rng))
+                if result.success:
+                    margin = arm_limit_distance_rad(robot, side, solver.full_model, result.q)
+                    if best is None or margin > best[0]:
+                        best = (margin, result.q)
+        if best is None:
             if _home_hands_above_table(robot, table):
                 continue  # keep the home posture of this arm
             raise StartPostureError(f"{robot}: no fingers-down {side} hand at ({x}, {y}, {z})")
         model = solver.full_model
         for joint in load_robot_data(robot).arm_joints(side):
-            posture[joint] = float(result.q[model.jnt_qposadr[model.joint(joint).id]])
+            posture[joint] = float(best[1][model.jnt_qposadr[model.joint(joint).id]])
     return tuple(sorted(posture.items()))
 
+
+def arm_limit_distance_rad(
+    robot: RobotName, side: Side, model: mujoco.MjModel, qpos: np.ndarray
+) -> float:
+    """Δq_min of §5.2.3 at one configuration: the `side` arm's smallest distance to a limit.
+
+    `qpos` is a full qpos of `model` (a robot model, or a world with the robot in it).
+    """
+    kinematics = robot_kinematics(robot)
+    q = np.asarray(qpos, dtype=float)[kinematics.qpos_indices(model)]
+    arm = kinematics.index(kinematics.arm_joints[side])
+    return float(np.min(kinematics.distance_to_limits(q)[arm]))
+
+
+GRASP_NOSLIP_ITERATIONS = 3
+"""Robot worlds run MuJoCo's noslip solver after the main one: with soft contacts alone a
+box held by the parallel gripper creeps down through the fingers by ~2 mm/s; with 3
+noslip iterations it stays put. (A stiffer friction, `impratio` 10, also stops the creep
+but makes a held object's contacts chatter at the timestep, which the wrist force
+sensors of both hands pick up as a +-0.2 N square wave.)"""
 
 _EMPTY_PREFIX_WARNING = "empty prefix"
 
@@ -230,6 +353,7 @@ def build_robot_world_spec(
         raise ValueError(f"scene names {clashes} are also {robot} element names; rename them")
     for key in list(robot_spec.keys):
         robot_spec.delete(key)
+    spec.option.noslip_iterations = GRASP_NOSLIP_ITERATIONS
     with _quiet_empty_prefix():  # empty prefix: names stay as ik.py and sensors expect
         spec.attach(robot_spec, prefix="", frame=spec.worldbody.add_frame())
     return spec
@@ -270,7 +394,7 @@ def reachable_mask(
     robot: RobotName,
     side: Side,
     points_m: np.ndarray,
-    headings_rad: tuple[float, ...] = (0.0, -np.pi / 2, np.pi / 2),
+    headings_rad: tuple[float, ...] = (0.0, -np.pi / 2, np.pi / 2, np.pi / 4, -np.pi / 4),
 ) -> np.ndarray:
     """Which TCP points, shape (N, 3), the `side` hand reaches fingers down, shape (N,) bool.
 

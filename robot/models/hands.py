@@ -70,15 +70,18 @@ HAND_GEOMETRY: dict[str, HandGeometry] = {
         mirror_axis=2,
     ),
     # ARMAR-III hand base frame: z distal (towards the TCP, 13 cm out), -x palm normal,
-    # y across the fingers. The fingers reach past the palm and close along x.
+    # y across the palm. The fingers reach past the palm and close along y, across the
+    # palm's width: the wrist flexes about y, so with the hand pitched down towards a table
+    # (the only way ARMAR-III's wrist reaches one, see robot/scene_world.py) the fingers
+    # still close horizontally.
     "armar3": HandGeometry(
         palm_link={"left": "Hand L Base", "right": "Hand R Base"},
         palm_center_m=(0.0, 0.0, 0.075),
         palm_half_size_m=(0.02, 0.045, 0.04),
         palm_mass_kg=None,
         grasp_center_m=(0.0, 0.0, 0.13),
-        closing_axis=(1.0, 0.0, 0.0),
-        finger_half_size_m=(0.006, 0.02, 0.045),
+        closing_axis=(0.0, 1.0, 0.0),
+        finger_half_size_m=(0.02, 0.006, 0.045),
         finger_offset_m=(0.0, 0.0, 0.03),
         open_half_gap_m=0.06,
         stroke_m=0.05,
@@ -165,3 +168,28 @@ def add_hand(spec: mujoco.MjSpec, palm: mujoco.MjsBody, robot: str, side: Side) 
         forcelimited=mujoco.mjtLimited.mjLIMITED_TRUE,
     )
     actuator.set_to_position(kp=GRIPPER_KP_N_PER_M, dampratio=1.0)
+
+
+def finger_box_corners_m(robot: str, side: Side, closing_m: float) -> np.ndarray:
+    """Corners of both finger collision boxes in the palm link frame, shape (16, 3) [m].
+
+    `closing_m` is each finger's closing travel (0 = open, `stroke_m` = closed).
+    """
+    geo = HAND_GEOMETRY[robot]
+    grasp = geo.mirrored(side, geo.grasp_center_m)
+    offset = geo.mirrored(side, geo.finger_offset_m)
+    closing = np.array(geo.closing_axis)
+    half = np.array(geo.finger_half_size_m)
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    corners = []
+    for sign in (1.0, -1.0):
+        centre = grasp + sign * (geo.open_half_gap_m - closing_m + half @ np.abs(closing)) * closing
+        corners.append(centre + offset + signs * half)
+    return np.vstack(corners)
+
+
+def palm_box_corners_m(robot: str, side: Side) -> np.ndarray:
+    """Corners of the palm collision box in the palm link frame, shape (8, 3) [m]."""
+    geo = HAND_GEOMETRY[robot]
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    return geo.mirrored(side, geo.palm_center_m) + signs * np.array(geo.palm_half_size_m)

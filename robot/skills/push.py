@@ -7,12 +7,18 @@ to e, and back the same way to the pre-pose. The hand is fingers down with the g
 closed (a 4 x 4.4 cm finger paddle) and yawed about z by `yaw` relative to d; for each
 yaw sample in [-pi/2, pi/2] and each arm the waypoints are solved by IK (warm-started
 along the path) and the pair maximizing the minimal joint-limit distance over the
-trajectory is chosen (Δq_min of §5.2.3). Execution feeds the interpolated joint
-waypoints as position-actuator targets (ctrl = q) and lets the objects settle.
+trajectory is chosen (Δq_min of §5.2.3); IK keeps `ik_limit_margin_rad` from the limits,
+and the first waypoint is solved from several starts so that a yaw is not lost to one bad
+start. The hand's lead (how far the closed fingers reach ahead of the TCP along d) comes
+from the hand model for each yaw: it sets the start point and, for `execute_push_by`
+(a push commanded by the object's displacement), the endpoint. Execution feeds the
+interpolated joint waypoints as position-actuator targets (ctrl = q) and lets the objects
+settle.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -21,11 +27,25 @@ import numpy as np
 
 from perception.pose import Pose
 from perception.scene import SceneObject
-from robot.ik import IkOptions, IkSolver, arm_solver
-from robot.kinematics import robot_kinematics
+from robot.ik import IkOptions, arm_solver
 from robot.models.robot_data import SIDES, RobotName, Side, load_robot_data
-from robot.scene_world import RobotHandles, fingers_down_rotation, ik_spec, tcp_pose
+from robot.scene_world import (
+    RobotHandles,
+    finger_points_m,
+    fingers_down_rotation,
+    ik_spec,
+    tcp_pose,
+)
 from robot.settle import RestCriteria, settle
+from robot.skills.motion import (
+    MotionOptions,
+    best_path,
+    follow,
+    hold,
+    segment_m,
+    set_gripper,
+    track,
+)
 from robot.world import World
 
 
@@ -44,10 +64,19 @@ class PushOptions:
     pre_height_m: float = 0.12
     """Pre-pose and retreat height above the push line."""
     hand_half_width_m: float = 0.022
-    """Half width of the closed finger paddle (its leading face is this far from the TCP)."""
+    """Half width of ARMAR-6's closed finger paddle (its leading face is this far from the
+    TCP); the reference hand of `push_for_displacement` and `push_waypoints`."""
     tcp_height_above_support_m: float = 0.075
     """TCP height above the object's bottom for `push_for_displacement` (ARMAR-6 fingertips
     hang 6 cm below the TCP, so they clear the table by 1.5 cm)."""
+    fingertip_clearance_m: float = 0.015
+    """`execute_push_by`: the closed fingers' lowest point this far above the object's bottom."""
+    ik_limit_margin_rad: float = 0.05
+    first_waypoint_starts: int = 4
+    """IK solves for the pre-pose (from the start posture, then from random starts; each
+    solve makes two attempts), stopping at `paths_per_yaw` distinct solutions; the path
+    is tried from each of them."""
+    paths_per_yaw: int = 2
     yaw_samples: int = 5
     """Hand yaws linspace(-pi/2, pi/2, yaw_samples) relative to d."""
     waypoint_spacing_m: float = 0.02
@@ -79,6 +108,8 @@ class PushPlan:
     """Index of the endpoint e in the waypoints."""
     min_limit_distance_rad: float
     """Δq_min: the minimal distance to a joint limit over the trajectory."""
+    lead_m: float = PUSH.hand_half_width_m
+    """How far the closed fingers reach ahead of the TCP along d."""
 
 
 @dataclass(frozen=True)
@@ -111,53 +142,99 @@ def extent_along_m(obj: SceneObject, direction: np.ndarray) -> float:
 
 
 def push_for_displacement(
-    obj: SceneObject, direction, distance_m: float, options: PushOptions = PUSH
+    obj: SceneObject,
+    direction,
+    distance_m: float,
+    options: PushOptions = PUSH,
+    lead_m: float | None = None,
+    tcp_height_m: float | None = None,
 ) -> np.ndarray:
-    """Endpoint e that pushes `obj` by `distance_m` along `direction` (TCP height from options)."""
+    """Endpoint e that pushes `obj` by `distance_m` along `direction`.
+
+    The hand leads the TCP by `lead_m` along the direction (default: ARMAR-6's paddle,
+    `options.hand_half_width_m`); the TCP is `tcp_height_m` above the object's bottom
+    (default `options.tcp_height_above_support_m`).
+    """
     d = _unit_horizontal(direction)
+    lead = options.hand_half_width_m if lead_m is None else lead_m
     center = np.asarray(obj.pose.position_m, dtype=float)
     # at e the hand's leading face touches the object's rear face, moved by distance_m
-    end = center + d * (distance_m - extent_along_m(obj, -d) - options.hand_half_width_m)
-    end[2] = obj.bottom_z_m + options.tcp_height_above_support_m
+    end = center + d * (distance_m - extent_along_m(obj, -d) - lead)
+    end[2] = obj.bottom_z_m + (
+        options.tcp_height_above_support_m if tcp_height_m is None else tcp_height_m
+    )
     return end
 
 
+def push_tcp_height_m(robot: RobotName, options: PushOptions = PUSH) -> float:
+    """TCP height above the pushed object's bottom that keeps `robot`'s closed, fingers-down
+    fingers `fingertip_clearance_m` above it (ARMAR-6 0.075 m, ARMAR-III 0.085 m; the same
+    for every arm and yaw)."""
+    return max(
+        -float(np.min(finger_points_m(robot, side, fingers_down_rotation(robot, side, 0.0))[:, 2]))
+        for side in SIDES
+    ) + options.fingertip_clearance_m
+
+
 def push_waypoints(
-    obj: SceneObject, direction, end_m, options: PushOptions = PUSH
+    obj: SceneObject, direction, end_m, options: PushOptions = PUSH, lead_m: float | None = None
 ) -> tuple[np.ndarray, int]:
-    """TCP path pre -> start -> e -> start -> pre, shape (K, 3), and the index of e."""
+    """TCP path pre -> start -> e -> start -> pre, shape (K, 3), and the index of e.
+
+    At the start point the hand's leading face (`lead_m` ahead of the TCP, default
+    `options.hand_half_width_m`) is `options.approach_offset_m` before the object.
+    """
     d = _unit_horizontal(direction)
     end = np.asarray(end_m, dtype=float)
     center = np.asarray(obj.pose.position_m, dtype=float)
-    back = extent_along_m(obj, -d) + options.hand_half_width_m + options.approach_offset_m
+    lead = options.hand_half_width_m if lead_m is None else lead_m
+    back = extent_along_m(obj, -d) + lead + options.approach_offset_m
     start = end - d * float((end - center) @ d + back)  # on the push line through e
     pre = start + [0.0, 0.0, options.pre_height_m]
-
-    def segment(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        n = max(1, int(np.ceil(np.linalg.norm(b - a) / options.waypoint_spacing_m)))
-        return a + (b - a) * (np.arange(1, n + 1) / n)[:, None]
-
-    forward = np.vstack([pre[None], segment(pre, start), segment(start, end)])
-    path = np.vstack([forward, segment(end, start), segment(start, pre)])
+    spacing = options.waypoint_spacing_m
+    forward = np.vstack([pre[None], segment_m(pre, start, spacing), segment_m(start, end, spacing)])
+    path = np.vstack([forward, segment_m(end, start, spacing), segment_m(start, pre, spacing)])
     return path, len(forward) - 1
 
 
-def _solve_path(
-    solver: IkSolver, side: Side, path: np.ndarray, rotation: np.ndarray, options: PushOptions
-) -> np.ndarray | None:
-    """Full robot q at each waypoint, shape (K, nq), or None if IK fails or jumps."""
-    qs, q_prev = [], None
-    index = solver._full_index
-    for point in path:
-        result = solver.solve({side: tcp_pose(point, rotation)},
-                              q_init=None if q_prev is None else q_prev[index])
-        if not result.success:
-            return None
-        if q_prev is not None and np.abs(result.q - q_prev).max() > options.max_joint_step_rad:
-            return None
-        qs.append(result.q)
-        q_prev = result.q
-    return np.array(qs)
+EndFor = Callable[[Side, np.ndarray, float], np.ndarray]
+"""(arm, TCP rotation, lead [m]) -> endpoint e, shape (3,)."""
+
+
+def motion_options(options: PushOptions) -> MotionOptions:
+    return MotionOptions(
+        waypoint_spacing_m=options.waypoint_spacing_m,
+        max_joint_step_rad=options.max_joint_step_rad,
+        first_waypoint_starts=options.first_waypoint_starts,
+        first_waypoint_solutions=options.paths_per_yaw,
+        control_every_steps=options.control_every_steps,
+    )
+
+
+def _plan(
+    robot: RobotName, world: World, obj: SceneObject, d: np.ndarray, end_for: EndFor,
+    posture: dict[str, float], options: PushOptions,
+) -> PushPlan | None:
+    spec = ik_spec(world.scene, robot)
+    heading = float(np.arctan2(d[1], d[0]))
+    best: PushPlan | None = None
+    ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad)
+    motion = motion_options(options)
+    rng = np.random.default_rng(0)
+    for side in SIDES:
+        solver = arm_solver(robot, side, spec=spec, posture=posture, options=ik_options)
+        arm = load_robot_data(robot).arm_joints(side)
+        arm_adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
+        for yaw in np.linspace(-np.pi / 2, np.pi / 2, options.yaw_samples):
+            rotation = fingers_down_rotation(robot, side, heading + yaw)
+            lead = float(np.max(finger_points_m(robot, side, rotation) @ d))
+            path, end_index = push_waypoints(obj, d, end_for(side, rotation, lead), options, lead)
+            found = best_path(robot, solver, [{side: tcp_pose(p, rotation)} for p in path],
+                              rng, motion)
+            if found is not None and (best is None or found[1] > best.min_limit_distance_rad):
+                best = PushPlan(side, float(yaw), path, found[0][:, arm_adr], arm, end_index,
+                                found[1], lead)
+    return best
 
 
 def plan_push(
@@ -170,44 +247,38 @@ def plan_push(
     options: PushOptions = PUSH,
 ) -> PushPlan | None:
     """§5.2.3's arg max over arms and yaw samples of Δq_min; None if nothing is feasible."""
+    end = np.asarray(end_m, dtype=float)
+    return _plan(robot, world, obj, _unit_horizontal(direction), lambda *_: end, posture, options)
+
+
+def plan_push_by(
+    robot: RobotName,
+    world: World,
+    obj: SceneObject,
+    direction,
+    distance_m: float,
+    posture: dict[str, float],
+    options: PushOptions = PUSH,
+) -> PushPlan | None:
+    """As `plan_push`, with e chosen per arm and yaw so that `obj` moves `distance_m` along d.
+
+    The hand's lead and the TCP height (lowest finger corner `fingertip_clearance_m`
+    above the object's bottom) come from the hand model at each yaw.
+    """
     d = _unit_horizontal(direction)
-    path, end_index = push_waypoints(obj, d, end_m, options)
-    spec = ik_spec(world.scene, robot)
-    kinematics = robot_kinematics(robot)
-    heading = float(np.arctan2(d[1], d[0]))
-    best: PushPlan | None = None
-    ik_options = IkOptions(max_attempts=2)
-    for side in SIDES:
-        solver = arm_solver(robot, side, spec=spec, posture=posture, options=ik_options)
-        arm = load_robot_data(robot).arm_joints(side)
-        pin_adr = kinematics.qpos_indices(solver.full_model)
-        arm_in_pin = kinematics.index(arm)
-        arm_adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
-        for yaw in np.linspace(-np.pi / 2, np.pi / 2, options.yaw_samples):
-            rotation = fingers_down_rotation(robot, side, heading + yaw)
-            qs = _solve_path(solver, side, path, rotation, options)
-            if qs is None:
-                continue
-            margin = min(
-                float(np.min(kinematics.distance_to_limits(q[pin_adr])[arm_in_pin])) for q in qs
-            )
-            if best is None or margin > best.min_limit_distance_rad:
-                best = PushPlan(side, float(yaw), path, qs[:, arm_adr], arm, end_index, margin)
-    return best
 
+    def end_for(side: Side, rotation: np.ndarray, lead: float) -> np.ndarray:
+        points = finger_points_m(robot, side, rotation)
+        end = push_for_displacement(obj, d, distance_m, options, lead,
+                                    push_tcp_height_m(robot, options))
+        # the hand touches with its leading face (or edge, or corner): put its centre, not
+        # the TCP, on the line through the object's centre
+        leading = points[points @ d >= lead - 1e-3].mean(axis=0)
+        sideways = leading - (leading @ d) * d
+        sideways[2] = 0.0
+        return end - sideways
 
-def _track(
-    world: World, data: mujoco.MjData, handles: RobotHandles, names: tuple[str, ...],
-    q_from: np.ndarray, q_to: np.ndarray, duration_s: float, options: PushOptions,
-) -> None:
-    model = world.model
-    index = {n: i for i, n in enumerate(handles.joint_names)}
-    actuators = handles.actuator_ids[[index[n] for n in names]]
-    step_s = model.opt.timestep * options.control_every_steps
-    n = max(1, int(np.ceil(duration_s / step_s)))
-    for k in range(1, n + 1):
-        data.ctrl[actuators] = q_from + (q_to - q_from) * (k / n)
-        mujoco.mj_step(model, data, nstep=options.control_every_steps)
+    return _plan(robot, world, obj, d, end_for, posture, options)
 
 
 def execute_push(
@@ -221,33 +292,57 @@ def execute_push(
 ) -> PushOutcome:
     """Plan (§5.2.3) and execute a push of `object_name` in `data` (a robot world's data)."""
     handles = RobotHandles.from_model(world.model, robot)
-    scene = world.current_scene(data)
-    obj = scene.object(object_name)
-    posture = handles.posture(data)
-    plan = plan_push(robot, world, obj, direction, end_m, posture, options)
+    obj = world.current_scene(data).object(object_name)
+    plan = plan_push(robot, world, obj, direction, end_m, handles.posture(data), options)
+    return execute_push_plan(world, data, robot, plan, options)
+
+
+def execute_push_by(
+    world: World,
+    data: mujoco.MjData,
+    robot: RobotName,
+    object_name: str,
+    direction,
+    distance_m: float,
+    options: PushOptions = PUSH,
+) -> PushOutcome:
+    """Plan (`plan_push_by`) and execute a push that moves `object_name` by `distance_m`."""
+    handles = RobotHandles.from_model(world.model, robot)
+    obj = world.current_scene(data).object(object_name)
+    plan = plan_push_by(robot, world, obj, direction, distance_m, handles.posture(data), options)
+    return execute_push_plan(world, data, robot, plan, options)
+
+
+def execute_push_plan(
+    world: World,
+    data: mujoco.MjData,
+    robot: RobotName,
+    plan: PushPlan | None,
+    options: PushOptions = PUSH,
+) -> PushOutcome:
+    """Follow `plan` with the position actuators, return to the posture, let objects settle."""
+    handles = RobotHandles.from_model(world.model, robot)
     if plan is None:
         return PushOutcome(False, PushStatus.NO_TRAJECTORY, None, None, world.object_poses(data),
                            "no arm and hand yaw reach every waypoint")
-    data.ctrl[handles.gripper_actuators[plan.arm]] = options.gripper_closed_m
+    motion = motion_options(options)
+    set_gripper(data, handles, plan.arm, options.gripper_closed_m)
     index = {n: i for i, n in enumerate(handles.joint_names)}
-    q_now = handles.q(data)[[index[n] for n in plan.joint_names]]
-    q_home = q_now.copy()
-    _track(world, data, handles, plan.joint_names, q_now, plan.joint_waypoints[0],
-           options.move_time_s, options)
-    end_error = None
-    site = data.site(f"tcp_{plan.arm}")
-    for k in range(1, len(plan.waypoints_m)):
-        length = float(np.linalg.norm(plan.waypoints_m[k] - plan.waypoints_m[k - 1]))
-        _track(world, data, handles, plan.joint_names, plan.joint_waypoints[k - 1],
-               plan.joint_waypoints[k], length / options.speed_m_s, options)
-        if k == plan.end_index:
-            mujoco.mj_step(world.model, data, nstep=int(options.hold_s / world.model.opt.timestep))
-            end_error = float(np.linalg.norm(site.xpos - plan.waypoints_m[k]))
-    _track(world, data, handles, plan.joint_names, plan.joint_waypoints[-1], q_home,
-           options.move_time_s, options)
+    q_home = handles.q(data)[[index[n] for n in plan.joint_names]]
+    track(world, data, handles, plan.joint_names, q_home, plan.joint_waypoints[0],
+          options.move_time_s, motion)
+    e = plan.end_index
+    follow(world, data, handles, plan.joint_names, plan.joint_waypoints[:e + 1],
+           plan.waypoints_m[:e + 1], options.speed_m_s, motion)
+    hold(world, data, options.hold_s, motion)
+    end_error = float(np.linalg.norm(data.site(f"tcp_{plan.arm}").xpos - plan.waypoints_m[e]))
+    follow(world, data, handles, plan.joint_names, plan.joint_waypoints[e:],
+           plan.waypoints_m[e:], options.speed_m_s, motion)
+    track(world, data, handles, plan.joint_names, plan.joint_waypoints[-1], q_home,
+          options.move_time_s, motion)
     settle(world, data, RestCriteria(max_time_s=2.0))
     poses = world.object_poses(data)
-    if end_error is None or end_error > options.tracking_tolerance_m:
+    if end_error > options.tracking_tolerance_m:
         return PushOutcome(False, PushStatus.TRACKING_FAILED, plan.arm, plan.yaw_rad, poses,
                            f"TCP stopped {end_error} m from the endpoint", end_error)
     return PushOutcome(True, PushStatus.SUCCEEDED, plan.arm, plan.yaw_rad, poses,

@@ -4,22 +4,24 @@ import numpy as np
 import pytest
 
 from perception.scene import Scene
-from robot.scene_world import build_robot_world, new_robot_data
+from robot.scene_world import RobotHandles, build_robot_world, new_robot_data
 from robot.settle import settle
 from robot.skills.push import (
     PUSH,
     PushStatus,
     execute_push,
+    execute_push_by,
     extent_along_m,
+    plan_push,
     push_for_displacement,
     push_waypoints,
 )
 from tests.robot.scenes import TABLE, TABLE_TOP_Z_M, box
 
 
-def _cube_world():
-    scene = Scene(TABLE, (box("cube", (0.08, 0.08, 0.08), 0.6, 0.0, TABLE_TOP_Z_M, 0.2),))
-    world = build_robot_world(scene, "armar6")
+def _cube_world(robot: str = "armar6", x: float = 0.6, y: float = 0.0):
+    scene = Scene(TABLE, (box("cube", (0.08, 0.08, 0.08), x, y, TABLE_TOP_Z_M, 0.2),))
+    world = build_robot_world(scene, robot)
     data = new_robot_data(world)
     settle(world, data)
     return world, data
@@ -56,6 +58,29 @@ def test_armar6_pushes_a_cube_ten_cm(direction) -> None:
     moved = outcome.object_poses["cube"].position_m - before
     assert np.linalg.norm(moved - 0.10 * np.asarray(direction)) < 0.02, moved
     assert outcome.object_poses["cube"].position_m[2] == pytest.approx(before[2], abs=2e-3)
+
+
+@pytest.mark.parametrize("direction", [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0)])
+def test_armar3_pushes_a_cube_ten_cm(direction) -> None:
+    """Commanded by displacement: e from the chosen arm's and yaw's hand lead and height."""
+    world, data = _cube_world("armar3", 0.45, -0.15)
+    before = world.object_poses(data)["cube"].position_m.copy()
+    outcome = execute_push_by(world, data, "armar3", "cube", direction, 0.10)
+    assert outcome.success and outcome.status is PushStatus.SUCCEEDED, outcome.reason
+    moved = outcome.object_poses["cube"].position_m - before
+    assert np.linalg.norm(moved - 0.10 * np.asarray(direction)) < 0.02, moved
+    assert outcome.object_poses["cube"].position_m[2] == pytest.approx(before[2], abs=2e-3)
+
+
+def test_push_plan_keeps_off_the_joint_limits() -> None:
+    """Δq_min of the chosen trajectory is at least the IK's limit margin (was 0 on limits)."""
+    world, data = _cube_world()
+    obj = world.current_scene(data).object("cube")
+    posture = RobotHandles.from_model(world.model, "armar6").posture(data)
+    plan = plan_push("armar6", world, obj, (1, 0, 0),
+                     push_for_displacement(obj, (1, 0, 0), 0.10), posture)
+    assert plan is not None
+    assert plan.min_limit_distance_rad >= PUSH.ik_limit_margin_rad - 1e-3
 
 
 def test_unreachable_push_reports_no_trajectory() -> None:

@@ -6,9 +6,13 @@ import pytest
 
 from perception.scene import Scene
 from robot.ik import arm_solver
+from robot.models.hands import HAND_GEOMETRY
 from robot.scene_world import (
+    FINGERS_DOWN_AXES,
+    FINGERS_DOWN_TILT_RAD,
     START_KEY,
     RobotHandles,
+    arm_limit_distance_rad,
     build_robot_world,
     fingers_down_rotation,
     ik_spec,
@@ -52,12 +56,17 @@ def test_world_keeps_robot_and_world_names_and_holds_the_start_posture(robot: st
     assert model.key(START_KEY).ctrl.shape == (model.nu,)
 
 
-def test_armar6_start_posture_has_fingers_down_hands_above_the_table() -> None:
-    world = build_robot_world(two_stack(), "armar6")
+@pytest.mark.parametrize("robot", ["armar6", "armar3"])
+def test_start_posture_has_fingers_down_hands_above_the_table_off_the_limits(robot) -> None:
+    world = build_robot_world(two_stack(), robot)
     data = new_robot_data(world)
     for side, y in (("left", 0.30), ("right", -0.30)):
         site = data.site(f"tcp_{side}")
         np.testing.assert_allclose(site.xpos, [0.35, y, TABLE_TOP_Z_M + 0.20], atol=2e-3)
+        # the fingers-down hand of some heading, not the zero posture
+        down = site.xmat.reshape(3, 3) @ _tcp_axis(robot, side, "down")
+        assert down[2] < -0.7
+        assert arm_limit_distance_rad(robot, side, world.model, data.qpos) > 0.1
 
 
 def test_scene_object_named_like_a_robot_body_is_rejected() -> None:
@@ -81,6 +90,44 @@ def test_fingers_down_rotation_points_the_fingers_down_and_is_a_rotation() -> No
                                    atol=1e-12)
 
 
+def _tcp_axis(robot: str, side: str, which: str) -> np.ndarray:
+    """A FINGERS_DOWN_AXES palm axis expressed in the TCP frame."""
+    site = build_robot_world(two_stack(), robot).model.site(f"tcp_{side}")
+    palm_to_tcp = np.zeros(9)
+    mujoco.mju_quat2Mat(palm_to_tcp, site.quat)
+    down, heading = FINGERS_DOWN_AXES[robot]
+    return palm_to_tcp.reshape(3, 3).T @ np.array(down if which == "down" else heading)
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_armar3_hand_is_pitched_fingertips_forward_and_closes_horizontally(side) -> None:
+    tilt = FINGERS_DOWN_TILT_RAD["armar3"]
+    assert 0.5 < tilt < 0.9
+    model = build_robot_world(two_stack(), "armar3").model
+    site = model.site(f"tcp_{side}")
+    palm_to_tcp = np.zeros(9)
+    mujoco.mju_quat2Mat(palm_to_tcp, site.quat)
+    closing_in_tcp = palm_to_tcp.reshape(3, 3).T @ np.array(HAND_GEOMETRY["armar3"].closing_axis)
+    for heading in (-0.8, 0.0, 0.6):
+        rotation = fingers_down_rotation("armar3", side, heading)
+        np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-12)
+        forward = np.array([np.cos(heading), np.sin(heading), 0.0])
+        down = rotation @ _tcp_axis("armar3", side, "down")
+        expected = np.cos(tilt) * np.array([0.0, 0.0, -1.0]) + np.sin(tilt) * forward
+        np.testing.assert_allclose(down, expected, atol=1e-12)
+        assert abs((rotation @ closing_in_tcp)[2]) < 1e-12  # the fingers close horizontally
+
+
+def test_armar3_reaches_the_table_front_on_each_side() -> None:
+    """Fingertips 1.5 cm above the table, x 0.4-0.7 m, from its own side to the midline."""
+    scene = two_stack()
+    z = TABLE_TOP_Z_M + 0.085
+    right = np.array([[0.4, -0.25, z], [0.55, -0.1, z], [0.7, -0.2, z], [0.5, 0.0, z]])
+    left = right * [1, -1, 1]
+    assert reachable_mask(scene, "armar3", "right", right).all()
+    assert reachable_mask(scene, "armar3", "left", left).all()
+
+
 def test_armar6_reaches_the_table_front_with_both_hands() -> None:
     scene = two_stack()
     points = np.array([[x, y, TABLE_TOP_Z_M + 0.07] for x in (0.55, 0.65, 0.75)
@@ -92,4 +139,8 @@ def test_armar6_reaches_the_table_front_with_both_hands() -> None:
 
 def test_ik_spec_exposes_the_table_to_the_ik_collision_limit() -> None:
     solver = arm_solver("armar6", "left", spec=ik_spec(two_stack(), "armar6"))
-    assert len(solver.limits) == 2 and len(solver._collision_pairs()) == 2
+    pairs = solver._collision_pairs()
+    assert len(solver.limits) == 2 and len(pairs) == 3  # arms; hands-table; upper arm-table
+    table = solver.model.geom("table").id
+    upper_arm = {solver.model.body(solver.model.geom_bodyid[g]).name for g in pairs[2][0]}
+    assert pairs[2][1] == [table] and upper_arm == {"arm_t12_r0", "arm_t45_r0"}
