@@ -278,7 +278,52 @@ def _start_posture_cached(robot: RobotName, table) -> tuple[tuple[str, float], .
         model = solver.full_model
         for joint in load_robot_data(robot).arm_joints(side):
             posture[joint] = float(best[1][model.jnt_qposadr[model.joint(joint).id]])
+    posture.update(gaze_posture(robot, posture, np.array(
+        [table.center_xy_m[0] - GAZE_TARGET_BEFORE_TABLE_CENTRE_M, table.center_xy_m[1],
+         table.top_z_m])))
     return tuple(sorted(posture.items()))
+
+
+HEAD_CAMERA = "head_depth"
+GAZE_TARGET_BEFORE_TABLE_CENTRE_M = 0.15
+"""The head camera looks at the table top this far in front of the table's centre, where
+the scenarios put their objects (the robot's reach, x 0.3-0.9 m)."""
+
+
+def gaze_posture(
+    robot: RobotName, posture: dict[str, float], target_m: np.ndarray, steps: int = 41
+) -> dict[str, float]:
+    """Neck joint values that point the `head_depth` camera at `target_m`.
+
+    Coordinate search over each neck joint's range (three passes): the data gives the neck
+    axes in different local frames per robot, so no closed form serves both.
+    """
+    model = _robot_model(robot)
+    data = mujoco.MjData(model)
+    for name, value in posture.items():
+        data.qpos[model.joint(name).qposadr[0]] = value
+    camera = model.camera(HEAD_CAMERA).id
+    necks = [j for j in range(model.njnt) if "neck" in model.joint(j).name.lower()
+             and model.jnt_limited[j]]
+
+    def alignment() -> float:
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_camlight(model, data)
+        axes = data.cam_xmat[camera].reshape(3, 3)
+        direction = target_m - data.cam_xpos[camera]
+        # Look at the target first; among equally good gazes keep the image upright.
+        return float(-axes[:, 2] @ direction / np.linalg.norm(direction) + 0.2 * axes[2, 1])
+
+    for _ in range(3):
+        for joint in necks:
+            address = model.jnt_qposadr[joint]
+            candidates = np.linspace(*model.jnt_range[joint], steps)
+            scores = []
+            for value in candidates:
+                data.qpos[address] = value
+                scores.append(alignment())
+            data.qpos[address] = candidates[int(np.argmax(scores))]
+    return {model.joint(j).name: float(data.qpos[model.jnt_qposadr[j]]) for j in necks}
 
 
 def arm_limit_distance_rad(

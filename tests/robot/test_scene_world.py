@@ -144,3 +144,17 @@ def test_ik_spec_exposes_the_table_to_the_ik_collision_limit() -> None:
     table = solver.model.geom("table").id
     upper_arm = {solver.model.body(solver.model.geom_bodyid[g]).name for g in pairs[2][0]}
     assert pairs[2][1] == [table] and upper_arm == {"arm_t12_r0", "arm_t45_r0"}
+
+
+@pytest.mark.parametrize("robot", ["armar6", "armar3"])
+def test_head_camera_looks_down_at_the_table(robot: str) -> None:
+    from robot.scene_world import build_robot_world, new_robot_data
+    from tests.robot.scenes import two_stack
+
+    world = build_robot_world(two_stack(), robot)
+    data = new_robot_data(world)
+    camera = world.model.camera("head_depth").id
+    axes = data.cam_xmat[camera].reshape(3, 3)
+    view, up = -axes[:, 2], axes[:, 1]
+    assert view[0] > 0.3 and view[2] < -0.5  # forward and clearly down
+    assert abs(up[1]) < 0.1  # image not rolled
