@@ -20,6 +20,10 @@ COMMAND_MODULES = (
     "planner.commands.simulate",
     "planner.commands.datagen",
     "planner.commands.eval",
+    "planner.commands.perceive",
+    "planner.commands.train",
+    "planner.commands.predict",
+    "planner.commands.run",
 )
 
 EXIT_OK = 0

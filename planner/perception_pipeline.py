@@ -1,12 +1,16 @@
-"""Camera perception of a simulated world (thesis §3.2): depth image → oracle segmentation →
+"""Camera perception of a simulated world (thesis §3.2): depth image → segmentation →
 per-object points and normals → probabilistic primitive fitting → ProbabilisticObjects.
 
-Segmentation is the renderer's (oracle) object ids; the table is dropped.
+Segmentation is `oracle` (the renderer's object ids; the table is dropped) or `auto`
+(table plane removal, Euclidean clusters and the LCCP convexity split of
+`perception.segmentation`, no ground truth). Auto segments are named `segment_0`, ...
+(largest first); each is matched to the ground-truth object holding most of its points,
+for evaluation only.
 """
 
 import dataclasses
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import mujoco
@@ -16,18 +20,28 @@ from perception.depth_noise import noise_model
 from perception.errors import InputError
 from perception.fitting import (
     FitParameters,
+    FitResult,
     FittingWarning,
     ProbabilisticObject,
-    estimate_normals,
     fit_primitive,
 )
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
 from perception.scene import TABLE, Scene
-from robot.depth_camera import DepthImage, View, head_camera, render_depth
+from perception.segmentation import (
+    DEFAULT_SEGMENTATION_PARAMETERS,
+    Segmentation,
+    SegmentationParameters,
+    match_segments,
+    segment_cloud,
+)
+from perception.support.resting import RESTING, DepthView, RestingParameters, rest_hidden_bottoms
+from robot.depth_camera import BACKGROUND, DepthImage, PointCloud, View, head_camera, render_depth
 from robot.world import World
 
 MIN_POINTS = 50
 """Objects with fewer visible points are not fitted (skipped with a warning)."""
+
+SEGMENTATION_MODES = ("oracle", "auto")
 
 
 class PerceptionWarning(RuntimeWarning):
@@ -40,19 +54,99 @@ class Perception:
 
     image: DepthImage
     objects: MappingProxyType
-    """Object name → ProbabilisticObject, in scene order, for the objects that were fitted."""
+    """Object name (oracle) or segment name (auto) → ProbabilisticObject, for the objects
+    that were fitted: in scene order (oracle) or largest segment first (auto)."""
     skipped: tuple[str, ...]
     """Objects with fewer than `MIN_POINTS` points or no valid fit."""
+    segmentation: str = "oracle"
+    """How the cloud was segmented: `oracle` or `auto`."""
+    segments: Segmentation | None = None
+    """Auto mode: the segment of every point of `scene_cloud(image)`."""
+    matches: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    """Auto mode, for evaluation only: segment name → the ground-truth object holding most
+    of its points, or None (a segment of table or background)."""
+
+    def segment_points(self) -> dict[str, np.ndarray]:
+        """World points (K, 3) of every segment, fitted or skipped: the object's pixels
+        (oracle) or the segment's (auto)."""
+        if self.segmentation == "auto" and self.segments is not None:
+            cloud = scene_cloud(self.image)
+            return {name: cloud.points_m[self.segments.indices_of(k)]
+                    for k, name in enumerate(self.segments.names)}
+        cloud = self.image.point_cloud(keep_table=False)
+        return {name: cloud.of(name) for name in self.image.label_names if name != TABLE}
 
     def mean_scene(self, scene: Scene) -> Scene:
         """The scene with each perceived object replaced by its mean primitive and pose (most
-        probable type); objects not perceived are left out. Masses etc. stay the scene's."""
+        probable type); objects not perceived are left out. Masses etc. stay the scene's.
+        Auto mode uses the evaluation-only `matches` (the largest segment of each object)."""
+        perceived = dict(self.objects)
+        if self.segmentation == "auto":
+            perceived = {}
+            for name, fitted in self.objects.items():  # largest segments first
+                perceived.setdefault(self.matches.get(name), fitted)
         objects = []
         for obj in scene.objects:
-            if obj.name in self.objects:
-                primitive, pose = self.objects[obj.name].mean_primitive()
+            if obj.name in perceived:
+                primitive, pose = perceived[obj.name].mean_primitive()
                 objects.append(dataclasses.replace(obj, primitive=primitive, pose=pose))
         return Scene(scene.table, tuple(objects))
+
+
+def scene_cloud(image: DepthImage) -> PointCloud:
+    """Every pixel with a depth as a world-frame point, with its oracle label (`BACKGROUND`
+    for floor, robot, ...): what a real sensor gives, for auto segmentation."""
+    finite = np.isfinite(image.depth_m)
+    points = (image.depth_m[..., None] * image.intrinsics.rays())[finite]
+    world = points @ image.rotation.T + image.position_m
+    return PointCloud(world, image.labels[finite], image.label_names, image.position_m)
+
+
+def fit_segment_results(
+    segments: dict[str, np.ndarray],
+    viewpoint_m: np.ndarray,
+    rng: np.random.Generator,
+    parameters: FitParameters = DEFAULT_FIT_PARAMETERS,
+    min_points: int = MIN_POINTS,
+) -> tuple[dict[str, FitResult], tuple[str, ...]]:
+    """The RANSAC fit (every hypothesis kept) of every segment (name → points (K, 3)) with
+    at least `min_points` points, and the names skipped (each with a `PerceptionWarning`).
+    Normals come from `fit_primitive` (full-resolution neighbourhoods of the scored points)."""
+    results: dict[str, FitResult] = {}
+    skipped: list[str] = []
+    for name, points in segments.items():
+        if len(points) < min_points:
+            warnings.warn(f"{name}: {len(points)} points seen (< {min_points}); not perceived",
+                          PerceptionWarning, stacklevel=3)
+            skipped.append(name)
+            continue
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", FittingWarning)
+            try:
+                result = fit_primitive(points, rng=rng, parameters=parameters,
+                                       viewpoint_m=viewpoint_m)
+            except InputError as error:
+                warnings.warn(f"{name}: fitting failed ({error}); not perceived",
+                              PerceptionWarning, stacklevel=3)
+                skipped.append(name)
+                continue
+        for warning in caught:
+            warnings.warn(f"{name}: {warning.message}", PerceptionWarning, stacklevel=3)
+        results[name] = result
+    return results, tuple(skipped)
+
+
+def fit_segments(
+    segments: dict[str, np.ndarray],
+    viewpoint_m: np.ndarray,
+    rng: np.random.Generator,
+    parameters: FitParameters = DEFAULT_FIT_PARAMETERS,
+    min_points: int = MIN_POINTS,
+) -> tuple[dict[str, ProbabilisticObject], tuple[str, ...]]:
+    """ProbabilisticObject of every segment (name → points (K, 3)) with at least
+    `min_points` points, and the names skipped (each with a `PerceptionWarning`)."""
+    results, skipped = fit_segment_results(segments, viewpoint_m, rng, parameters, min_points)
+    return {name: result.object for name, result in results.items()}, skipped
 
 
 def fit_objects(
@@ -64,32 +158,36 @@ def fit_objects(
     """ProbabilisticObject of every labelled object with at least `min_points` points, and
     the names skipped (each with a `PerceptionWarning`)."""
     cloud = image.point_cloud(keep_table=False)
-    objects: dict[str, ProbabilisticObject] = {}
-    skipped: list[str] = []
-    for name in image.label_names:
-        if name == TABLE:
-            continue
-        points = cloud.of(name)
-        if len(points) < min_points:
-            warnings.warn(f"{name}: {len(points)} points seen (< {min_points}); not perceived",
-                          PerceptionWarning, stacklevel=2)
-            skipped.append(name)
-            continue
-        normals = estimate_normals(points, parameters.normal_neighbours, cloud.viewpoint_m)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", FittingWarning)
-            try:
-                result = fit_primitive(points, normals, rng=rng, parameters=parameters,
-                                       viewpoint_m=cloud.viewpoint_m)
-            except InputError as error:
-                warnings.warn(f"{name}: fitting failed ({error}); not perceived",
-                              PerceptionWarning, stacklevel=2)
-                skipped.append(name)
-                continue
-        for warning in caught:
-            warnings.warn(f"{name}: {warning.message}", PerceptionWarning, stacklevel=2)
-        objects[name] = result.object
-    return objects, tuple(skipped)
+    segments = {name: cloud.of(name) for name in image.label_names if name != TABLE}
+    return fit_segments(segments, cloud.viewpoint_m, rng, parameters, min_points)
+
+
+def auto_segments(
+    image: DepthImage,
+    rng: np.random.Generator,
+    parameters: SegmentationParameters = DEFAULT_SEGMENTATION_PARAMETERS,
+) -> tuple[PointCloud, Segmentation, dict[str, str | None]]:
+    """Auto segmentation of the image's `scene_cloud`, and each segment's majority
+    ground-truth object (evaluation only; None for table or background segments)."""
+    cloud = scene_cloud(image)
+    segmentation = segment_cloud(cloud.points_m, cloud.viewpoint_m, rng, parameters)
+    names = image.label_names
+    objects = np.array([i for i, name in enumerate(names) if name != TABLE], dtype=np.int64)
+    labels = np.where(cloud.labels == BACKGROUND, -1, cloud.labels)
+    majority = match_segments(segmentation.labels, labels, objects).majority()
+    matches = {segment: (names[objects[m]] if m >= 0 else None)
+               for segment, m in zip(segmentation.names, majority, strict=True)}
+    return cloud, segmentation, matches
+
+
+def rest_fits(objects: dict[str, ProbabilisticObject], world: World, image: DepthImage,
+              resting: RestingParameters | None = RESTING) -> dict[str, ProbabilisticObject]:
+    """The fits with hidden bottoms rested on the table or the fit below (support-aware
+    completion of single-view fits); unchanged when `resting` is None."""
+    if resting is None:
+        return objects
+    view = DepthView(image.depth_m, image.intrinsics.focal_px, image.position_m, image.rotation)
+    return rest_hidden_bottoms(objects, world.scene.table, view, resting)
 
 
 def perceive(
@@ -101,10 +199,27 @@ def perceive(
     parameters: FitParameters = DEFAULT_FIT_PARAMETERS,
     width_px: int = 640,
     height_px: int = 480,
+    segmentation: str = "oracle",
+    segmentation_parameters: SegmentationParameters = DEFAULT_SEGMENTATION_PARAMETERS,
+    resting: RestingParameters | None = RESTING,
 ) -> Perception:
     """Renders the world from `view` (default: the head camera) with the scenario's noise
-    mode (`none` | `kinect`) and fits every visible object."""
+    mode (`none` | `kinect`), segments it (`oracle` | `auto`) and fits every segment.
+    Fits whose bottom the camera could not see rest on the surface below
+    (`perception.support.resting`; `resting=None` keeps the raw fits)."""
+    if segmentation not in SEGMENTATION_MODES:
+        raise InputError(f"unknown segmentation {segmentation!r}; expected one of "
+                         f"{list(SEGMENTATION_MODES)}")
     view = head_camera(world) if view is None else view
     image = render_depth(world, data, view, width_px, height_px, noise_model(noise), rng)
-    objects, skipped = fit_objects(image, rng, parameters)
-    return Perception(image, MappingProxyType(objects), skipped)
+    if segmentation == "oracle":
+        objects, skipped = fit_objects(image, rng, parameters)
+        objects = rest_fits(objects, world, image, resting)
+        return Perception(image, MappingProxyType(objects), skipped)
+    cloud, segments, matches = auto_segments(image, rng, segmentation_parameters)
+    points = {name: cloud.points_m[segments.indices_of(k)]
+              for k, name in enumerate(segments.names)}
+    objects, skipped = fit_segments(points, cloud.viewpoint_m, rng, parameters)
+    objects = rest_fits(objects, world, image, resting)
+    return Perception(image, MappingProxyType(objects), skipped, "auto", segments,
+                      MappingProxyType(matches))

@@ -60,10 +60,9 @@ class BoxModel(PrimitiveModel):
         # Planes through nearby points tilt with the noise: keep sample points apart.
         points = cloud.points_m
         spread = 2.0 * np.sqrt(np.mean(np.sum((points - points.mean(axis=0)) ** 2, axis=1)))
-        apart = (
-            np.sum((points[:, None, :] - points[None, :, :]) ** 2, axis=2)
-            >= (parameters.min_sample_spread * spread) ** 2
-        )
+        squared = np.sum(points**2, axis=1)
+        distances_sq = squared[:, None] + squared[None, :] - 2.0 * points @ points.T  # (N, N)
+        apart = distances_sq >= (parameters.min_sample_spread * spread) ** 2
         same_face = (cosines >= same) & smooth & apart
         np.fill_diagonal(same_face, False)
         other_face = (cosines <= perpendicular) & smooth
@@ -99,8 +98,13 @@ class BoxModel(PrimitiveModel):
         n3 = np.cross(n1, n2)
         rotations = np.stack([n1, n2, n3], axis=2)  # normals as columns, det +1
 
+        rotations = np.where(valid[:, None, None], rotations, np.eye(3))
         projections = np.matmul(points, rotations)  # (H, N, 3)
         displacements = _histogram_modes(projections, parameters.histogram_bins)  # (H, 3)
+        if parameters.refine_hypotheses:
+            rotations, displacements = _refine(cloud, rotations, displacements, parameters)
+            projections = np.matmul(points, rotations)
+            n1, n2 = rotations[:, :, 0], rotations[:, :, 1]
         inliers = (
             np.abs(projections - displacements[:, None, :]) < parameters.inlier_threshold_m
         ).any(axis=2)
@@ -155,6 +159,59 @@ class BoxModel(PrimitiveModel):
         extents = np.maximum(state[6:9], min_size_m)
         box = Box(size_m=(float(extents[0]), float(extents[1]), float(extents[2])))
         return box, Pose(np.array(state[:3]), quat_wxyz_from_rotation(rotation))
+
+
+MIN_FACE_INLIERS = 10
+"""A face plane is refined only with at least this many inliers."""
+
+
+def _refine(
+    cloud: Cloud, rotations: np.ndarray, displacements: np.ndarray, parameters: FitParameters
+) -> tuple[np.ndarray, np.ndarray]:
+    """One least-squares step per hypothesis (LO-RANSAC, Chum et al. 2003): each face plane
+    is refitted to its inliers — points within δ of it whose normal is nearer its normal
+    than the other two — and the three normals are replaced by the nearest rotation
+    (weighted by inlier counts; faces with fewer than `MIN_FACE_INLIERS` carry no weight),
+    the displacements of faces with inliers by their mean projections. Rotations (H, 3, 3)
+    and displacements (H, 3) in, the refined ones out; hypotheses with fewer than two usable
+    faces, or fewer inliers after the step, keep theirs."""
+    points = cloud.points_m
+    projections = np.matmul(points, rotations)  # (H, N, 3)
+    alignment = np.abs(np.matmul(cloud.normals, rotations))  # (H, N, 3)
+    nearest = np.argmax(alignment, axis=2)
+    near = np.abs(projections - displacements[:, None, :]) < parameters.inlier_threshold_m
+    members = near & (nearest[:, :, None] == np.arange(3))  # (H, N, 3)
+    weights = members.astype(float)
+    counts = weights.sum(axis=1)  # (H, 3)
+    usable = counts >= MIN_FACE_INLIERS
+    safe = np.maximum(counts, 1.0)
+    by_face = np.swapaxes(weights, 1, 2)  # (H, 3, N)
+    means = np.matmul(by_face, points) / safe[:, :, None]  # (H, face, xyz)
+    outer = (points[:, :, None] * points[:, None, :]).reshape(-1, 9)
+    second = np.matmul(by_face, outer).reshape(*counts.shape, 3, 3) / safe[:, :, None, None]
+    scatter = second - means[:, :, :, None] * means[:, :, None, :]
+    _, vectors = np.linalg.eigh(np.where(usable[:, :, None, None], scatter, np.eye(3)))
+    normals = vectors[:, :, :, 0]  # (H, 3 faces, 3)
+    previous = np.swapaxes(rotations, 1, 2)  # (H, face, xyz)
+    normals *= np.where(np.einsum("hki,hki->hk", normals, previous) < 0.0, -1.0, 1.0)[:, :, None]
+    # Nearest rotation to the weighted normals: polar factor of sum_k w_k n_k e_k^T.
+    target = np.swapaxes(normals * (counts * usable)[:, :, None], 1, 2)  # columns w_k n_k
+    u, _, vt = np.linalg.svd(target)
+    sign = np.sign(np.linalg.det(np.matmul(u, vt)))
+    u[:, :, 2] *= sign[:, None]
+    refined = np.matmul(u, vt)
+    enough = usable.sum(axis=1) >= 2
+    refined = np.where(enough[:, None, None], refined, rotations)
+    offsets = np.einsum("hki,hik->hk", means, refined)  # mean projection on refined normals
+    # A face without inliers is not seen: its histogram displacement stays (it only
+    # bounds the extents of the faces that are seen).
+    refined_displacements = np.where(usable & enough[:, None], offsets, displacements)
+    # As in LO-RANSAC, the step is kept only where it does not lose inliers.
+    after = np.abs(np.matmul(points, refined) - refined_displacements[:, None, :])
+    worse = (after < parameters.inlier_threshold_m).any(axis=2).sum(axis=1) < near.any(
+        axis=2).sum(axis=1)
+    return (np.where(worse[:, None, None], rotations, refined),
+            np.where(worse[:, None], displacements, refined_displacements))
 
 
 def _histogram_modes(projections: np.ndarray, bins: int) -> np.ndarray:

@@ -27,7 +27,11 @@ class FitParameters:
     max_size_m: float = 1.0
     """Hypotheses with a radius, height or extent above this are discarded."""
     normal_neighbours: int = 16
-    """Neighbours for PCA normals when the caller gives none."""
+    """Least neighbours for PCA normals when the caller gives none."""
+    normal_radius_m: float = 0.01
+    """PCA normals (and the edge test's surface variation) of the scored points use every
+    point of the segment within this radius (if more than `normal_neighbours`): about
+    five times the depth noise of a structured-light sensor at 1 m."""
     guided_sampling: bool = True
     """Guide the draw of minimal sample sets: same-face and second-face points by their
     normals for boxes, pairs of clearly different normals for cylinders, the largest of
@@ -39,14 +43,26 @@ class FitParameters:
     """Guided sampling: angle range between the two normals of a cylinder sample."""
     edge_variation_ratio: float = 3.0
     """Guided sampling skips points whose PCA surface variation exceeds this multiple of
-    the segment's median (edges, where normals blend faces)."""
+    the segment's median (edges, where normals blend faces)..."""
+    min_edge_variation: float = 0.005
+    """...or, if larger, this (about 2 σ² / r² of 0.5 mm noise in 1 cm neighbourhoods):
+    on noise-free surfaces the median is near 0 and would flag every curved or narrow
+    patch as an edge."""
     min_sample_spread: float = 0.25
     """Guided sampling: same-face box sample points are at least this fraction of the
     segment's spread (twice its RMS distance to the centroid) apart."""
-    refine_cylinder: bool = True
-    """Refine each cylinder hypothesis once by least squares on its side inliers' normals
-    (a local-optimisation step); two-normal hypotheses are fragile under normal noise.
-    False keeps the thesis' minimal-sample hypothesis."""
+    refine_cylinder: bool = False
+    """Refine each cylinder hypothesis once by least squares on its side inliers (axis from
+    their normals, centre and radius from a circle fit of their positions, ends on the
+    cap points; a local-optimisation step kept only if it loses no side inliers)...
+    False (default) keeps the thesis' minimal-sample hypotheses."""
+    refine_hypotheses: bool = False
+    """...and each box and sphere hypothesis (box: each face plane on its own inliers,
+    then the nearest rotation; sphere: an algebraic fit), as LO-RANSAC (Chum et al. 2003).
+    Turn on both or neither: P(t) counts per-iteration wins, so refining one type only
+    biases the type decision. Refined hypotheses agree closely, so the Gaussians shrink
+    and stop looking normal (docs/benchmarks.md, "Perception evaluation"); False keeps
+    the spread of minimal-sample hypotheses that §3.2 turns into uncertainty."""
     min_size_m: float = 0.001
     """Sampled radii, heights and extents are clipped to at least this."""
 
@@ -64,6 +80,7 @@ class FitParameters:
             <= 100.0,
             "max_size_m": self.max_size_m > 0.0,
             "normal_neighbours": self.normal_neighbours >= 3,
+            "normal_radius_m": self.normal_radius_m >= 0.0,
             "same_face_angle_rad": 0.0 < self.same_face_angle_rad < radians(45.0),
             "cylinder_pair_angle_rad": 0.0
             <= self.cylinder_pair_angle_rad[0]
@@ -71,6 +88,7 @@ class FitParameters:
             <= radians(90.0),
             "min_size_m": self.min_size_m > 0.0,
             "edge_variation_ratio": self.edge_variation_ratio >= 1.0,
+            "min_edge_variation": 0.0 <= self.min_edge_variation < 1.0,
             "min_sample_spread": 0.0 <= self.min_sample_spread < 1.0,
         }
         bad = [name for name, ok in checks.items() if not ok]

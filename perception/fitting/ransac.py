@@ -17,7 +17,7 @@ from perception.errors import InputError
 from perception.fitting.base import Cloud, HypothesisSet, PrimitiveModel, weighted_mean_covariance
 from perception.fitting.box import BoxModel
 from perception.fitting.cylinder import CylinderModel
-from perception.fitting.normals import pca_normals
+from perception.fitting.normals import pca_normals_at
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS, FitParameters
 from perception.fitting.probabilistic_object import ProbabilisticObject, StateGaussian
 from perception.fitting.sphere import SphereModel
@@ -70,7 +70,8 @@ def prepare_cloud(
     viewpoint_m: np.ndarray | None = None,
 ) -> Cloud:
     """Validates a segment, drops non-finite rows (with a `FittingWarning`), subsamples
-    to `parameters.max_points` and estimates normals (on the subsample) when none are given."""
+    to `parameters.max_points` and estimates normals of the subsample (from the whole
+    segment, `pca_normals_at`) when none are given."""
     points = np.asarray(points_m, dtype=float)
     if points.ndim != 2 or points.shape[1] != 3:
         raise InputError(f"points must have shape (N, 3), got {points.shape}")
@@ -91,6 +92,7 @@ def prepare_cloud(
             stacklevel=3,
         )
     points = points[finite]
+    full = points
     if len(points) < parameters.min_points:
         raise InputError(
             f"segment has {len(points)} usable points; at least {parameters.min_points} needed"
@@ -101,13 +103,16 @@ def prepare_cloud(
         normals = None if normals is None else normals[finite][keep]
     elif normals is not None:
         normals = normals[finite]
-    estimated, variation = pca_normals(points, parameters.normal_neighbours, viewpoint_m)
+    # Normals and edge variation from full-resolution neighbourhoods of a metric radius.
+    estimated, variation = pca_normals_at(points, full, parameters.normal_neighbours,
+                                          parameters.normal_radius_m, viewpoint_m)
     if normals is None:
         normals = estimated
     else:
         normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     # Edge points: PCA variation well above the segment's typical (smooth-surface) level.
-    smooth = variation <= parameters.edge_variation_ratio * np.median(variation)
+    smooth = variation <= max(parameters.edge_variation_ratio * np.median(variation),
+                              parameters.min_edge_variation)
     return Cloud(points_m=points, normals=normals, smooth=smooth)
 
 

@@ -46,6 +46,8 @@ class SphereModel(PrimitiveModel):
         if valid.any():
             centres[valid] = np.linalg.solve(a[valid], b[valid][:, :, None])[:, :, 0]
         radii = np.linalg.norm(p[:, 0] - centres, axis=1)
+        if parameters.refine_hypotheses:
+            centres, radii = _refine(cloud.points_m, centres, radii, valid, parameters)
         valid &= (radii <= parameters.max_size_m) & (radii > 0.0)
         count = len(p)
         return HypothesisSet(
@@ -75,3 +77,47 @@ class SphereModel(PrimitiveModel):
     ) -> tuple[Primitive, Pose]:
         sphere = Sphere(radius_m=float(max(state[3], min_size_m)))
         return sphere, Pose(np.array(state[:3]), np.array([1.0, 0.0, 0.0, 0.0]))
+
+
+MIN_INLIERS = 10
+"""A sphere hypothesis is refined only with at least this many inliers."""
+
+
+def _refine(
+    points_m: np.ndarray, centres: np.ndarray, radii: np.ndarray, valid: np.ndarray,
+    parameters: FitParameters,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One algebraic least-squares sphere fit per hypothesis on its inliers (points within
+    δ of its surface; LO-RANSAC): |p - c|² = r² is linear in (c, r² - |c|²). Centres (H, 3)
+    and radii (H,) in, refined ones out; hypotheses with too few inliers, or fewer after the
+    step, keep theirs."""
+    squared = np.sum(points_m**2, axis=1)[None, :] - 2.0 * centres @ points_m.T
+    squared += np.sum(centres**2, axis=1)[:, None]
+    distances = np.abs(np.sqrt(np.maximum(squared, 0.0)) - radii[:, None])  # (H, N)
+    weights = (valid[:, None] & (distances < parameters.inlier_threshold_m)).astype(float)
+    count = weights.sum(axis=1)
+    origin = points_m.mean(axis=0)  # conditioning
+    q = points_m - origin
+    design = np.column_stack([2.0 * q, np.ones(len(q))])  # (N, 4)
+    target = np.sum(q**2, axis=1)  # (N,)
+    # einsum, not BLAS: small products, and threaded BLAS stalls on shared cores.
+    outer = (design[:, :, None] * design[:, None, :]).reshape(len(q), 16)
+    normal = np.einsum("hn,nm->hm", weights, outer).reshape(-1, 4, 4)  # (H, 4, 4)
+    rhs = np.einsum("hn,nm->hm", weights, design * target[:, None])  # (H, 4)
+    diagonal = np.prod(np.diagonal(normal, axis1=1, axis2=2), axis=1)
+    usable = (count >= MIN_INLIERS) & (np.abs(np.linalg.det(normal))
+                                       > 1e-9 * np.maximum(diagonal, 1e-300))
+    if not usable.any():
+        return centres, radii
+    solution = np.linalg.solve(normal[usable], rhs[usable][:, :, None])[:, :, 0]
+    refined_centres, refined_radii = centres.copy(), radii.copy()
+    refined_centres[usable] = origin + solution[:, :3]
+    refined_radii[usable] = np.sqrt(np.maximum(solution[:, 3] + np.sum(solution[:, :3] ** 2,
+                                                                       axis=1), 0.0))
+    # As in LO-RANSAC, the step is kept only where it does not lose inliers.
+    squared = np.sum(points_m**2, axis=1)[None, :] - 2.0 * refined_centres @ points_m.T
+    squared += np.sum(refined_centres**2, axis=1)[:, None]
+    after = np.abs(np.sqrt(np.maximum(squared, 0.0)) - refined_radii[:, None])
+    worse = (after < parameters.inlier_threshold_m).sum(axis=1) < count
+    refined_centres[worse], refined_radii[worse] = centres[worse], radii[worse]
+    return refined_centres, refined_radii

@@ -13,17 +13,21 @@ from perception.support.extraction import (
     support_from_samples,
 )
 from perception.support.polygon import support_area_ratio
+from perception.support.resting import RESTING, DepthView, RestingParameters, rest_hidden_bottoms
 from perception.support.samples import PosedPrimitive, SceneSamples
 from perception.support.strategy import DEFAULT_STRATEGY, ExtractionStrategy, VerticalPlanePolicy
 
 __all__ = [
     "DEFAULT_STRATEGY",
+    "RESTING",
     "BimanualNeed",
+    "DepthView",
     "ExtractionStrategy",
     "GaussianGeometry",
     "GeometryDistribution",
     "GeometryNoise",
     "PosedPrimitive",
+    "RestingParameters",
     "SceneSamples",
     "SecuredObject",
     "SupportEstimate",
@@ -34,6 +38,7 @@ __all__ = [
     "deterministic_support",
     "extract_support",
     "probabilistic_support",
+    "rest_hidden_bottoms",
     "safe_order",
     "support_area_ratio",
     "support_codes",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -135,5 +136,63 @@ def run_fitting(args: argparse.Namespace) -> int:
     return 0
 
 
+def _register_predict(benches) -> None:
+    parser = benches.add_parser(
+        "predict", help="batched GNN push prediction vs MuJoCo simulation of the same pushes",
+    )
+    parser.add_argument("--objects", type=int, default=5, help="boxes in the random scene")
+    parser.add_argument("--n", type=int, default=1000, help="candidate pushes predicted at once")
+    parser.add_argument("--simulate", type=int, default=100, metavar="M",
+                        help="the first M of the pushes are also simulated (per-push times)")
+    parser.add_argument("--repeats", type=int, default=7, help="timed prediction repeats")
+    parser.add_argument("--model", type=Path, default=None, metavar="PATH",
+                        help="weights (default: the shipped prediction/weights/push_gnn.pt)")
+    parser.add_argument("--config", default=None, metavar="NAME",
+                        help="time an untrained network of this architecture instead "
+                        "(a name from prediction/push_model.py CONFIGS, e.g. thesis)")
+    parser.add_argument("--chunk", type=int, default=128,
+                        help="graphs per forward pass (0: all at once)")
+    parser.add_argument("--dense", action="store_true", help="complete-graph dense layout")
+    parser.add_argument("--threads", type=int, default=1,
+                        help="torch CPU threads (default 1: on a CPU shared with other jobs, "
+                        "two threads that wait for each other stall)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=run_predict)
+
+
+def run_predict(args: argparse.Namespace) -> int:
+    from prediction.predictor import DEFAULT_WEIGHTS, benchmark_predict
+    from prediction.push_model import CONFIGS
+
+    for flag in ("objects", "n", "simulate", "repeats"):
+        if getattr(args, flag) < 1:
+            raise InputError(f"--{flag}: expected an integer >= 1, got {getattr(args, flag)}")
+    if args.threads is not None and args.threads < 1:
+        raise InputError(f"--threads: expected >= 1, got {args.threads}")
+    if args.config is not None and args.config not in CONFIGS:
+        raise InputError(f"--config: unknown {args.config!r}; expected one of {list(CONFIGS)}")
+    if args.chunk < 0:
+        raise InputError(f"--chunk: expected >= 0, got {args.chunk}")
+    result = benchmark_predict(args.model or DEFAULT_WEIGHTS, args.objects, args.n,
+                               min(args.simulate, args.n), args.repeats, args.seed, args.threads,
+                               args.config, args.chunk or None, args.dense)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"predict {args.n} pushes on one {args.objects}-object scene: median "
+              f"{1e3 * result['predict_s']:.0f} ms ({result['predict_ms_per_push']:.3f} ms/push, "
+              f"{result['threads']} threads; poses as arrays only "
+              f"{1e3 * result['predict_poses_s']:.0f} ms)\n"
+              f"simulate {result['simulated']} of them: median "
+              f"{result['simulate_ms_per_push']:.1f} ms/push with the world built per push "
+              f"(as `stacktamp simulate`), "
+              f"{result['simulate_reuse_ms_per_push']:.1f} ms/push reusing one world\n"
+              f"speed-up per push: {result['speedup']:.0f}x (vs world reuse "
+              f"{result['speedup_reuse']:.0f}x); {args.n} simulated pushes would take about "
+              f"{result['simulate_n_s_extrapolated']:.1f} s (extrapolated)")
+    return 0
+
+
 # Each entry registers one benchmark under `stacktamp bench`; add yours to this tuple.
-BENCHMARKS = (_register_ik, _register_support, _register_fitting)
+BENCHMARKS = (_register_ik, _register_support, _register_fitting, _register_predict)

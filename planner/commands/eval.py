@@ -4,7 +4,8 @@ import argparse
 import importlib
 
 # Each module defines `register_eval(kinds)`, adding its parser to `stacktamp eval`.
-EVAL_MODULES: tuple[str, ...] = ()
+EVAL_MODULES: tuple[str, ...] = ("planner.commands.eval_push", "planner.commands.eval_perception",
+                                 "planner.commands.eval_support")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

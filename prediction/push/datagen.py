@@ -27,6 +27,7 @@ class DatagenConfig:
     """Ranges of the random scenes and pushes (all uniform)."""
 
     max_objects: int = 5
+    min_objects: int = 1
     region_size_m: tuple[float, float] = (1.0, 1.0)
     region_center_m: tuple[float, float] = (0.75, 0.0)
     table_size_m: tuple[float, float, float] = (1.6, 1.6, 0.04)
@@ -56,7 +57,8 @@ def sample_scene(
 ) -> Scene:
     """A random non-overlapping arrangement of upright boxes (not yet settled)."""
     table = Table(config.table_size_m, config.table_top_z_m, config.region_center_m)
-    count = int(rng.integers(1, config.max_objects + 1)) if n_objects is None else n_objects
+    count = int(rng.integers(config.min_objects, config.max_objects + 1)) \
+        if n_objects is None else n_objects
     while True:
         objects: list[SceneObject] = []
         for i in range(count):

@@ -47,12 +47,32 @@ class DatasetSpec:
     scenes: int
     pushes_per_scene: int
     scenes_per_shard: int = 10
+    min_objects: int = DATAGEN.min_objects
+    max_objects: int = DATAGEN.max_objects
+    """Objects per scene, drawn uniformly from [min_objects, max_objects]."""
 
     def __post_init__(self) -> None:
-        for name in ("scenes", "pushes_per_scene", "scenes_per_shard"):
+        for name in ("scenes", "pushes_per_scene", "scenes_per_shard", "min_objects"):
             if getattr(self, name) < 1:
                 raise InputError(f"--{name.replace('_', '-')} must be at least 1, "
                                  f"got {getattr(self, name)}")
+        if self.max_objects < self.min_objects:
+            raise InputError(f"--objects: expected MIN-MAX with MIN <= MAX, got "
+                             f"{self.min_objects}-{self.max_objects}")
+
+    @property
+    def config(self) -> DatagenConfig:
+        """The scene sampler's parameters for this data set."""
+        return dataclasses.replace(DATAGEN, min_objects=self.min_objects,
+                                   max_objects=self.max_objects)
+
+    def manifest(self) -> dict:
+        """The manifest entries; object counts only where not the default (older sets)."""
+        entries = dataclasses.asdict(self)
+        for name in ("min_objects", "max_objects"):
+            if entries[name] == getattr(DATAGEN, name):
+                del entries[name]
+        return entries
 
     @property
     def n_shards(self) -> int:
@@ -79,10 +99,10 @@ def shard_path(out_dir: Path, shard: int) -> Path:
     return out_dir / f"push-{shard:05d}.h5"
 
 
-def _parameters() -> dict[str, str]:
+def _parameters(config: DatagenConfig = DATAGEN) -> dict[str, str]:
     return {name: json.dumps(dataclasses.asdict(value)) for name, value in (
         ("physics", PHYSICS), ("hand", ARMAR6_HAND), ("motion", PUSH_MOTION),
-        ("rest", PUSH_REST), ("scenes", DATAGEN))}
+        ("rest", PUSH_REST), ("scenes", config))}
 
 
 def _stack(records: list[PushRecord], max_objects: int) -> dict[str, np.ndarray]:
@@ -109,8 +129,9 @@ def _stack(records: list[PushRecord], max_objects: int) -> dict[str, np.ndarray]
 
 
 def write_shard(out_dir: Path, spec: DatasetSpec, shard: int,
-                config: DatagenConfig = DATAGEN) -> int:
+                config: DatagenConfig | None = None) -> int:
     """Generates shard `shard` and renames it into place; returns its number of pushes."""
+    config = spec.config if config is None else config
     scenes = spec.shard_scenes(shard)
     records = [record for index in scenes
                for record in scene_pushes(spec.seed, index, spec.pushes_per_scene, config)]
@@ -122,7 +143,8 @@ def write_shard(out_dir: Path, spec: DatasetSpec, shard: int,
         file.attrs.update({
             "format": FORMAT, "seed": spec.seed, "shard": shard, "scene_start": scenes.start,
             "scene_stop": scenes.stop, "pushes_per_scene": spec.pushes_per_scene,
-            "max_objects": config.max_objects, "code_version": code_version(), **_parameters(),
+            "max_objects": config.max_objects, "code_version": code_version(),
+            **_parameters(config),
         })
     os.replace(temporary, final)
     return len(records)
@@ -130,7 +152,7 @@ def write_shard(out_dir: Path, spec: DatasetSpec, shard: int,
 
 def _check_manifest(out_dir: Path, spec: DatasetSpec) -> None:
     manifest = out_dir / MANIFEST
-    wanted = {"format": FORMAT, **dataclasses.asdict(spec)}
+    wanted = {"format": FORMAT, **spec.manifest()}
     if manifest.exists():
         try:
             found = json.loads(manifest.read_text())

@@ -1,0 +1,216 @@
+"""Resting prior for single-view fits: an object whose bottom the camera could not see rests on
+the surface below it.
+
+Seen from one viewpoint, the lower part of an object is often hidden behind objects in front
+of it; a primitive fitted to the visible points then ends where the visible points end and
+floats above the table, and the contact that supports it is lost. Objects at rest are
+supported, so where the space between a fit's bottom and the highest surface below its
+footprint (the table top or another fit's top) is hidden from the camera, the fit is extended
+down to that surface: its top is kept and its bottom placed on the surface. Where the camera
+saw through that space (free space: the depth image shows a surface farther away, as under
+an overhanging plank), the fit is left as it is.
+
+The state Gaussian N(μ, Σ) is mapped by the affine map that keeps the top and sets the bottom
+(c_z' = (top + z_s) / 2, e' = top - z_s, with top = c_z + e / 2), plus a small variance of
+the bottom height: the result is again a Gaussian over the same state.
+"""
+
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from math import radians
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from perception.errors import InputError
+from perception.fitting import ProbabilisticObject, StateGaussian
+from perception.pose import Pose
+from perception.primitives import Primitive
+from perception.scene import Table
+
+
+@dataclass(frozen=True)
+class RestingParameters:
+    """When a fit counts as hidden-bottomed and how it is rested."""
+
+    min_gap_m: float = 0.005
+    """Fits whose bottom is closer than this to the surface below are left alone."""
+    min_overlap_fraction: float = 0.1
+    """Another fit is a surface below when its footprint covers at least this fraction of the
+    fit's footprint (neighbours side by side overlap by slivers only)."""
+    max_tilt_rad: float = radians(15.0)
+    """Only upright fits (vertical box axis, vertical cylinder axis) are extended."""
+    free_space_depth_m: float = 0.015
+    """A ray that ends this much farther than the extension's surface saw free space there."""
+    max_free_fraction: float = 0.2
+    """Extend only when at most this fraction of the extension's visible surface is free."""
+    bottom_std_m: float = 0.002
+    """Standard deviation of the bottom height after extension."""
+
+
+RESTING = RestingParameters()
+
+
+@dataclass(frozen=True)
+class DepthView:
+    """A depth image and its pinhole camera, in the camera convention of MuJoCo (looking along
+    the camera's -z, x right, y up; principal point at the image centre)."""
+
+    depth_m: np.ndarray
+    """(H, W) depth along the optical axis; NaN where nothing was measured."""
+    focal_px: float
+    position_m: np.ndarray
+    """(3,) camera position in the world."""
+    rotation: np.ndarray
+    """(3, 3) camera-to-world rotation."""
+
+    def __post_init__(self) -> None:
+        for name, shape in (("depth_m", None), ("position_m", (3,)), ("rotation", (3, 3))):
+            array = np.array(getattr(self, name), dtype=float)
+            if (shape is not None and array.shape != shape) or (shape is None and array.ndim != 2):
+                raise InputError(f"DepthView.{name}: expected shape {shape or '(H, W)'}, got "
+                                 f"{array.shape}")
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+
+    def observed_and_predicted(self, points_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Observed depth at each point's pixel and the point's own depth, (N,) each; NaN
+        observed depth for points outside the image or behind the camera."""
+        local = (np.asarray(points_m) - self.position_m) @ self.rotation
+        depth = -local[:, 2]
+        height, width = self.depth_m.shape
+        with np.errstate(divide="ignore", invalid="ignore"):
+            column = np.floor(width / 2 + self.focal_px * local[:, 0] / depth)
+            row = np.floor(height / 2 - self.focal_px * local[:, 1] / depth)
+        inside = (depth > 0) & (column >= 0) & (column < width) & (row >= 0) & (row < height)
+        observed = np.full(len(depth), np.nan)
+        observed[inside] = self.depth_m[row[inside].astype(int), column[inside].astype(int)]
+        return observed, depth
+
+
+def _vertical_index(gaussian: StateGaussian, parameters: RestingParameters) -> int | None:
+    """Index into the state of the vertical extent (box extent, cylinder height), if upright."""
+    if gaussian.shape == "box":
+        _, pose = gaussian.realize(gaussian.mean)
+        axis = int(np.argmax(np.abs(pose.rotation[2])))
+        upright = abs(pose.rotation[2, axis]) >= np.cos(parameters.max_tilt_rad)
+        return 6 + axis if upright else None
+    if gaussian.shape == "cylinder":
+        _, pose = gaussian.realize(gaussian.mean)
+        return 6 if abs(pose.rotation[2, 2]) >= np.cos(parameters.max_tilt_rad) else None
+    return None
+
+
+def _side_points(primitive: Primitive, pose: Pose, bottom_z_m: float,
+                 surface_z_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points (N, 3) and outward normals (N, 3) on the sides of the prism over the primitive's
+    footprint between `surface_z_m` and `bottom_z_m` (about every 2 cm, four heights)."""
+    footprint = primitive.footprint(pose)
+    ring = np.asarray(footprint.exterior.coords)[:-1]
+    centre = np.asarray(footprint.centroid.coords[0])
+    heights = surface_z_m + (bottom_z_m - surface_z_m) * np.array([0.15, 0.4, 0.65, 0.9])
+    points, normals = [], []
+    for a, b in zip(ring, np.roll(ring, -1, axis=0), strict=True):
+        edge = b - a
+        length = float(np.linalg.norm(edge))
+        if length < 1e-6:
+            continue
+        normal = np.array([edge[1], -edge[0]]) / length
+        if normal @ ((a + b) / 2 - centre) < 0:
+            normal = -normal
+        along = a + np.linspace(0.1, 0.9, max(2, int(np.ceil(length / 0.02))))[:, None] * edge
+        xy = np.repeat(along, len(heights), axis=0)
+        z = np.tile(heights, len(along))
+        points.append(np.column_stack([xy, z]))
+        normals.append(np.tile([normal[0], normal[1], 0.0], (len(z), 1)))
+    if not points:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    return np.vstack(points), np.vstack(normals)
+
+
+def _rested(gaussian: StateGaussian, index: int, surface_z: float,
+            parameters: RestingParameters) -> StateGaussian:
+    """The Gaussian mapped so its top stays and its bottom lies at `surface_z`: state entries
+    2 (c_z) and `index` (the vertical extent) of box (c, ω, e) and cylinder (c, θ, r, h)."""
+    dimension = len(gaussian.mean)
+    a = np.eye(dimension)
+    b = np.zeros(dimension)
+    a[2] = 0.0
+    a[2, 2], a[2, index], b[2] = 0.5, 0.25, 0.5 * surface_z
+    a[index] = 0.0
+    a[index, 2], a[index, index], b[index] = 1.0, 0.5, -surface_z
+    jitter = np.zeros(dimension)
+    jitter[2], jitter[index] = 0.5, -1.0
+    mean = a @ gaussian.mean + b
+    covariance = a @ gaussian.covariance @ a.T + parameters.bottom_std_m**2 * np.outer(jitter,
+                                                                                     jitter)
+    return replace(gaussian, mean=mean, covariance=covariance)
+
+
+def _surface_below(name: str, footprint: Polygon, own_top_m: float, table: Table,
+                   tops: Mapping[str, tuple[float, Polygon]],
+                   parameters: RestingParameters) -> float | None:
+    """Height of the highest surface under a fit: the table top, or the top of another fit
+    that is lower and covers enough of the footprint; None if there is nothing below."""
+    surfaces = [table.top_z_m] if table.top_polygon().intersects(footprint) else []
+    for other, (top_m, other_footprint) in tops.items():
+        if other == name or top_m >= own_top_m:
+            continue
+        overlap = shapely.intersection(footprint, other_footprint).area
+        if overlap >= parameters.min_overlap_fraction * footprint.area:
+            surfaces.append(top_m)
+    return max(surfaces) if surfaces else None
+
+
+def _rest_gaussian(name: str, gaussian: StateGaussian, table: Table,
+                   tops: Mapping[str, tuple[float, Polygon]], view: DepthView,
+                   parameters: RestingParameters) -> StateGaussian | None:
+    """The Gaussian rested on the surface below, or None where it stays as fitted (not
+    upright, already resting, nothing below, or free space seen under it)."""
+    index = _vertical_index(gaussian, parameters)
+    if index is None:
+        return None
+    primitive, pose = gaussian.realize(gaussian.mean)
+    footprint = primitive.footprint(pose)
+    half_height = primitive.half_height_m(pose.rotation)
+    bottom_m = float(pose.position_m[2] - half_height)
+    surface_m = _surface_below(name, footprint, bottom_m + 2 * half_height, table, tops,
+                               parameters)
+    if surface_m is None or bottom_m - surface_m < parameters.min_gap_m:
+        return None
+    points, normals = _side_points(primitive, pose, bottom_m, surface_m)
+    facing = np.einsum("ij,ij->i", normals, view.position_m - points) > 0.0
+    observed, predicted = view.observed_and_predicted(points[facing])
+    seen = np.isfinite(observed)
+    if not seen.any():
+        return None
+    free = observed[seen] > predicted[seen] + parameters.free_space_depth_m
+    if free.mean() > parameters.max_free_fraction:
+        return None
+    return _rested(gaussian, index, surface_m, parameters)
+
+
+def rest_hidden_bottoms(
+    objects: Mapping[str, ProbabilisticObject],
+    table: Table,
+    view: DepthView,
+    parameters: RestingParameters = RESTING,
+) -> dict[str, ProbabilisticObject]:
+    """The fits (name → ProbabilisticObject, same order) with every hidden bottom rested on
+    the surface below (see the module docstring); each primitive type's Gaussian is treated
+    on its own, the type probabilities are kept."""
+    tops = {}
+    for name, fitted in objects.items():
+        primitive, pose = fitted.mean_primitive()
+        tops[name] = (float(pose.position_m[2] + primitive.half_height_m(pose.rotation)),
+                      primitive.footprint(pose))
+    result: dict[str, ProbabilisticObject] = {}
+    for name, fitted in objects.items():
+        gaussians = dict(fitted.gaussians)
+        for shape, gaussian in fitted.gaussians.items():
+            rested = _rest_gaussian(name, gaussian, table, tops, view, parameters)
+            if rested is not None:
+                gaussians[shape] = rested
+        result[name] = ProbabilisticObject(fitted.type_probabilities, gaussians)
+    return result

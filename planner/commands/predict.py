@@ -1,0 +1,48 @@
+"""`stacktamp predict`: the push graph network's prediction for each push of a JSONL file."""
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from prediction.predictor import DEFAULT_WEIGHTS
+
+
+def run(args: argparse.Namespace) -> int:
+    from prediction.predictor import PushPredictor
+    from prediction.push.jsonl import read_pushes, result_line
+
+    cases = list(read_pushes(args.pushes))  # validate every line before predicting any
+    predictor = PushPredictor.load(args.model)
+    lines = []
+    for case in cases:
+        (after,) = predictor.predict(case.scene, [(case.action.direction, case.action.end_m)])
+        qpos = np.array([np.concatenate([o.pose.position_m, o.pose.quat_wxyz])
+                         for o in after.objects])
+        lines.append(result_line(case.scene, qpos))
+    text = "".join(line + "\n" for line in lines)
+    if args.output is None:
+        sys.stdout.write(text)
+    else:
+        args.output.write_text(text)
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "predict", help="predict pushes (JSONL) with the push graph network",
+        description=(
+            "Same input as `stacktamp simulate` (DESIGN §4: objects and a push {direction, "
+            "end} per line) and the same output lines {\"objects\": [{\"name\", \"pos\", "
+            "\"quat\"}]}, predicted by the action-centric graph network (thesis §4.1) "
+            "instead of simulated. Trained on upright boxes; cylinders and spheres are "
+            "treated as their bounding boxes."
+        ),
+    )
+    parser.add_argument("pushes", type=Path, metavar="PUSHES.jsonl", help="pushes, one per line")
+    parser.add_argument("--model", type=Path, default=DEFAULT_WEIGHTS, metavar="PATH",
+                        help="weights file (default: the shipped prediction/weights/push_gnn.pt)")
+    parser.add_argument("-o", "--output", type=Path, metavar="OUT.jsonl",
+                        help="write the results here instead of to standard output")
+    parser.set_defaults(func=run)

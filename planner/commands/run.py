@@ -1,0 +1,98 @@
+"""`stacktamp run`: the whole pipeline on a scenario (DESIGN §4), with a report."""
+
+import argparse
+import sys
+from pathlib import Path
+
+from perception.errors import InputError, StacktampError
+from planner.commands.common import add_scenario_argument, console, load
+from planner.effect_models import EFFECT_MODELS
+
+EXIT_SUCCESS = 0
+EXIT_FAILURE = 1
+
+
+def run(args: argparse.Namespace) -> int:
+    from planner.executive import RunOptions, run_scenario
+    from planner.report import write_report
+
+    options = RunOptions(seed=args.seed, effects=args.effects, model_path=args.model,
+                         samples_per_action=args.samples, executor=args.executor,
+                         time_limit_s=args.time_limit)
+    scenario = load(args)
+    out = console()
+    out.print(f"[bold]{scenario.name}[/bold]: {scenario.task.goal if scenario.task else '-'} "
+              f"({scenario.source_path.name}, seed "
+              f"{scenario.seed if args.seed is None else args.seed}, effects {args.effects})")
+    try:
+        result = run_scenario(scenario, options)
+    except (InputError, StacktampError, KeyboardInterrupt):
+        raise
+    except Exception as error:  # a bug: say so in one line instead of a traceback
+        print(f"stacktamp run: internal error ({type(error).__name__}: {error}); please "
+              "report it with the scenario and seed", file=sys.stderr)
+        return EXIT_FAILURE
+    for line in _summary(result):
+        out.print(line)
+    if args.out is not None:
+        files = write_report(result, args.out)
+        out.print(f"wrote {files.json_path} and {files.html_path} "
+                  f"({len(files.pictures)} pictures)")
+        for note in files.notes:
+            out.print(f"note: {note}")
+    return EXIT_SUCCESS if result.succeeded else EXIT_FAILURE
+
+
+def _summary(result) -> list[str]:
+    lines = []
+    for record in result.executions:
+        lines.append(f"push {record.step}: {record.action} by the {record.execution.executor}"
+                     f" — {record.verdict}")
+    colour = "green" if result.succeeded else "red"
+    lines.append(f"[{colour}]{result.status.value}[/{colour}]: {result.reason} "
+                 f"({result.time_s:.1f} s, {result.replans} replans after execution)")
+    return lines
+
+
+def _samples(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, found {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, found {value}")
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "run", help="perceive, plan, refine and execute a scenario's task in simulation",
+        description=(
+            "Builds the scenario's world with its robot and lets it settle, perceives it "
+            "(perception.mode), grounds the symbolic state, plans with pyperplan, chooses "
+            "each push by sampling candidates and predicting their effects (thesis Algorithm "
+            "6, with backtracking and replanning), executes the pushes with the robot's push "
+            "skill (or a floating hand where no arm reaches), perceives again and replans "
+            "when the effects do not hold. Exit status 0 when the goal holds in the simulated "
+            "world at the end, 1 when the run fails (the reason is printed), 2 on bad input."
+        ),
+    )
+    add_scenario_argument(parser, optional=True)
+    parser.add_argument("--seed", type=int, default=None,
+                        help="random seed (default: the scenario's seed)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder for report.json, report.html and the pictures")
+    parser.add_argument("--effects", choices=EFFECT_MODELS, default="simulated",
+                        help="effect model for refinement: MuJoCo physics (simulated, "
+                        "default) or the learned push predictor (learned)")
+    parser.add_argument("--model", type=Path, default=None,
+                        help="weights for --effects learned (default: the shipped ones)")
+    parser.add_argument("--samples", type=_samples, default=None,
+                        help="push candidates per action (default: the scenario's "
+                        "planner.samples_per_action)")
+    parser.add_argument("--executor", choices=("auto", "robot", "hand"), default="auto",
+                        help="who pushes: the robot's push skill where an arm reaches, else "
+                        "the floating hand (auto, default); the robot only; the hand only")
+    parser.add_argument("--time-limit", type=float, default=600.0, metavar="S",
+                        help="wall-clock limit of the run in seconds (default: 600)")
+    parser.set_defaults(func=run)

@@ -1,0 +1,161 @@
+"""`stacktamp train push`: trains the push graph network on a `datagen push` data set."""
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from perception.errors import InputError
+from planner.commands.common import console
+from prediction.predictor import DEFAULT_WEIGHTS
+
+
+def _object_range(text: str) -> tuple[int, int]:
+    low, _, high = text.partition("-")
+    try:
+        bounds = (int(low), int(high or low))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected MIN-MAX or N, got {text!r}") from None
+    if bounds[0] < 1 or bounds[1] < bounds[0]:
+        raise argparse.ArgumentTypeError(f"expected 1 <= MIN <= MAX, got {text!r}")
+    return bounds
+
+
+def run_push(args: argparse.Namespace) -> int:
+    import torch
+
+    from prediction.push_data import PushData
+    from prediction.push_model import CONFIGS
+    from prediction.push_plots import plot_history
+    from prediction.push_training import (
+        TrainConfig,
+        dataset_manifest,
+        evaluate,
+        save_weights,
+        today,
+        train,
+    )
+
+    if args.config not in CONFIGS:
+        raise InputError(f"--config: unknown {args.config!r}; expected one of {list(CONFIGS)}")
+    if args.threads is not None:
+        if args.threads < 1:
+            raise InputError(f"--threads: expected >= 1, got {args.threads}")
+        torch.set_num_threads(args.threads)
+    torch.set_flush_denormal(True)
+    config = TrainConfig(
+        data=str(args.data), model=CONFIGS[args.config], epochs=args.epochs, batch=args.batch,
+        lr=args.lr, seed=args.seed, patience=args.patience, objects=args.objects,
+        max_pushes=args.max_pushes, mirror=not args.no_mirror, huber_delta=args.huber,
+    )
+    checkpoint = args.checkpoint or args.out.with_name(args.out.name + ".ckpt")
+    out = console()
+    data = PushData.load(args.data, config.objects)
+    if checkpoint.exists():
+        out.print(f"resuming from {checkpoint}")
+    out.print(f"{len(data)} pushes from {args.data}; model {args.config}; checkpoints in "
+              f"{checkpoint}")
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("batches"), TimeElapsedColumn())
+    with Progress(*columns, console=out, disable=args.quiet, transient=True) as progress:
+        task = progress.add_task("epoch", total=None)
+
+        def on_batch(done: int, total: int) -> None:
+            progress.update(task, completed=done, total=total)
+
+        def on_epoch(record, improved: bool) -> None:
+            progress.update(task, description=f"epoch {record.epoch + 1}", completed=0)
+            out.print(f"epoch {record.epoch + 1:3d}  train {record.train_loss:.4f}  "
+                      f"val {record.val_loss:.4f}  val error {record.val_position_cm:.2f} cm "
+                      f"{record.val_orientation_deg:.2f}°  lr {record.lr:.1e}  "
+                      f"{record.elapsed_s / 60:.1f} min{'  *' if improved else ''}")
+
+        result = train(config, checkpoint, args.max_minutes, on_batch, on_epoch, data=data)
+    metrics = {
+        name: {"model": evaluate(result.model, data, index).summary(),
+               "no_motion": evaluate(None, data, index).summary()}
+        for name, index in result.splits.items()
+    }
+    best = result.history[result.best_epoch]
+    metadata = {
+        "date": today(), "command": "stacktamp " + " ".join(sys.argv[1:]),
+        "train_config": config.to_dict(), "config_name": args.config,
+        "dataset": dataset_manifest(args.data), "pushes": len(data),
+        "split_pushes": {name: len(index) for name, index in result.splits.items()},
+        "epochs": len(result.history), "best_epoch": result.best_epoch + 1,
+        "stopped": result.stopped, "train_minutes": best.elapsed_s / 60,
+        "total_train_minutes": result.history[-1].elapsed_s / 60,
+        "history": [vars(record) for record in result.history], "metrics": metrics,
+        "torch_threads": torch.get_num_threads(),
+    }
+    save_weights(args.out, result.model, metadata)
+    plot_history(result.history, args.out.with_name(args.out.stem + "_loss.png"),
+                 title=f"push GNN ({args.config}) on {len(data)} pushes")
+    if result.stopped == "time budget":
+        out.print(f"stopped after --max-minutes {args.max_minutes:g}; the weights are the best "
+                  f"so far; run the same command again to continue from {checkpoint}")
+    elif not args.keep_checkpoint:
+        os.remove(checkpoint)
+    out.print(f"weights: {args.out} (epoch {result.best_epoch + 1} of {len(result.history)}, "
+              f"{result.stopped}); loss curve: {args.out.stem}_loss.png")
+    for name, values in metrics.items():
+        m, b = values["model"], values["no_motion"]
+        out.print(f"{name:5s}  {m['position_cm_mean']:.2f} ± {m['position_cm_std']:.2f} cm  "
+                  f"{m['orientation_deg_mean']:.2f} ± {m['orientation_deg_std']:.2f}°   "
+                  f"(no motion {b['position_cm_mean']:.2f} cm, {b['orientation_deg_mean']:.2f}°)")
+    return 0
+
+
+def _register_push(kinds: argparse._SubParsersAction) -> None:
+    parser = kinds.add_parser(
+        "push", help="the push effect graph network (thesis §4.1.3)",
+        description=(
+            "Adam on the MSE of position and rotation, 70/20/10 split by scene, early "
+            "stopping on the validation loss, a checkpoint after every epoch (written "
+            "atomically; rerun the same command to continue an interrupted run), a loss "
+            "curve PNG next to the weights. On a CPU shared with other jobs use --threads 1: "
+            "two threads that wait for each other stall badly when a core is taken."
+        ),
+    )
+    parser.add_argument("--data", type=Path, required=True, metavar="DIR",
+                        help="a `stacktamp datagen push` folder")
+    parser.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS, metavar="PATH",
+                        help=f"weights file (default {DEFAULT_WEIGHTS.name} in prediction/weights)")
+    parser.add_argument("--config", default="default",
+                        help="model configuration (prediction/push_model.py CONFIGS): "
+                        "default | thesis | small | small-global-mean | small-mean")
+    parser.add_argument("--epochs", type=int, default=100, metavar="E")
+    parser.add_argument("--batch", type=int, default=256, metavar="B")
+    parser.add_argument("--lr", type=float, default=1e-3)
+    parser.add_argument("--seed", type=int, default=0, metavar="S")
+    parser.add_argument("--patience", type=int, default=8,
+                        help="early stopping: epochs without a better validation loss")
+    parser.add_argument("--objects", type=_object_range, default=None, metavar="MIN-MAX",
+                        help="train only on pushes in scenes of MIN-MAX objects")
+    parser.add_argument("--huber", type=float, default=None, metavar="DELTA",
+                        help="Huber loss with threshold DELTA (standardized units) instead of "
+                        "the thesis's MSE")
+    parser.add_argument("--no-mirror", action="store_true",
+                        help="no mirror augmentation (reflecting pushes across the push axis)")
+    parser.add_argument("--max-pushes", type=int, default=None, metavar="N",
+                        help="use only the first N pushes of each split (quick runs)")
+    parser.add_argument("--max-minutes", type=float, default=None, metavar="T",
+                        help="stop after the epoch that passes T minutes, write the best "
+                        "weights so far and keep the checkpoint (rerun to continue)")
+    parser.add_argument("--checkpoint", type=Path, default=None, metavar="PATH",
+                        help="checkpoint file (default: OUT.ckpt)")
+    parser.add_argument("--keep-checkpoint", action="store_true",
+                        help="keep the checkpoint after training finished")
+    parser.add_argument("--threads", type=int, default=None, metavar="N",
+                        help="torch CPU threads (default: torch's choice)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run_push)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("train", help="train prediction models",
+                                   description="Trains the learned prediction models.")
+    kinds = parser.add_subparsers(title="models", metavar="MODEL", required=True)
+    _register_push(kinds)

@@ -1,0 +1,647 @@
+"""The closed-loop executive of `stacktamp run` (issue 7, items 5 and 8).
+
+    result = run_scenario(load_scenario("scenarios/default.yaml"), RunOptions(seed=0))
+    result.status      # RunStatus.SUCCEEDED
+
+1. Build the scenario's world and let it settle: with the scenario's robot standing at the
+   origin when it can push (`executor` auto or robot), else the table and objects alone.
+2. Perceive: the true geometry (`perception.mode: ground_truth`) or the simulated depth
+   camera and probabilistic fitting (`camera`); P(SUPP) by Monte-Carlo either way.
+3. Ground the perceived scene, plan with the symbolic planner and refine the plan into
+   pushes with the effect model (`planner.refinement.plan_and_refine`: backtracking,
+   replanning with forbidden actions).
+4. Execute each push: with the robot's push skill (`robot.skills.push`, §5.2.3) when a
+   dry run of it in a world built from the perceived scene (robot, arm and all) reaches
+   the whole trajectory by IK and keeps the candidate valid (the arm may sweep other
+   objects along); else the next-best valid candidates are tried; when none passes, with
+   the floating hand of `planner.effect_models.ReachingPushSimulator`. Each action records
+   which and why.
+5. Perceive again. Stop with success when the goal holds in the simulated world. If the
+   action's effects hold in the perceived scene and the rest of the plan still applies,
+   go on (with the pushes already refined if the scene is where the prediction put it,
+   else refined again from the perceived scene); otherwise replan from what was seen, up
+   to `planner.max_replans` times ("execution diverged" after that).
+
+Every run stops: a wall-clock limit (`time_limit_s`) is checked between steps and inside
+refinement, and the planner's timeout is bounded by it.
+"""
+
+import dataclasses
+import time
+import warnings
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from perception.errors import InputError, StacktampError
+from perception.parameters import SUPPORT
+from perception.scene import Scene
+from perception.support import ExtractionStrategy, GaussianGeometry, probabilistic_support
+from perception.support_graph import SupportGraph
+from planner.effect_models import PADDLE_HAND, ReachingPushSimulator, effect_model
+from planner.grounding import EffectCheck, check_effects, ground_scene
+from planner.push_sampling import PushCandidate
+from planner.refinement import (
+    CandidateEvaluation,
+    RefinedAction,
+    RefinementConfig,
+    RefinementContext,
+    RefinementStatus,
+    TaskRefinement,
+    goal_holds,
+    judge_candidate,
+    plan_and_refine,
+    refine_plan,
+)
+from planner.scenario import Scenario
+from planner.sexpr import goal_atoms
+from planner.strips import progress
+from planner.symbolic import GroundAction
+from robot.settle import RestCriteria, settle
+from robot.world import World, build_world
+
+__all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
+           "RunOptions", "RunResult", "RunStatus", "run_scenario"]
+
+EXECUTORS = ("auto", "robot", "hand")
+REACH_X_M = {"armar6": (0.3, 0.9)}
+"""Where the robot's hands reach along x at push height (robot.scene_world's reach note);
+refinement rejects pushes outside it when the robot executes."""
+SUPPORT_STRATEGY = "a10n+spa"
+
+
+class RunStatus(Enum):
+    """How a run ended (STYLE.md: "refinement failed at action k", "execution diverged")."""
+
+    SUCCEEDED = "succeeded"
+    PLANNING_FAILED = "planning failed"
+    REFINEMENT_FAILED = "refinement failed"
+    UNSUPPORTED_ACTION = "unsupported action"
+    EXECUTION_DIVERGED = "execution diverged"
+    PERCEPTION_FAILED = "perception failed"
+    TIME_LIMIT = "time limit"
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    seed: int | None = None
+    """None: the scenario's seed."""
+    effects: str = "simulated"
+    """Effect model for refinement: simulated | learned."""
+    model_path: Path | None = None
+    samples_per_action: int | None = None
+    """None: the scenario's planner.samples_per_action."""
+    executor: str = "auto"
+    """auto: the robot's push skill where it reaches, else the floating hand; robot: the
+    robot only (a push it cannot reach fails the action); hand: the floating hand only."""
+    time_limit_s: float = 600.0
+    follow_tolerance_m: float = 0.02
+    """Pushes refined ahead are kept while every perceived object is this close to the
+    predicted pose (and turned less than `follow_tolerance_rad`)."""
+    follow_tolerance_rad: float = 0.17
+    robot_alternatives: int = 3
+    """Next-best valid candidates tried with the robot when it cannot reach the best."""
+
+    def __post_init__(self) -> None:
+        if self.executor not in EXECUTORS:
+            raise InputError(f"--executor: found {self.executor!r}, expected one of: "
+                             f"{', '.join(EXECUTORS)}")
+        if not self.time_limit_s > 0:
+            raise InputError(f"--time-limit: found {self.time_limit_s}, expected seconds > 0")
+        if self.samples_per_action is not None and self.samples_per_action < 1:
+            raise InputError(f"--samples: found {self.samples_per_action}, expected an "
+                             "integer >= 1")
+        if self.seed is not None and self.seed < 0:
+            raise InputError(f"--seed: found {self.seed}, expected an integer >= 0")
+
+
+GROUND_TRUTH_MODE = "ground_truth"
+
+
+@dataclass(frozen=True)
+class PerceptionRecord:
+    """What the robot saw at one moment."""
+
+    step: int
+    """Number of actions executed before."""
+    mode: str
+    scene: Scene = field(repr=False)
+    """The perceived scene (mean primitives; masses and friction as the scenario's)."""
+    support: SupportGraph = field(repr=False)
+    skipped: tuple[str, ...]
+    warnings: tuple[str, ...]
+    """Warnings of the pipeline, and the looks taken again after an implausible fit."""
+    time_s: float
+
+
+@dataclass(frozen=True)
+class PlanningRound:
+    """One round of planning and refinement, or of refining the rest of a plan again."""
+
+    kind: str
+    """"plan": symbolic planning and refinement (with its own replans); "re-refine": the
+    rest of the plan refined again from the perceived scene after a push."""
+    step: int
+    """Number of actions executed before."""
+    task: TaskRefinement
+
+
+@dataclass(frozen=True)
+class PushExecution:
+    """How one push was carried out."""
+
+    executor: str
+    """"robot" or "hand"."""
+    detail: str
+    """Arm, hand yaw and tracking, or why the floating hand was used."""
+    candidate: CandidateEvaluation
+    """The candidate executed (the chosen one, or the next-best the robot could do)."""
+    success: bool
+    time_s: float
+    dry_run: CandidateEvaluation | None = None
+    """The robot's push simulated in the perceived scene before executing it (robot only)."""
+    rejected: tuple[str, ...] = ()
+    """Candidates the robot could not do, and why."""
+
+    @property
+    def expected(self) -> Scene:
+        """Where the objects should end: the dry run's outcome, else the effect model's."""
+        return (self.dry_run or self.candidate).predicted
+
+
+@dataclass(frozen=True)
+class ExecutionRecord:
+    """One executed action and what followed."""
+
+    step: int
+    """1-based count of executed actions in the run."""
+    round: int
+    """Index of the planning round (`RunResult.rounds`) the action belongs to."""
+    plan_index: int
+    """Index of the action in its round's plan."""
+    action: GroundAction
+    refined: RefinedAction = field(repr=False)
+    execution: PushExecution
+    before: Scene = field(repr=False)
+    """The simulated (true) scene before the push."""
+    after: Scene = field(repr=False)
+    """The simulated scene after it."""
+    perception: PerceptionRecord = field(repr=False)
+    effects: EffectCheck
+    """The action's effects in the perceived scene after the push."""
+    goal_holds: bool
+    """In the simulated world."""
+    verdict: str
+    """What the executive did next, in plain language."""
+
+
+@dataclass(frozen=True)
+class RunResult:
+    status: RunStatus
+    reason: str
+    scenario: Scenario = field(repr=False)
+    seed: int
+    options: RunOptions
+    effects_model: str
+    samples_per_action: int
+    executor_note: str
+    """Which executor the run could use, and why."""
+    initial_scene: Scene = field(repr=False)
+    """The simulated scene after settling."""
+    final_scene: Scene = field(repr=False)
+    perceptions: tuple[PerceptionRecord, ...]
+    rounds: tuple[PlanningRound, ...]
+    """Planning and refinement rounds, in order."""
+    executions: tuple[ExecutionRecord, ...]
+    replans: int
+    """Replans after execution (refinement's own replans are in each round's task)."""
+    failed_at: int | None
+    """Plan action (0-based) that failed refinement or execution."""
+    time_s: float
+
+    @property
+    def succeeded(self) -> bool:
+        return self.status is RunStatus.SUCCEEDED
+
+
+class _Stop(Exception):
+    def __init__(self, status: RunStatus, reason: str, failed_at: int | None = None) -> None:
+        super().__init__(reason)
+        self.status, self.reason, self.failed_at = status, reason, failed_at
+
+
+class SimWorld:
+    """The simulated world the robot acts in, and a robot-less copy for the camera."""
+
+    def __init__(self, scenario: Scenario, executor: str) -> None:
+        self.scenario = scenario
+        self.robot: str | None = None
+        self.note = "floating hand only (--executor hand)"
+        world: World | None = None
+        if executor in ("auto", "robot"):
+            try:
+                from robot.scene_world import build_robot_world, new_robot_data
+
+                world = build_robot_world(scenario.scene, scenario.robot)
+                self.data = new_robot_data(world)
+                self.robot = scenario.robot
+                self.note = (f"{scenario.robot} push skill where an arm reaches the trajectory"
+                             + (", else the floating hand" if executor == "auto" else ""))
+            except (RuntimeError, ValueError, KeyError) as error:
+                if executor == "robot":
+                    raise StacktampError(f"cannot put {scenario.robot} in the world: "
+                                         f"{error}") from None
+                world = None
+                self.note = f"floating hand ({scenario.robot} could not be built: {error})"
+        if world is None:
+            world = build_world(scenario.scene)
+            self.data = world.new_data()
+        self.world = world
+        self.executor = executor
+        self.settle_result = settle(world, self.data)
+        self.camera_world = build_world(scenario.scene)
+        self.camera_data = self.camera_world.new_data()
+        self.sync_camera()
+
+    def scene(self) -> Scene:
+        return self.world.current_scene(self.data)
+
+    def sync_camera(self) -> None:
+        qpos = self.world.object_qpos(self.data)
+        addresses = self.camera_world.qpos_addresses[:, None] + np.arange(7)
+        self.camera_data.qpos[addresses] = qpos
+        self.camera_data.qvel[:] = 0.0
+        mujoco.mj_forward(self.camera_world.model, self.camera_data)
+
+    def set_object_qpos(self, qpos: np.ndarray) -> None:
+        self.data.qpos[self.world.qpos_addresses[:, None] + np.arange(7)] = qpos
+        self.data.qvel[self.world.qvel_addresses[:, None] + np.arange(6)] = 0.0
+        mujoco.mj_forward(self.world.model, self.data)
+
+    def push_with_hand(self, candidate: PushCandidate) -> str:
+        simulator = ReachingPushSimulator(self.scene(), hand=PADDLE_HAND)
+        outcome = simulator.push(candidate.push)
+        self.set_object_qpos(outcome.qpos_after)
+        settle(self.world, self.data, RestCriteria(max_time_s=1.0))
+        return "" if outcome.settled else "objects still moving when the push ended"
+
+    def push_with_robot(self, candidate: PushCandidate, perceived: Scene,
+                        world: World | None = None, data: mujoco.MjData | None = None):
+        """The robot's push skill for `candidate` (endpoint and height from the perceived
+        geometry), in this world or in `world`/`data` (a dry run)."""
+        from robot.skills.push import PUSH, execute_push
+
+        d = np.asarray(candidate.push.direction)
+        obj = perceived.object(candidate.moved)
+        end = np.asarray(candidate.push.end_m) - d * PUSH.hand_half_width_m
+        end[2] = obj.bottom_z_m + PUSH.tcp_height_above_support_m
+        return execute_push(world or self.world, self.data if data is None else data,
+                            self.robot, candidate.moved, d, end)
+
+    def dry_run(self, candidate: PushCandidate, perceived: Scene):
+        """The robot's push in a world built from the perceived scene (the robot's own model
+        of the table, arm and all): (skill outcome, resulting scene)."""
+        from robot.scene_world import build_robot_world, new_robot_data
+
+        world = build_robot_world(perceived, self.robot)
+        data = new_robot_data(world)
+        settle(world, data, RestCriteria(max_time_s=1.0))
+        outcome = self.push_with_robot(candidate, perceived, world, data)
+        return outcome, world.current_scene(data)
+
+
+def _implausible(scene: Scene, previous: Scene | None) -> list[str]:
+    """Perceived objects that cannot be right: reaching 2 cm into the table, tilted over
+    20°, or of another shape than the last time they were seen."""
+    names = []
+    for obj in scene.objects:
+        tilt = np.arccos(np.clip(abs(obj.pose.rotation[2, 2]), 0.0, 1.0))
+        bad = obj.bottom_z_m < scene.table.top_z_m - 0.02 or \
+            (obj.primitive.shape == "box" and tilt > 0.35)
+        if previous is not None and not bad:
+            seen = {o.name: o.primitive.shape for o in previous.objects}
+            bad = obj.name in seen and seen[obj.name] != obj.primitive.shape
+        if bad:
+            names.append(obj.name)
+    return names
+
+
+def _perceive_once(world: SimWorld, scenario: Scenario, rng: np.random.Generator):
+    """(perceived scene, geometry distributions, skipped) from one look."""
+    truth = world.scene()
+    if scenario.perception.mode == GROUND_TRUTH_MODE:
+        from planner.commands.support import GROUND_TRUTH_NOISE
+
+        distributions = {obj.name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
+                         for obj in truth.objects}
+        return truth, distributions, ()
+    from planner.perception_pipeline import perceive
+
+    world.sync_camera()
+    try:
+        perception = perceive(world.camera_world, world.camera_data, rng,
+                              scenario.perception.noise)
+    except (InputError, StacktampError):
+        raise
+    except Exception as error:  # rendering backends fail in many ways
+        raise _Stop(RunStatus.PERCEPTION_FAILED,
+                    f"the depth camera could not render ({type(error).__name__}: {error}); "
+                    "on a machine without a display set MUJOCO_GL=egl") from None
+    return perception.mean_scene(truth), dict(perception.objects), perception.skipped
+
+
+def _perceive(world: SimWorld, scenario: Scenario, rng: np.random.Generator, step: int,
+              previous: Scene | None, looks: int = 3) -> PerceptionRecord:
+    """Perceives the world; looks again (up to `looks` times in all) while a fitted object
+    is implausible (`_implausible`), keeping the look with the fewest such objects; an
+    object still implausible keeps its previous perception (it is probably occluded)."""
+    t0 = time.perf_counter()
+    notes: list[str] = []
+    with warnings.catch_warnings(record=True) as recorded:
+        warnings.simplefilter("always")
+        best = None
+        for look in range(looks):
+            scene, distributions, skipped = _perceive_once(world, scenario, rng)
+            bad = _implausible(scene, previous)
+            if best is None or len(bad) < len(best[3]):
+                best = (scene, distributions, skipped, bad)
+            if not bad:
+                break
+            notes.append(f"look {look + 1}: implausible fit of {', '.join(bad)}"
+                         + ("; looking again" if look + 1 < looks else ""))
+        scene, distributions, skipped, bad = best
+        if bad and previous is not None:
+            # object permanence: an object fitted wrongly in every look is most likely
+            # hidden behind another one; keep what was seen of it last time
+            from planner.commands.support import GROUND_TRUTH_NOISE
+
+            kept = {obj.name: obj for obj in previous.objects if obj.name in bad}
+            scene = Scene(scene.table, tuple(kept.get(obj.name, obj) for obj in scene.objects))
+            distributions = dict(distributions) | {
+                name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
+                for name, obj in kept.items()}
+            notes += [f"kept the last perception of {name} (implausible fits: probably "
+                      "occluded)" for name in kept]
+        estimate = probabilistic_support(
+            scene.table, distributions, rng, scenario.perception.support_samples,
+            ExtractionStrategy.from_name(SUPPORT_STRATEGY), SUPPORT,
+        )
+    notes += [str(w.message) for w in recorded]
+    return PerceptionRecord(step, scenario.perception.mode, scene, estimate.graph(),
+                            tuple(skipped), tuple(notes), time.perf_counter() - t0)
+
+
+def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
+    """Whether every observed object is where the prediction put it."""
+    for obj in observed.objects:
+        try:
+            expected = predicted.object(obj.name)
+        except KeyError:
+            return False
+        if np.linalg.norm(obj.pose.position_m[:2] - expected.pose.position_m[:2]) > \
+                options.follow_tolerance_m:
+            return False
+        relative = expected.pose.rotation.T @ obj.pose.rotation
+        angle = np.arccos(np.clip((np.trace(relative) - 1.0) / 2.0, -1.0, 1.0))
+        if angle > options.follow_tolerance_rad:
+            return False
+    return True
+
+
+class _Run:
+    """The state of one `run_scenario` call."""
+
+    def __init__(self, scenario: Scenario, options: RunOptions) -> None:
+        if scenario.task is None:
+            raise InputError(f"{scenario.source_path}: the scenario has no task; stacktamp run "
+                             "needs task.goal (e.g. (on-side large_box small_box right))")
+        if scenario.task.goal is None:
+            raise InputError(f"{scenario.source_path}: task.problem is not supported by "
+                             "stacktamp run; give the goal as task.goal")
+        self.t0 = time.monotonic()
+        self.deadline = self.t0 + options.time_limit_s
+        self.scenario, self.options = scenario, options
+        self.seed = scenario.seed if options.seed is None else options.seed
+        perception_seed, planning_seed = np.random.SeedSequence(self.seed).spawn(2)
+        self.perception_rng = np.random.default_rng(perception_seed)
+        self.planning_rng = np.random.default_rng(planning_seed)
+        samples = options.samples_per_action or scenario.planner.samples_per_action
+        effects = effect_model(options.effects, options.model_path)
+        self.world = SimWorld(scenario, options.executor)
+        reach = REACH_X_M.get(self.world.robot) if self.world.robot else None
+        self.config = RefinementConfig(samples_per_action=samples,
+                                       max_replans=scenario.planner.max_replans, reach_x_m=reach)
+        self.context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
+                                                effects, self.config, self.deadline)
+        self.initial = self.world.scene()
+        self.perceptions: list[PerceptionRecord] = []
+        self.rounds: list[PlanningRound] = []
+        self.executions: list[ExecutionRecord] = []
+        self.replans = 0
+
+    # --- steps --------------------------------------------------------------------------
+
+    def check_time(self, doing: str) -> None:
+        if time.monotonic() > self.deadline:
+            raise _Stop(RunStatus.TIME_LIMIT, f"the wall-clock limit of "
+                        f"{self.options.time_limit_s:g} s passed before {doing}")
+
+    def perceive(self, step: int) -> PerceptionRecord:
+        """Perceives the world after `step` executed actions."""
+        self.check_time("perceiving")
+        previous = self.perceptions[-1].scene if self.perceptions else None
+        record = _perceive(self.world, self.scenario, self.perception_rng, step, previous)
+        self.perceptions.append(record)
+        seen = {obj.name.lower() for obj in record.scene.objects}
+        known = {obj.name.lower() for obj in self.scenario.scene.objects}
+        missing = sorted({arg for atom in goal_atoms(self.context.goal) for arg in atom[1:]
+                          if arg in known and arg not in seen})
+        if missing:
+            raise _Stop(RunStatus.PERCEPTION_FAILED, f"the camera did not see "
+                        f"{', '.join(missing)}, which the goal names")
+        return record
+
+    def true_goal_holds(self) -> bool:
+        return goal_holds(self.context, self.world.scene())
+
+    def plan(self, perception: PerceptionRecord) -> TaskRefinement:
+        self.check_time("planning")
+        bans = self.rounds[-1].task.bans if self.rounds else ()
+        task = plan_and_refine(self.context, perception.scene, self.planning_rng,
+                               perception.support, bans)
+        self.rounds.append(PlanningRound("plan", len(self.executions), task))
+        if task.status is RefinementStatus.SOLVED:
+            return task
+        status = {
+            RefinementStatus.PLANNING_FAILED: RunStatus.PLANNING_FAILED,
+            RefinementStatus.REFINEMENT_FAILED: RunStatus.REFINEMENT_FAILED,
+            RefinementStatus.UNSUPPORTED_ACTION: RunStatus.UNSUPPORTED_ACTION,
+            RefinementStatus.TIME_LIMIT: RunStatus.TIME_LIMIT,
+        }[task.status]
+        reason = task.reason
+        if task.status is RefinementStatus.REFINEMENT_FAILED and task.failed_at is not None:
+            reason = (f"refinement failed at action {task.failed_at + 1} "
+                      f"{task.plan[task.failed_at]}: {task.reason}")
+        raise _Stop(status, reason, task.failed_at)
+
+    def execute(self, refined: RefinedAction, perceived: Scene, rest: tuple[GroundAction, ...],
+                support: SupportGraph) -> PushExecution:
+        """Pushes with the robot when a dry run of its push skill in the perceived scene
+        reaches and keeps the candidate valid (the chosen one, then the next-best); else
+        with the floating hand."""
+        self.check_time(f"executing {refined.action}")
+        t0 = time.perf_counter()
+        world = self.world
+        if world.robot is not None:
+            from robot.skills.push import PushStatus
+
+            attempt = refined.attempt
+            ranked = [attempt.evaluations[i] for i in attempt.ranked]
+            start = ranked.index(refined.chosen)
+            misses = []
+            for evaluation in ranked[start:start + 1 + self.options.robot_alternatives]:
+                number = f"#{evaluation.candidate.index}"
+                outcome, dry_scene = world.dry_run(evaluation.candidate, perceived)
+                if outcome.status is PushStatus.NO_TRAJECTORY:
+                    misses.append(f"{number}: no arm reaches the whole trajectory")
+                    continue
+                dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
+                                      refined.action, rest, self.context, support)
+                if not dry.valid:
+                    misses.append(f"{number}: in a dry run of the robot's push, "
+                                  f"{dry.detail}")
+                    continue
+                real = world.push_with_robot(evaluation.candidate, perceived)
+                which = ("the chosen candidate" if evaluation is refined.chosen else
+                         f"candidate {number}, the best the robot's dry runs kept valid")
+                detail = (f"{world.robot} {real.arm} arm, hand yaw "
+                          f"{np.degrees(real.yaw_rad or 0.0):.0f}° relative to the push, "
+                          f"{which}; {real.status.value}")
+                if not real.success:
+                    detail += f" ({real.reason})"
+                return PushExecution("robot", detail, evaluation, real.success,
+                                     time.perf_counter() - t0, dry, tuple(misses))
+            if self.options.executor == "robot":
+                raise _Stop(RunStatus.EXECUTION_DIVERGED,
+                            f"{world.robot} can do none of the valid pushes for "
+                            f"{refined.action}: {'; '.join(misses)}", refined.index)
+            note = f"floating hand: {world.robot} cannot do it ({'; '.join(misses)})"
+        else:
+            note = f"floating hand ({world.note})"
+            misses = []
+        warning = world.push_with_hand(refined.chosen.candidate)
+        return PushExecution("hand", note + (f"; {warning}" if warning else ""),
+                             refined.chosen, True, time.perf_counter() - t0, None,
+                             tuple(misses))
+
+    # --- the loop -----------------------------------------------------------------------
+
+    def run(self) -> RunResult:
+        try:
+            perception = self.perceive(0)
+            if self.true_goal_holds():
+                return self.result(RunStatus.SUCCEEDED, "the goal holds at the start")
+            while True:
+                task = self.plan(perception)
+                if not task.plan:
+                    if self.true_goal_holds():
+                        return self.result(RunStatus.SUCCEEDED, "the goal holds")
+                    raise _Stop(RunStatus.PERCEPTION_FAILED, "the perceived scene satisfies "
+                                "the goal but the simulated world does not")
+                outcome = self.follow(task, perception)
+                if outcome is not None:
+                    return outcome
+                self.replans += 1
+                if self.replans > self.config.max_replans:
+                    last = self.executions[-1]
+                    raise _Stop(RunStatus.EXECUTION_DIVERGED,
+                                f"execution diverged: after {last.action} {last.verdict}, and "
+                                f"the {self.config.max_replans} replans allowed are used up",
+                                last.plan_index)
+                perception = self.perceptions[-1]
+        except _Stop as stop:
+            return self.result(stop.status, stop.reason, stop.failed_at)
+
+    def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> RunResult | None:
+        """Executes the refined plan; a result when the run ends, None to replan."""
+        plan = list(task.plan)
+        refined = list(task.refinement.actions)
+        position = 0
+        perceived = perception.scene
+        while position < len(refined):
+            action = refined[position]
+            index = position
+            before = self.world.scene()
+            execution = self.execute(action, perceived, tuple(plan[index + 1:]),
+                                     perception.support)
+            after = self.world.scene()
+            perception = self.perceive(len(self.executions) + 1)
+            perceived = perception.scene
+            done = self.true_goal_holds()
+            check = check_effects(action.action, self.context.domain, perceived, None,
+                                  self.config.grounding)
+            rest = plan[index + 1:]
+            state = ground_scene(perceived, self.context.domain, perception.support,
+                                 self.config.grounding)
+            still = progress(self.context.domain, state.facts, rest, self.context.goal)
+            keep = False
+            if done:
+                verdict = "the goal holds in the simulated world: done"
+            elif check.adds_hold and still.valid:
+                keep = position + 1 < len(refined) and _close(execution.expected, perceived,
+                                                              self.options)
+                verdict = ("the effects hold and the scene is where the prediction put it: the "
+                           "next push stays as refined" if keep else
+                           "the effects hold but the scene differs from the prediction: the "
+                           "rest of the plan is refined again from what was seen")
+            else:
+                if not check.adds_hold:
+                    why = check.describe()
+                elif not rest:
+                    why = "the plan is done but the goal does not hold in the perceived scene"
+                else:
+                    why = f"the rest of the plan no longer applies ({', '.join(still.unmet)})"
+                verdict = f"{why}: replanning from what was seen"
+            self.executions.append(ExecutionRecord(
+                len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
+                action, execution, before, after, perception, check, done, verdict))
+            if done:
+                return self.result(RunStatus.SUCCEEDED, f"the goal {self.scenario.task.goal} "
+                                   f"holds after {len(self.executions)} pushes")
+            if not (check.adds_hold and still.valid):
+                return None
+            if keep:
+                position += 1
+                continue
+            if not rest:
+                return None
+            again = refine_plan(rest, perceived, self.context, self.planning_rng,
+                                perception.support)
+            task = dataclasses.replace(task, status=again.status, plan=tuple(rest),
+                                       refinement=again, episodes=(), reason=again.reason,
+                                       failed_at=again.failed_at, time_s=again.time_s)
+            self.rounds.append(PlanningRound("re-refine", len(self.executions), task))
+            if again.status is not RefinementStatus.SOLVED:
+                if again.status is RefinementStatus.TIME_LIMIT:
+                    raise _Stop(RunStatus.TIME_LIMIT, again.reason)
+                return None
+            plan, refined, position = list(rest), list(again.actions), 0
+        return None
+
+    def result(self, status: RunStatus, reason: str, failed_at: int | None = None
+               ) -> RunResult:
+        return RunResult(
+            status, reason, self.scenario, self.seed, self.options, self.context.effects.name,
+            self.config.samples_per_action, self.world.note, self.initial, self.world.scene(),
+            tuple(self.perceptions), tuple(self.rounds), tuple(self.executions), self.replans,
+            failed_at, time.monotonic() - self.t0,
+        )
+
+
+def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunResult:
+    """Runs the whole pipeline on `scenario` (see the module docstring). Bad input raises
+    `InputError`; every other outcome is a `RunResult`."""
+    return _Run(scenario, options).run()

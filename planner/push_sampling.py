@@ -1,0 +1,225 @@
+"""Sampling push parameters for a symbolic push action (thesis §5.2.1, Algorithm 6).
+
+A candidate is the thesis's a = (d, e): a horizontal direction d (a yaw angle) and the
+point e where the hand's front face stops (`prediction.push.PushAction`). The thesis
+samples e near the target's centre and d uniformly; here each candidate first draws where
+the pushed object should end up and aims the push there, with noise, so that far fewer
+samples are wasted:
+
+- ``(push-to-side ?tgt ?obj ?s)``: a goal point for tgt's centre, uniform in
+  region(obj, s); d is the yaw from tgt's centre to it plus Gaussian noise.
+- ``(make-side-free ?clr ?obj ?s)``: a yaw within ±90° of the direction from obj to
+  clr (away from obj) and a travel that takes clr's bounding box out of region(obj, s)
+  plus a random extra distance.
+
+Either way the travel t along d gives e = c + d (t - r) + l, where c is the object's
+centre, r its extent behind the centre along d (the hand meets its rear face) and l a
+small sideways offset. The hand's height is `push_height_m` above the object's bottom.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from perception.errors import InputError
+from perception.scene import Scene, SceneObject
+from planner.grounding import DEFAULT_GROUNDING, GroundingConfig, side_region
+from planner.symbolic import GroundAction
+from prediction.push import PushAction
+
+__all__ = ["PUSH_ACTIONS", "PushCandidate", "SamplingConfig", "UnsupportedAction",
+           "moved_object", "resample_around", "sample_candidates"]
+
+PUSH_ACTIONS = ("push-to-side", "make-side-free")
+"""Symbolic actions realized by one push of their first argument."""
+
+
+class UnsupportedAction(InputError):
+    """A plan action that no push realizes (lifting, securing, ...)."""
+
+
+@dataclass(frozen=True)
+class SamplingConfig:
+    yaw_noise_rad: float = 0.3
+    """Standard deviation of d around the aimed direction (push-to-side)."""
+    away_spread_rad: float = np.pi / 2
+    """make-side-free: d within ± this of the direction from obj to clr."""
+    lateral_fraction: float = 0.3
+    """e is offset sideways by up to this fraction of the object's half width."""
+    push_height_m: float = 0.05
+    """Hand frame (centre of the palm's front face) above the object's bottom."""
+    clear_extra_m: tuple[float, float] = (0.03, 0.12)
+    """make-side-free: travel past the point where clr's bounding box leaves the region."""
+    travel_range_m: tuple[float, float] = (0.01, 0.40)
+    """Travels outside this range are clipped into it."""
+    correction_gain: float = 1.0
+    """`resample_around`: the new aim is the old one plus this times (aim - predicted)."""
+    resample_yaw_rad: float = 0.08
+    resample_goal_m: float = 0.02
+
+    def __post_init__(self) -> None:
+        low, high = self.travel_range_m
+        if not 0 < low < high:
+            raise InputError(f"SamplingConfig.travel_range_m: found {self.travel_range_m}, "
+                             "expected 0 < low < high (m)")
+
+
+SAMPLING = SamplingConfig()
+
+
+@dataclass(frozen=True)
+class PushCandidate:
+    """One sampled parametrization of a push action."""
+
+    index: int
+    """Position in the sampled batch."""
+    moved: str
+    """Scene name of the object the hand pushes."""
+    push: PushAction
+    travel_m: float
+    """Planned displacement of the object along d."""
+    goal_xy_m: tuple[float, float]
+    """Where the sampler aimed the object's centre."""
+
+    @property
+    def yaw_rad(self) -> float:
+        return self.push.yaw_rad
+
+    def to_json(self) -> dict:
+        return {
+            "index": self.index, "moved": self.moved,
+            "direction": [round(float(v), 4) for v in self.push.direction],
+            "yaw_deg": round(float(np.degrees(self.yaw_rad)), 2),
+            "end_m": [round(float(v), 4) for v in self.push.end_m],
+            "travel_m": round(self.travel_m, 4),
+            "goal_xy_m": [round(float(v), 4) for v in self.goal_xy_m],
+        }
+
+
+def moved_object(action: GroundAction, scene_names: dict[str, str]) -> str:
+    """Scene name of the object a push action moves (its first argument)."""
+    if action.name not in PUSH_ACTIONS:
+        raise UnsupportedAction(
+            f"{action}: the executive realizes {', '.join(PUSH_ACTIONS)} by pushing; "
+            f"{action.name} is not supported yet"
+        )
+    return scene_names.get(action.args[0], action.args[0])
+
+
+def extent_behind_m(obj: SceneObject, direction_xy: np.ndarray) -> float:
+    """How far the object's footprint reaches behind its centre, against `direction_xy`."""
+    corners = np.asarray(obj.footprint().exterior.coords)[:, :2]
+    return float(np.max((corners - obj.pose.position_m[:2]) @ -direction_xy))
+
+
+def _width_m(obj: SceneObject, lateral_xy: np.ndarray) -> float:
+    corners = np.asarray(obj.footprint().exterior.coords)[:, :2]
+    return float(np.max(np.abs((corners - obj.pose.position_m[:2]) @ lateral_xy)))
+
+
+def _exit_travel_m(obj: SceneObject, region_bounds: tuple, direction_xy: np.ndarray) -> float:
+    """Travel along `direction_xy` after which obj's bounding box no longer meets the region."""
+    minx, miny, maxx, maxy = obj.footprint().bounds
+    rminx, rminy, rmaxx, rmaxy = region_bounds
+    needed = []
+    for low, high, rlow, rhigh, d in ((minx, maxx, rminx, rmaxx, direction_xy[0]),
+                                      (miny, maxy, rminy, rmaxy, direction_xy[1])):
+        if high <= rlow or low >= rhigh:
+            return 0.0  # already separated along this axis
+        if d > 1e-9:
+            needed.append((rhigh - low) / d)
+        elif d < -1e-9:
+            needed.append((high - rlow) / -d)
+    return min(needed) if needed else np.inf
+
+
+def _push(obj: SceneObject, yaw: float, travel: float, lateral: float,
+          config: SamplingConfig) -> PushAction:
+    d = np.array([np.cos(yaw), np.sin(yaw)])
+    side = np.array([-d[1], d[0]])
+    centre = obj.pose.position_m[:2]
+    end_xy = centre + d * (travel - extent_behind_m(obj, d)) + side * lateral
+    z = obj.bottom_z_m + config.push_height_m
+    return PushAction([d[0], d[1], 0.0], [end_xy[0], end_xy[1], z])
+
+
+def sample_candidates(
+    action: GroundAction,
+    scene: Scene,
+    scene_names: dict[str, str],
+    rng: np.random.Generator,
+    n: int,
+    grounding: GroundingConfig = DEFAULT_GROUNDING,
+    config: SamplingConfig = SAMPLING,
+) -> list[PushCandidate]:
+    """`n` push candidates for `action` (push-to-side or make-side-free) on `scene`."""
+    if n < 1:
+        raise InputError(f"samples per action: found {n}, expected an integer >= 1")
+    moved = moved_object(action, scene_names)
+    reference = scene_names.get(action.args[1], action.args[1])
+    side = action.args[2]
+    try:
+        obj, ref = scene.object(moved), scene.object(reference)
+    except KeyError as error:
+        raise InputError(f"{action}: {error.args[0]}") from None
+    region = side_region(ref, side, grounding)
+    centre = obj.pose.position_m[:2]
+    low, high = config.travel_range_m
+    candidates = []
+    for index in range(n):
+        if action.name == "push-to-side":
+            rminx, rminy, rmaxx, rmaxy = region.bounds
+            goal = rng.uniform([rminx, rminy], [rmaxx, rmaxy])
+            offset = goal - centre
+            yaw = float(np.arctan2(offset[1], offset[0]) + rng.normal(0.0, config.yaw_noise_rad))
+            travel = float(offset @ [np.cos(yaw), np.sin(yaw)])
+        else:
+            away = centre - ref.pose.position_m[:2]
+            base = float(np.arctan2(away[1], away[0]))
+            yaw = base + float(rng.uniform(-config.away_spread_rad, config.away_spread_rad))
+            d = np.array([np.cos(yaw), np.sin(yaw)])
+            exit_m = _exit_travel_m(obj, region.bounds, d)
+            travel = float(min(exit_m, high) + rng.uniform(*config.clear_extra_m))
+            goal = centre + d * travel
+        travel = float(np.clip(travel, low, high))
+        width = _width_m(obj, np.array([-np.sin(yaw), np.cos(yaw)]))
+        lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
+        candidates.append(PushCandidate(index, moved, _push(obj, yaw, travel, lateral, config),
+                                        travel, (float(goal[0]), float(goal[1]))))
+    return candidates
+
+
+def resample_around(
+    action: GroundAction,
+    scene: Scene,
+    scene_names: dict[str, str],
+    rng: np.random.Generator,
+    n: int,
+    near_misses: list[tuple[PushCandidate, np.ndarray]],
+    first_index: int,
+    config: SamplingConfig = SAMPLING,
+) -> list[PushCandidate]:
+    """`n` candidates around near misses: (candidate, predicted centre xy of the pushed
+    object). Each aims at its old aim corrected by the predicted error (aim + gain * (aim -
+    predicted), so a push that fell short aims further), with a little noise."""
+    if not near_misses:
+        return []
+    moved = moved_object(action, scene_names)
+    obj = scene.object(moved)
+    centre = obj.pose.position_m[:2]
+    low, high = config.travel_range_m
+    candidates = []
+    for k in range(n):
+        seed, predicted = near_misses[k % len(near_misses)]
+        aim = np.asarray(seed.goal_xy_m)
+        goal = aim + config.correction_gain * (aim - np.asarray(predicted)[:2])
+        goal = goal + rng.normal(0.0, config.resample_goal_m, size=2)
+        offset = goal - centre
+        yaw = float(np.arctan2(offset[1], offset[0]) + rng.normal(0.0, config.resample_yaw_rad))
+        travel = float(np.clip(offset @ [np.cos(yaw), np.sin(yaw)], low, high))
+        width = _width_m(obj, np.array([-np.sin(yaw), np.cos(yaw)]))
+        lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
+        candidates.append(PushCandidate(first_index + k, moved,
+                                        _push(obj, yaw, travel, lateral, config), travel,
+                                        (float(goal[0]), float(goal[1]))))
+    return candidates

@@ -1,0 +1,268 @@
+"""A small STRIPS reading of a PDDL domain: ground an action, test and apply it, progress a
+plan, evaluate a goal. The refinement and the executive use it to check, without a planner
+call, whether a (predicted or observed) state still lets the rest of a plan reach the goal.
+
+    domain = Domain.from_file("domains/push-planning.pddl")
+    operator = domain.operator(GroundAction("push-to-side", ("large_box", "small_box", "right")))
+    operator.applicable(facts), operator.apply(facts)
+
+Facts are atoms, tuples of lower-case names: ``("on-side", "large_box", "small_box", "right")``.
+Preconditions and goals may use ``and``, ``or``, ``not``, ``imply`` and ``=``; effects are
+conjunctions of literals (PDDL's delete-before-add). That covers every shipped domain; a
+domain with quantifiers or conditional effects is rejected with an `InputError` naming it.
+"""
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+from perception.errors import InputError
+from planner.sexpr import SExpr, SExprError, parse_sexpr, render
+from planner.symbolic import GroundAction
+
+__all__ = ["Atom", "ActionSchema", "Domain", "GroundOperator", "Progression", "evaluate",
+           "format_atom", "parse_atom", "progress"]
+
+Atom = tuple[str, ...]
+"""A ground atom: predicate name, then its arguments, all lower case."""
+
+
+def format_atom(atom: Atom) -> str:
+    return "(" + " ".join(atom) + ")"
+
+
+def parse_atom(text: str) -> Atom:
+    """``"(free small_box right)"`` -> ``("free", "small_box", "right")``."""
+    expr = parse_sexpr(text)
+    if not isinstance(expr, list) or not expr or any(not isinstance(e, str) for e in expr):
+        raise InputError(f"expected a ground atom such as (free a right), found {text!r}")
+    return tuple(expr)
+
+
+def _substitute(expr: SExpr, binding: Mapping[str, str]) -> SExpr:
+    if isinstance(expr, str):
+        return binding.get(expr, expr)
+    return [_substitute(part, binding) for part in expr]
+
+
+def evaluate(formula: SExpr, facts: frozenset[Atom] | set[Atom]) -> bool:
+    """Truth of a ground formula (and, or, not, imply, =, atoms) under the closed world."""
+    if isinstance(formula, str) or not formula:
+        raise InputError(f"expected a formula, found {render(formula) if formula else '()'}")
+    head = formula[0]
+    if head == "and":
+        return all(evaluate(part, facts) for part in formula[1:])
+    if head == "or":
+        return any(evaluate(part, facts) for part in formula[1:])
+    if head == "not":
+        return not evaluate(formula[1], facts)
+    if head == "imply":
+        return (not evaluate(formula[1], facts)) or evaluate(formula[2], facts)
+    if head == "=":
+        return formula[1] == formula[2]
+    if head in ("exists", "forall", "when"):
+        raise InputError(f"{head} is not supported in the executive's formulas: {render(formula)}")
+    if any(not isinstance(part, str) for part in formula):
+        raise InputError(f"expected (predicate argument ...), found {render(formula)}")
+    return tuple(formula) in facts
+
+
+def _effect_literals(effect: SExpr, origin: str) -> tuple[tuple[SExpr, ...], tuple[SExpr, ...]]:
+    """(add atoms, delete atoms) of a conjunctive effect, still with variables."""
+    if isinstance(effect, str) or not effect:
+        raise InputError(f"{origin}: expected an effect formula, found {effect!r}")
+    if effect[0] == "and":
+        adds: list[SExpr] = []
+        deletes: list[SExpr] = []
+        for part in effect[1:]:
+            a, d = _effect_literals(part, origin)
+            adds += a
+            deletes += d
+        return tuple(adds), tuple(deletes)
+    if effect[0] == "not":
+        return (), (effect[1],)
+    if effect[0] in ("forall", "when", "increase", "decrease", "assign"):
+        raise InputError(f"{origin}: effect {render(effect)} is not STRIPS; the executive "
+                         "handles conjunctions of literals only")
+    return (effect,), ()
+
+
+def _parameters(declaration: list[SExpr]) -> tuple[tuple[str, str], ...]:
+    """``[?a, -, movable, ?b, ?c, -, item]`` -> ((?a, movable), (?b, item), (?c, item))."""
+    result: list[tuple[str, str]] = []
+    pending: list[str] = []
+    index = 0
+    while index < len(declaration):
+        token = declaration[index]
+        if token == "-":
+            type_name = str(declaration[index + 1])
+            result += [(name, type_name) for name in pending]
+            pending = []
+            index += 2
+            continue
+        pending.append(str(token))
+        index += 1
+    return tuple(result + [(name, "object") for name in pending])
+
+
+@dataclass(frozen=True)
+class GroundOperator:
+    """An action with its arguments substituted."""
+
+    action: GroundAction
+    precondition: SExpr
+    add: frozenset[Atom]
+    delete: frozenset[Atom]
+
+    def applicable(self, facts: frozenset[Atom]) -> bool:
+        return evaluate(self.precondition, facts)
+
+    def apply(self, facts: frozenset[Atom]) -> frozenset[Atom]:
+        """Successor state: deletes first, then adds (PDDL semantics)."""
+        return (facts - self.delete) | self.add
+
+    def unmet_preconditions(self, facts: frozenset[Atom]) -> tuple[str, ...]:
+        """The top-level conjuncts of the precondition that are false, as PDDL text."""
+        parts = self.precondition[1:] if self.precondition[0] == "and" else [self.precondition]
+        return tuple(render(part) for part in parts if not evaluate(part, facts))
+
+
+@dataclass(frozen=True)
+class ActionSchema:
+    name: str
+    parameters: tuple[tuple[str, str], ...]
+    """(variable, type) pairs, e.g. (("?tgt", "movable"), ...)."""
+    precondition: SExpr
+    add: tuple[SExpr, ...]
+    delete: tuple[SExpr, ...]
+
+    def ground(self, args: Sequence[str]) -> GroundOperator:
+        if len(args) != len(self.parameters):
+            raise InputError(f"action {self.name} takes {len(self.parameters)} arguments "
+                             f"({' '.join(v for v, _ in self.parameters)}), got {list(args)}")
+        binding = {var: arg.lower() for (var, _), arg in zip(self.parameters, args, strict=True)}
+        return GroundOperator(
+            action=GroundAction(self.name, tuple(a.lower() for a in args)),
+            precondition=_substitute(self.precondition, binding),
+            add=frozenset(tuple(_substitute(atom, binding)) for atom in self.add),
+            delete=frozenset(tuple(_substitute(atom, binding)) for atom in self.delete),
+        )
+
+
+@dataclass(frozen=True)
+class Domain:
+    """The parts of a PDDL domain the executive needs, and its text."""
+
+    name: str
+    text: str
+    origin: str
+    predicates: Mapping[str, int]
+    """Predicate name -> arity."""
+    predicate_types: Mapping[str, tuple[str, ...]]
+    """Predicate name -> the type of each parameter."""
+    types: Mapping[str, str]
+    """Type -> its parent type (``object`` at the top)."""
+    constants: Mapping[str, str]
+    """Constant name -> type (e.g. the sides of push-planning)."""
+    actions: Mapping[str, ActionSchema]
+    parsed: SExpr = field(repr=False, default=())
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> "Domain":
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8-sig")
+        except OSError as error:
+            raise InputError(f"{path}: cannot read the PDDL domain ({error})") from None
+        return cls.from_text(text, str(path))
+
+    @classmethod
+    def from_text(cls, text: str, origin: str) -> "Domain":
+        try:
+            parsed = parse_sexpr(text)
+        except SExprError as error:
+            raise InputError(f"{origin}: not a PDDL domain ({error})") from None
+        if not isinstance(parsed, list) or len(parsed) < 2 or parsed[0] != "define":
+            raise InputError(f"{origin}: expected (define (domain NAME) ...)")
+        name = str(parsed[1][1]) if isinstance(parsed[1], list) and len(parsed[1]) > 1 else "?"
+        predicates: dict[str, int] = {}
+        predicate_types: dict[str, tuple[str, ...]] = {}
+        types: dict[str, str] = {}
+        constants: dict[str, str] = {}
+        actions: dict[str, ActionSchema] = {}
+        for section in parsed[2:]:
+            if not isinstance(section, list) or not section:
+                continue
+            head = section[0]
+            if head == ":predicates":
+                for declaration in section[1:]:
+                    if isinstance(declaration, list) and declaration:
+                        parameters = _parameters(declaration[1:])
+                        predicates[str(declaration[0])] = len(parameters)
+                        predicate_types[str(declaration[0])] = tuple(t for _, t in parameters)
+            elif head == ":types":
+                types.update(dict(_parameters(section[1:])))
+            elif head in (":constants", ":objects"):
+                constants.update(dict(_parameters(section[1:])))
+            elif head == ":action":
+                schema = _action(section, origin)
+                actions[schema.name] = schema
+        return cls(name, text, origin, MappingProxyType(predicates),
+                   MappingProxyType(predicate_types), MappingProxyType(types),
+                   MappingProxyType(constants), MappingProxyType(actions), parsed)
+
+    def is_subtype(self, type_name: str, ancestor: str) -> bool:
+        """Whether `type_name` is `ancestor` or derives from it."""
+        seen: set[str] = set()
+        while type_name not in seen:
+            if type_name == ancestor or ancestor == "object":
+                return True
+            seen.add(type_name)
+            type_name = self.types.get(type_name, "object")
+        return False
+
+    def operator(self, action: GroundAction) -> GroundOperator:
+        try:
+            schema = self.actions[action.name]
+        except KeyError:
+            raise InputError(f"{self.origin}: no action {action.name!r}; actions: "
+                             f"{', '.join(self.actions)}") from None
+        return schema.ground(action.args)
+
+
+def _action(section: list[SExpr], origin: str) -> ActionSchema:
+    name = str(section[1])
+    keys = {str(section[i]): section[i + 1] for i in range(2, len(section) - 1, 2)}
+    parameters = _parameters(keys.get(":parameters", []) or [])
+    precondition = keys.get(":precondition", ["and"]) or ["and"]
+    adds, deletes = _effect_literals(keys.get(":effect", ["and"]) or ["and"], f"{origin}: {name}")
+    return ActionSchema(name, parameters, precondition, adds, deletes)
+
+
+@dataclass(frozen=True)
+class Progression:
+    """Outcome of applying a plan symbolically from a state."""
+
+    valid: bool
+    """Every action was applicable and the goal (if given) holds at the end."""
+    failed_at: int | None
+    """Index of the first inapplicable action; None if all applied."""
+    unmet: tuple[str, ...]
+    """Its false preconditions, or the goal when only the goal failed."""
+    final: frozenset[Atom]
+
+
+def progress(
+    domain: Domain, facts: Iterable[Atom], plan: Sequence[GroundAction], goal: SExpr | None = None
+) -> Progression:
+    """Applies `plan` from `facts`; checks each precondition and, at the end, `goal`."""
+    state = frozenset(facts)
+    for index, action in enumerate(plan):
+        operator = domain.operator(action)
+        if not operator.applicable(state):
+            return Progression(False, index, operator.unmet_preconditions(state), state)
+        state = operator.apply(state)
+    if goal is not None and not evaluate(goal, state):
+        return Progression(False, None, (render(goal),), state)
+    return Progression(True, None, (), state)

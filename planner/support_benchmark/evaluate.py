@@ -1,0 +1,204 @@
+"""Evaluating the support strategies on benchmark scenes (thesis §3.4, Tables 3.1, 3.2, 3.4).
+
+For a generated scene the hypotheses are made as `stacktamp support SCENE` makes them, with
+the same seeds, so one scene's numbers can be reproduced with that command: the scenario is
+loaded and settled; without perception the deterministic strategies see the true geometry and
+`prob` samples it with `ground_truth_noise`; with perception (head camera, the scenario's
+depth noise unless overridden, RANSAC fitting) the deterministic strategies see each object's
+mean primitive and `prob` samples the fitted distributions. An object the camera does not
+perceive predicts no support at all (its ground-truth edges count as missed).
+"""
+
+import multiprocessing
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from perception.errors import InputError
+from perception.parameters import SUPPORT
+from perception.scene import Scene, SceneObject, Table
+from perception.support import (
+    RESTING,
+    ExtractionStrategy,
+    GaussianGeometry,
+    GeometryDistribution,
+    GeometryNoise,
+    extract_support,
+    probabilistic_support,
+)
+from planner.perception_pipeline import PerceptionWarning, perceive
+from planner.scenario import load_scenario
+from planner.support_benchmark.dataset import SCENE_FILE, TRUTH_CSV
+from planner.support_benchmark.groups import GROUPS
+from planner.support_benchmark.kit_sr import load_kit_sr_scene, read_support_csv
+from planner.support_benchmark.metrics import Mistake, Pair, PairCounts, score
+from robot.depth_camera import head_camera
+from robot.settle import build_and_settle
+
+STRATEGIES = ("a0", "a10n", "a10s", "a0+spa", "a10n+spa", "a10s+spa", "prob")
+PROB_STRATEGY = "a10n+spa"
+"""The deterministic extraction inside the Monte-Carlo estimate (as `stacktamp support`)."""
+
+
+@dataclass(frozen=True)
+class EvalOptions:
+    strategies: tuple[str, ...] = STRATEGIES
+    perceive: bool = False
+    noise: str | None = None
+    """Depth noise for perception (`none` | `kinect`); None: the scenario's."""
+    samples: int | None = None
+    """Monte-Carlo samples; None: the scenario's `perception.support_samples` (KIT-SR: 100)."""
+    ground_truth_noise: GeometryNoise = GeometryNoise()
+    """Noise `prob` puts on true geometry when not perceiving."""
+    resting: bool = True
+    """Perception rests fits with hidden bottoms on the surface below (False: ablation)."""
+    table_label: int | None = None
+    unit: str = "auto"
+
+    def __post_init__(self) -> None:
+        unknown = [s for s in self.strategies if s not in STRATEGIES]
+        if unknown or not self.strategies:
+            raise InputError(f"unknown strategies {unknown}; valid strategies: "
+                             f"{list(STRATEGIES)}")
+        if self.samples is not None and self.samples < 1:
+            raise InputError(f"--samples: found {self.samples}, expected an integer >= 1")
+        if self.unit not in ("auto", "m", "mm"):
+            raise InputError(f"--unit: found {self.unit!r}, expected auto, m or mm")
+
+
+@dataclass(frozen=True)
+class SceneResult:
+    group: str
+    scene: str
+    objects: int
+    unperceived: tuple[str, ...]
+    counts: dict[str, PairCounts]
+    mistakes: dict[str, list[Mistake]] = field(default_factory=dict)
+
+
+def hypotheses(table: Table, mean_scene: Scene,
+               distributions: Mapping[str, GeometryDistribution], seed: int, samples: int,
+               strategies: tuple[str, ...]) -> dict[str, dict[Pair, float]]:
+    """P(SUPP) of each pair under each strategy (pairs with p = 0 left out)."""
+    result: dict[str, dict[Pair, float]] = {}
+    for strategy in strategies:
+        if not mean_scene.objects:
+            result[strategy] = {}
+            continue
+        if strategy == "prob":
+            graph = probabilistic_support(
+                table, distributions, np.random.default_rng(seed), samples,
+                ExtractionStrategy.from_name(PROB_STRATEGY), SUPPORT).graph()
+        else:
+            graph = extract_support(mean_scene, strategy)
+        result[strategy] = {(e.supporter, e.supported): e.probability for e in graph.edges}
+    return result
+
+
+def _scored(group: str, scene: str, objects: tuple[str, ...], unperceived: tuple[str, ...],
+            truth: frozenset[Pair], predicted: dict[str, dict[Pair, float]]) -> SceneResult:
+    counts, mistakes = {}, {}
+    for strategy, hypothesis in predicted.items():
+        counts[strategy], mistakes[strategy] = score(objects, truth, hypothesis)
+    return SceneResult(group, scene, len(objects), unperceived, counts, mistakes)
+
+
+def evaluate_generated_scene(folder: Path, options: EvalOptions) -> SceneResult:
+    """Scores the strategies on one scene folder of `stacktamp datagen support`."""
+    scenario = load_scenario(folder / SCENE_FILE)
+    truth = frozenset(read_support_csv(folder / TRUTH_CSV))
+    world, data, _ = build_and_settle(scenario.scene)
+    scene = world.current_scene(data)
+    samples = options.samples or scenario.perception.support_samples
+    unperceived: tuple[str, ...] = ()
+    if options.perceive:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PerceptionWarning)
+            perception = perceive(world, data, np.random.default_rng(scenario.seed),
+                                  options.noise or scenario.perception.noise, head_camera(world),
+                                  resting=RESTING if options.resting else None)
+        mean_scene = perception.mean_scene(scene)
+        distributions: Mapping[str, GeometryDistribution] = dict(perception.objects)
+        unperceived = tuple(name for name in scene.names if name not in perception.objects)
+    else:
+        mean_scene = scene
+        distributions = {obj.name: GaussianGeometry.from_object(obj, options.ground_truth_noise)
+                         for obj in scene.objects}
+    predicted = hypotheses(scene.table, mean_scene, distributions, scenario.seed, samples,
+                           options.strategies)
+    return _scored(folder.parent.name, folder.name, tuple(scene.names), unperceived, truth,
+                   predicted)
+
+
+def evaluate_kit_sr_scene(folder: Path, options: EvalOptions, seed: int = 0) -> SceneResult:
+    """Scores the strategies on one KIT-SR scene folder (labeled.pcd + support.csv)."""
+    loaded = load_kit_sr_scene(folder, np.random.default_rng(seed), options.table_label,
+                               options.unit)
+    mean_objects = []
+    for name, fitted in loaded.fitted.items():
+        primitive, pose = fitted.mean_primitive()
+        mean_objects.append(SceneObject(name, primitive, pose, 1.0))
+    mean_scene = Scene(loaded.table, tuple(mean_objects))
+    unperceived = tuple(name for name in loaded.objects if name not in loaded.fitted)
+    predicted = hypotheses(loaded.table, mean_scene, loaded.fitted, seed,
+                           options.samples or SUPPORT.monte_carlo_samples, options.strategies)
+    return _scored(loaded.group, loaded.name, loaded.objects, unperceived, loaded.truth,
+                   predicted)
+
+
+def generated_scene_folders(root: Path) -> list[Path]:
+    """Finished scene folders of a generated benchmark, in group order."""
+    if not root.is_dir():
+        raise InputError(f"--data {root}: no such folder (make one with `stacktamp datagen "
+                         "support --out DIR`)")
+    folders = [folder for group in GROUPS
+               for folder in sorted((root / group.slug).glob("[0-9]*"))
+               if (folder / TRUTH_CSV).is_file() and (folder / SCENE_FILE).is_file()]
+    if not folders:
+        raise InputError(f"--data {root}: no finished scenes (folders <group>/<NN> with "
+                         f"{SCENE_FILE} and {TRUTH_CSV})")
+    return folders
+
+
+def _work(job: tuple[str, Path, EvalOptions]) -> SceneResult:
+    kind, folder, options = job
+    if kind == "kit-sr":
+        return evaluate_kit_sr_scene(folder, options)
+    return evaluate_generated_scene(folder, options)
+
+
+def evaluate_scenes(folders: list[Path], options: EvalOptions, kit_sr: bool = False,
+                    workers: int = 1, on_scene: Callable[[SceneResult], None] | None = None
+                    ) -> list[SceneResult]:
+    """Results of every scene folder, in the folders' order."""
+    if workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    jobs = [("kit-sr" if kit_sr else "generated", folder, options) for folder in folders]
+    results: list[SceneResult] = []
+    if workers == 1 or len(jobs) <= 1:
+        for job in jobs:
+            results.append(_work(job))
+            if on_scene:
+                on_scene(results[-1])
+        return results
+    with multiprocessing.get_context("spawn").Pool(min(workers, len(jobs))) as pool:
+        for result in pool.imap(_work, jobs):
+            results.append(result)
+            if on_scene:
+                on_scene(result)
+    return results
+
+
+def pooled(results: list[SceneResult], groups: tuple[str, ...] | None = None
+           ) -> dict[str, PairCounts]:
+    """Counts per strategy summed over the scenes of `groups` (None: all scenes)."""
+    total: dict[str, PairCounts] = {}
+    for result in results:
+        if groups is not None and result.group not in groups:
+            continue
+        for strategy, counts in result.counts.items():
+            total[strategy] = total.get(strategy, PairCounts()) + counts
+    return total

@@ -1,0 +1,303 @@
+"""Refinement of symbolic plans into pushes (planner.refinement, thesis Algorithm 6), the
+effect models, bans and the ground planning problem."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import shapely
+
+from perception.errors import InputError
+from perception.pose import Pose, quat_from_yaw
+from perception.primitives import Box
+from perception.scene import Scene, SceneObject, Table
+from planner.effect_models import EffectModel, LearnedEffects, SimulatedEffects
+from planner.forbid import action_context
+from planner.grounded_problem import GroundedProblem
+from planner.grounding import SymbolicState, check_effects, ground_scene
+from planner.pddl_io import DOMAINS_DIR
+from planner.push_sampling import UnsupportedAction, extent_behind_m, sample_candidates
+from planner.refinement import (
+    RefinementConfig,
+    RefinementContext,
+    RefinementStatus,
+    Rejection,
+    plan_and_refine,
+    refine_plan,
+)
+from planner.sexpr import parse_sexpr
+from planner.strips import Domain, progress
+from planner.symbolic import GroundAction, PlanStatus, solve
+from prediction.push import PushAction
+
+DOMAIN_PATH = DOMAINS_DIR / "push-planning.pddl"
+DOMAIN = Domain.from_file(DOMAIN_PATH)
+TABLE = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
+MSF = GroundAction("make-side-free", ("sponge", "small_box", "right"))
+PTS_RIGHT = GroundAction("push-to-side", ("large_box", "small_box", "right"))
+
+
+def box(name, x, y, size=(0.08, 0.06, 0.06), yaw=0.0, mass=0.2) -> SceneObject:
+    return SceneObject(name, Box(tuple(size)),
+                       Pose([x, y, TABLE.top_z_m + size[2] / 2], quat_from_yaw(yaw)), mass)
+
+
+class KinematicEffects:
+    """A test effect model: the pushed object (the one nearest the push line behind e)
+    slides along d until its rear face is at e; every object its swept footprint meets is
+    carried along by the same displacement. No physics, fully predictable."""
+
+    name = "kinematic"
+
+    def predict(self, scene: Scene, pushes) -> list[Scene]:
+        return [self._one(scene, push) for push in pushes]
+
+    def _one(self, scene: Scene, push: PushAction) -> Scene:
+        d, e = np.asarray(push.direction[:2]), np.asarray(push.end_m[:2])
+        lateral = np.array([-d[1], d[0]])
+
+        def offset(obj):
+            c = obj.pose.position_m[:2]
+            return abs((c - e) @ lateral), (c - e) @ d
+
+        behind = [o for o in scene.objects if offset(o)[1] < 0.05 and offset(o)[0] < 0.08]
+        if not behind:
+            return scene
+        target = min(behind, key=lambda o: offset(o)[0])
+        c = target.pose.position_m[:2]
+        travel = max(0.0, (e - c) @ d + extent_behind_m(target, d))
+        shift = np.array([*(d * travel), 0.0])
+        footprint = target.footprint()
+        swept = shapely.convex_hull(shapely.union(
+            footprint, shapely.affinity.translate(footprint, *shift[:2])))
+        moved = {target.name}
+        for other in scene.objects:
+            if other.name != target.name and swept.intersects(other.footprint().buffer(-0.002)):
+                moved.add(other.name)
+        return scene.with_poses({
+            o.name: Pose(o.pose.position_m + shift, o.pose.quat_wxyz)
+            for o in scene.objects if o.name in moved})
+
+
+def context(effects, goal="(on-side large_box small_box right)", **config) -> RefinementContext:
+    defaults = {"samples_per_action": 48, "second_round": False}
+    return RefinementContext.create(DOMAIN_PATH, goal, effects,
+                                    RefinementConfig(**(defaults | config)))
+
+
+# --- sampling ------------------------------------------------------------------------------
+
+
+def test_candidates_are_seeded_and_aimed_at_the_side():
+    start = Scene(TABLE, (box("large_box", 0.45, -0.12, (0.20, 0.12, 0.10)),
+                          box("small_box", 0.70, 0.0)))
+    names = {o.name: o.name for o in start.objects}
+    first = sample_candidates(PTS_RIGHT, start, names, np.random.default_rng(3), 32)
+    again = sample_candidates(PTS_RIGHT, start, names, np.random.default_rng(3), 32)
+    assert [c.push.end_m.tolist() for c in first] == [c.push.end_m.tolist() for c in again]
+    goals = np.array([c.goal_xy_m for c in first])
+    assert np.all((goals[:, 0] >= 0.61 - 1e-9) & (goals[:, 0] <= 0.79 + 1e-9))
+    assert np.all((goals[:, 1] <= -0.03 + 1e-9) & (goals[:, 1] >= -0.28 - 1e-9))
+    assert all(c.moved == "large_box" for c in first)
+
+
+def test_actions_without_a_push_are_unsupported():
+    start = Scene(TABLE, (box("a", 0.6, 0.0),))
+    with pytest.raises(UnsupportedAction, match="lift"):
+        sample_candidates(GroundAction("lift", ("a", "table", "left_hand")), start,
+                          {"a": "a"}, np.random.default_rng(0), 4)
+
+
+# --- refinement on a fixed scene with a fixed seed (MuJoCo physics) ------------------------
+
+
+SPONGE_SCENE = Scene(TABLE, (
+    box("small_box", 0.68, 0.02, (0.08, 0.06, 0.06), mass=0.15),
+    box("sponge", 0.68, -0.13, (0.09, 0.06, 0.03), yaw=-0.2, mass=0.02),
+))
+
+
+def test_refinement_chooses_a_valid_push_with_physics():
+    goal = "(free small_box right)"
+    result = refine_plan([MSF], SPONGE_SCENE, context(SimulatedEffects(), goal,
+                                                      samples_per_action=16),
+                         np.random.default_rng(0))
+    assert result.status is RefinementStatus.SOLVED, result.events
+    (refined,) = result.actions
+    assert refined.chosen.valid and refined.rank == 0
+    attempt = refined.attempt
+    assert len(attempt.evaluations) == 16 and attempt.valid_count >= 1
+    # the chosen push is the cheapest valid one and its predicted scene shows the effect
+    valid = [e for e in attempt.evaluations if e.valid]
+    assert refined.chosen.cost == min(e.cost for e in valid)
+    assert check_effects(MSF, DOMAIN, refined.predicted).holds
+    assert refined.predicted.object("small_box").pose.position_m[:2] == pytest.approx(
+        SPONGE_SCENE.object("small_box").pose.position_m[:2], abs=0.03)
+    # same seed, same choice
+    again = refine_plan([MSF], SPONGE_SCENE, context(SimulatedEffects(), goal,
+                                                     samples_per_action=16),
+                        np.random.default_rng(0))
+    assert again.actions[0].chosen.candidate.index == refined.chosen.candidate.index
+
+
+def test_effect_models_follow_the_protocol():
+    assert isinstance(SimulatedEffects(), EffectModel)
+    assert isinstance(KinematicEffects(), EffectModel)
+
+    class Predictor:
+        def predict(self, scene, pushes):
+            assert all(len(p) == 2 for p in pushes)  # (direction, end) pairs
+            return [scene for _ in pushes]
+
+    learned = LearnedEffects(Predictor())
+    assert isinstance(learned, EffectModel)
+    push = PushAction([1, 0, 0], [0.6, -0.13, 0.9])
+    assert len(learned.predict(SPONGE_SCENE, [push, push])) == 2
+
+
+def test_learned_effects_without_weights_is_bad_input(tmp_path):
+    with pytest.raises(InputError, match="learned"):
+        LearnedEffects(model_path=tmp_path / "missing.pt")
+
+
+# --- backtracking --------------------------------------------------------------------------
+
+
+# large_box stands in front of small_box's right side; the sponge occupies that side. The
+# cheapest way to clear it (shortest push) is towards the robot, into large_box's way.
+BLOCKING_SCENE = Scene(TABLE, (
+    box("large_box", 0.30, -0.12, (0.20, 0.12, 0.10)),
+    box("small_box", 0.70, 0.0),
+    box("sponge", 0.66, -0.08, (0.09, 0.06, 0.03)),
+))
+
+
+def test_backtracking_when_the_first_push_blocks_the_second():
+    ctx = context(KinematicEffects(), travel_weight=1.0, robustness_weight=0.0,
+                  diversity_m=0.15, max_backtracks=4)
+    result = refine_plan([MSF, PTS_RIGHT], BLOCKING_SCENE, ctx, np.random.default_rng(1))
+    assert result.status is RefinementStatus.SOLVED, result.events
+    assert result.backtracks >= 1
+    assert any(event.startswith("backtracking") for event in result.events)
+    first, second = result.actions
+    assert first.rank > 0  # not the best sponge push: that one blocks large_box
+    # the kept sponge push leaves large_box's way clear, and the goal holds at the end
+    assert second.chosen.predicted.object("sponge").pose.position_m[:2] == pytest.approx(
+        first.predicted.object("sponge").pose.position_m[:2], abs=1e-6)
+    state = ground_scene(second.predicted, DOMAIN)
+    assert ("on-side", "large_box", "small_box", "right") in state.facts
+
+
+def test_without_backtracking_the_blocked_second_push_fails():
+    ctx = context(KinematicEffects(), travel_weight=1.0, robustness_weight=0.0,
+                  diversity_m=0.15, max_backtracks=0)
+    result = refine_plan([MSF, PTS_RIGHT], BLOCKING_SCENE, ctx, np.random.default_rng(1))
+    assert result.status is RefinementStatus.REFINEMENT_FAILED
+    assert result.failed_at == 1
+    blamed = result.failing_attempt.blamed_counts()
+    assert blamed.get("sponge", 0) > 0
+    assert result.failing_attempt.rejection_counts().get(Rejection.DISTURBS.value, 0) > 0
+
+
+# --- replanning with a forbidden action ----------------------------------------------------
+
+
+# The thesis's scene: large_box left of small_box, the sponge on its right. A straight push
+# from the left to the right side runs through small_box, so the planner's first plan
+# cannot be refined; forbidding that push where it failed leads to the thesis's detour.
+THESIS_SCENE = Scene(TABLE, (
+    box("large_box", 0.70, 0.22, (0.20, 0.12, 0.10)),
+    box("small_box", 0.70, 0.0),
+    box("sponge", 0.70, -0.10, (0.09, 0.06, 0.03)),
+))
+
+
+def test_replanning_forbids_the_failing_action_and_keeps_the_refined_prefix():
+    ctx = context(KinematicEffects(), samples_per_action=64, max_replans=3)
+    result = plan_and_refine(ctx, THESIS_SCENE, np.random.default_rng(0))
+    assert result.status is RefinementStatus.SOLVED, result.reason
+    assert result.replans >= 1
+    assert result.episodes[0].plan == (MSF, PTS_RIGHT)
+    assert result.bans[0].action == PTS_RIGHT
+    assert result.plan[0] == MSF  # make-side-free first, as in the thesis
+    assert result.plan[-1] == PTS_RIGHT and len(result.plan) == 3
+    via = result.plan[1]
+    assert via.name == "push-to-side" and via.args[:2] == ("large_box", "small_box")
+    final = result.refinement.actions[-1].predicted
+    assert ("on-side", "large_box", "small_box", "right") in ground_scene(final, DOMAIN).facts
+    assert [a.index for a in result.refinement.actions] == [0, 1, 2]
+
+
+def test_refinement_reports_the_action_that_failed():
+    # with no way round (no replans), the straight push is reported as action 2
+    ctx = context(KinematicEffects(), samples_per_action=32, max_replans=0)
+    result = plan_and_refine(ctx, THESIS_SCENE, np.random.default_rng(0))
+    assert result.status is RefinementStatus.REFINEMENT_FAILED
+    assert result.failed_at == 1 and result.plan[1] == PTS_RIGHT
+    assert "action 2" in result.reason
+
+
+def test_unsupported_actions_are_reported_before_sampling():
+    ctx = context(KinematicEffects())
+    lift = GroundAction("lift", ("sponge", "table", "left_hand"))
+    result = refine_plan([lift], THESIS_SCENE, ctx, np.random.default_rng(0))
+    assert result.status is RefinementStatus.UNSUPPORTED_ACTION
+    assert "lift" in result.reason
+
+
+def test_time_limit_stops_refinement():
+    ctx = dataclasses.replace(context(KinematicEffects()), deadline_s=0.0)
+    result = refine_plan([MSF], THESIS_SCENE, ctx, np.random.default_rng(0))
+    assert result.status is RefinementStatus.TIME_LIMIT
+
+
+# --- bans and the ground problem -----------------------------------------------------------
+
+
+def _plan(state: SymbolicState, bans=()):
+    goal = parse_sexpr("(on-side large_box small_box right)")
+    grounded = GroundedProblem.build(DOMAIN, state.objects, state.facts, goal, bans)
+    result = solve(grounded.problem, timeout_s=30)
+    assert result.status is PlanStatus.SOLVED, result.reason
+    plan = tuple(grounded.action_of(a) for a in result.plan)
+    assert progress(DOMAIN, state.facts, plan, goal).valid
+    return plan
+
+
+def test_a_ban_holds_only_in_its_context():
+    state = ground_scene(THESIS_SCENE, DOMAIN)
+    assert _plan(state) == (MSF, PTS_RIGHT)
+    after_msf = dataclasses.replace(state, facts=DOMAIN.operator(MSF).apply(state.facts))
+    ban = action_context(DOMAIN, after_msf, PTS_RIGHT, "no valid push")
+    assert ("occupies", "large_box", "small_box", "left") in ban.context_true
+    replanned = _plan(state, [ban])
+    assert len(replanned) == 3 and replanned[-1] == PTS_RIGHT  # allowed from elsewhere
+    # a second ban of the same action in the new context forces yet another detour
+    k = len(replanned) - 1
+    there = dataclasses.replace(state, facts=progress(DOMAIN, state.facts, replanned[:k]).final)
+    second = action_context(DOMAIN, there, PTS_RIGHT, "no valid push")
+    third = _plan(state, [ban, second])
+    assert third[-1] == PTS_RIGHT and third[:-1] != replanned[:-1]
+
+
+def test_ground_problem_solves_the_robot_actions_domain():
+    domain = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")
+    objects = {"table": "item", "box3": "movable", "box4": "movable",
+               "left_hand": "hand", "right_hand": "hand"}
+    facts = {("supp", "table", "box3"), ("supp", "box3", "box4"), ("supp", "box4", "box3"),
+             ("hand-free", "left_hand"), ("hand-free", "right_hand")}
+    goal = parse_sexpr("(lifted box4)")
+    grounded = GroundedProblem.build(domain, objects, facts, goal)
+    result = solve(grounded.problem, timeout_s=30)
+    assert result.status is PlanStatus.SOLVED, result.reason
+    (action,) = (grounded.action_of(a) for a in result.plan)
+    assert action.name == "lift-secured" and action.args[:2] == ("box4", "box3")
+
+
+def test_simplify_decides_equalities_and_contradictions():
+    from planner.grounded_problem import simplify
+
+    assert simplify(["and", ["not", ["=", "a", "a"]], ["p", "a"]]) == ["or"]
+    assert simplify(["and", ["=", "a", "a"], ["p", "a"]]) == ["p", "a"]
+    assert simplify(["and", ["p", "a"], ["not", ["p", "a"]]]) == ["or"]
+    assert simplify(["or", ["p", "a"], ["not", ["p", "a"]]]) == ["and"]

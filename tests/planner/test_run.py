@@ -1,0 +1,125 @@
+"""`stacktamp run` end to end (planner.executive, planner.report, planner.commands.run)."""
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from planner import cli
+from planner.executive import RunOptions, RunStatus, run_scenario
+from planner.report import write_report
+from planner.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR, load_scenario
+
+ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
+
+
+def _without_timings(data: dict) -> dict:
+    """The report with wall times (which vary from run to run) left out."""
+    if isinstance(data, dict):
+        return {k: _without_timings(v) for k, v in data.items()
+                if not (k.endswith("time_s") or k in ("timings_s", "decisions"))}
+    if isinstance(data, list):
+        return [_without_timings(v) for v in data]
+    return data
+
+
+def test_one_push_scene_reaches_its_goal_with_the_robot(tmp_path):
+    result = run_scenario(load_scenario(ONE_PUSH), RunOptions())
+    assert result.status is RunStatus.SUCCEEDED, result.reason
+    (record,) = result.executions
+    assert str(record.action) == "(push-to-side cup box right)"
+    assert record.execution.executor == "robot"
+    assert record.execution.dry_run is not None and record.execution.dry_run.valid
+    assert record.goal_holds and record.effects.adds_hold
+
+    files = write_report(result, tmp_path)
+    data = json.loads(files.json_path.read_text())
+    assert data["status"] == "succeeded" and data["seed"] == 0
+    assert data["executions"][0]["executor"] == "robot"
+    assert data["executions"][0]["refinement"]["candidates"] == 16
+    assert len(data["executions"][0]["refinement"]["sampled"]) == 16
+    assert set(data["executions"][0]["predicted"]) == {"box", "cup"}
+    assert data["perceptions"][0]["support"]["objects"][0] == "table"
+    assert data["rounds"][0]["plan"] == ["(push-to-side cup box right)"]
+    assert any("Push 1" in line for line in data["decisions"])
+    html = files.html_path.read_text()
+    assert "push_1.png" in html and "support.png" in html
+    for name in ("push_1.png", "support.png"):
+        assert (tmp_path / name).stat().st_size > 1000
+
+
+def test_same_seed_same_report(tmp_path):
+    scenario = load_scenario(ONE_PUSH)
+    reports = []
+    for run in ("a", "b"):
+        result = run_scenario(scenario, RunOptions(executor="hand", seed=3))
+        assert result.succeeded, result.reason
+        assert "floating hand" in result.executions[0].execution.detail
+        reports.append(json.loads(write_report(result, tmp_path / run).json_path.read_text()))
+    assert _without_timings(reports[0]) == _without_timings(reports[1])
+
+
+def _scenario_file(tmp_path: Path, source: Path, **changes) -> Path:
+    data = yaml.safe_load(source.read_text())
+    for key, value in changes.items():
+        section, field = key.split("__")
+        data[section][field] = value
+    path = tmp_path / source.name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_cli_success_and_report(tmp_path, capsys):
+    out = tmp_path / "report"
+    assert cli.main(["run", str(ONE_PUSH), "--executor", "hand", "--samples", "12",
+                     "--out", str(out)]) == 0
+    assert "succeeded" in capsys.readouterr().out
+    assert (out / "report.json").is_file() and (out / "report.html").is_file()
+
+
+def test_cli_unreachable_goal_fails_with_a_reason(tmp_path, capsys):
+    path = _scenario_file(tmp_path, ONE_PUSH, task__goal="(on-side cup cup right)")
+    assert cli.main(["run", str(path), "--executor", "hand"]) == 1
+    printed = capsys.readouterr().out
+    assert "planning failed" in printed and "Traceback" not in printed
+
+
+def test_cli_time_limit(tmp_path, capsys):
+    assert cli.main(["run", str(ONE_PUSH), "--executor", "hand", "--time-limit", "0.01"]) == 1
+    assert "time limit" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("arguments", [
+    ["run", "no/such/scenario.yaml"],
+    ["run", str(SCENARIOS_DIR / "clear-table.yaml")],  # no task
+    ["run", str(ONE_PUSH), "--seed", "-1"],
+    ["run", str(ONE_PUSH), "--effects", "learned", "--model", "no/such/weights.pt"],
+])
+def test_cli_bad_input_exits_2(arguments, capsys):
+    assert cli.main(arguments) == 2
+    assert "error" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("arguments", [["run", str(ONE_PUSH), "--samples", "0"],
+                                       ["run", str(ONE_PUSH), "--executor", "legs"]])
+def test_cli_bad_options_exit_2(arguments):
+    with pytest.raises(SystemExit) as stopped:
+        cli.main(arguments)
+    assert stopped.value.code == 2
+
+
+def test_default_scenario_is_the_default():
+    parser = cli.build_parser()
+    assert parser.parse_args(["run"]).scenario == DEFAULT_SCENARIO
+
+
+@pytest.mark.slow
+def test_default_scenario_end_to_end(tmp_path):
+    """The thesis's §5.2.4 scene with the camera and the robot: the sponge is pushed off
+    small_box's right side first, then large_box reaches it (~2 min on 2 cores)."""
+    result = run_scenario(load_scenario(DEFAULT_SCENARIO), RunOptions(samples_per_action=128))
+    assert result.status is RunStatus.SUCCEEDED, result.reason
+    assert str(result.executions[0].action) == "(make-side-free sponge small_box right)"
+    write_report(result, tmp_path)
+    assert (tmp_path / "report.html").is_file()
