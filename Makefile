@@ -17,6 +17,7 @@ $(STAMP): pyproject.toml .ci/setup-system
 
 demo: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/stacktamp demo scenarios/default.yaml --out out/demo
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/stacktamp run scenarios/default.yaml --out out/demo
 
 test: $(STAMP)
 	$(BIN)/ruff check .

@@ -333,7 +333,7 @@ def _perceive_once(world: SimWorld, scenario: Scenario, rng: np.random.Generator
     """(perceived scene, geometry distributions, skipped) from one look."""
     truth = world.scene()
     if scenario.perception.mode == GROUND_TRUTH_MODE:
-        from planner.commands.support import GROUND_TRUTH_NOISE
+        from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
 
         distributions = {obj.name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
                          for obj in truth.objects}
@@ -376,7 +376,7 @@ def _perceive(world: SimWorld, scenario: Scenario, rng: np.random.Generator, ste
         if bad and previous is not None:
             # object permanence: an object fitted wrongly in every look is most likely
             # hidden behind another one; keep what was seen of it last time
-            from planner.commands.support import GROUND_TRUTH_NOISE
+            from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
 
             kept = {obj.name: obj for obj in previous.objects if obj.name in bad}
             scene = Scene(scene.table, tuple(kept.get(obj.name, obj) for obj in scene.objects))

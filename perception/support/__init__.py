@@ -3,7 +3,12 @@ Monte-Carlo probabilities, and the decisions made from them."""
 
 from perception.support.bench import benchmark_scene, benchmark_support
 from perception.support.decisions import BimanualNeed, SecuredObject, bimanual_need, safe_order
-from perception.support.distribution import GaussianGeometry, GeometryDistribution, GeometryNoise
+from perception.support.distribution import (
+    SINGLE_VIEW_NOISE,
+    GaussianGeometry,
+    GeometryDistribution,
+    GeometryNoise,
+)
 from perception.support.estimate import SupportEstimate
 from perception.support.extraction import (
     deterministic_support,
@@ -18,6 +23,7 @@ from perception.support.samples import PosedPrimitive, SceneSamples
 from perception.support.strategy import DEFAULT_STRATEGY, ExtractionStrategy, VerticalPlanePolicy
 
 __all__ = [
+    "SINGLE_VIEW_NOISE",
     "DEFAULT_STRATEGY",
     "RESTING",
     "BimanualNeed",

@@ -48,6 +48,13 @@ class GeometryNoise:
             raise InputError(f"geometry noise standard deviations must be >= 0; got {self}")
 
 
+SINGLE_VIEW_NOISE = GeometryNoise(
+    position_std_m=0.004, yaw_std_rad=0.03, tilt_std_rad=0.01, size_std_m=0.004
+)
+"""Noise put on true geometry when no perception runs: about the centre and extent errors
+of single-view fitting (thesis §3.4), so `prob` has uncertainty to integrate over."""
+
+
 def _quat_multiply(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """Hamilton products of quaternions [w, x, y, z], shapes (m, 4) and (4,) -> (m, 4)."""
     w1, x1, y1, z1 = np.moveaxis(left, -1, 0)

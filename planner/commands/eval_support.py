@@ -11,8 +11,8 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table as RichTable
 
 from perception.errors import InputError
+from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
 from planner.commands.common import console
-from planner.commands.support import GROUND_TRUTH_NOISE
 from planner.support_benchmark.evaluate import (
     STRATEGIES,
     EvalOptions,

@@ -9,9 +9,9 @@ import numpy as np
 from perception.errors import InputError
 from perception.parameters import SUPPORT
 from perception.support import (
+    SINGLE_VIEW_NOISE,
     ExtractionStrategy,
     GaussianGeometry,
-    GeometryNoise,
     extract_support,
     probabilistic_support,
 )
@@ -24,11 +24,8 @@ from robot.world import OVERVIEW_CAMERA
 
 STRATEGIES = ("a0", "a10n", "a10s", "a0+spa", "a10n+spa", "a10s+spa", "prob")
 
-GROUND_TRUTH_NOISE = GeometryNoise(
-    position_std_m=0.004, yaw_std_rad=0.03, tilt_std_rad=0.01, size_std_m=0.004
-)
-"""Without perception, `prob` samples the true geometry with noise of single-view fitting
-(about the thesis's centre and extent errors, §3.4)."""
+GROUND_TRUTH_NOISE = SINGLE_VIEW_NOISE
+"""Without --perceive, `prob` samples the true geometry with single-view fitting noise."""
 
 
 def run(args: argparse.Namespace) -> int:
