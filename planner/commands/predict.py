@@ -1,7 +1,6 @@
 """`stacktamp predict`: the push graph network's prediction for each push of a JSONL file."""
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +10,7 @@ from prediction.predictor import DEFAULT_WEIGHTS
 
 def run(args: argparse.Namespace) -> int:
     from prediction.predictor import PushPredictor
-    from prediction.push.jsonl import read_pushes, result_line
+    from prediction.push.jsonl import read_pushes, result_line, write_result_lines
 
     cases = list(read_pushes(args.pushes))  # validate every line before predicting any
     predictor = PushPredictor.load(args.model)
@@ -21,11 +20,7 @@ def run(args: argparse.Namespace) -> int:
         qpos = np.array([np.concatenate([o.pose.position_m, o.pose.quat_wxyz])
                          for o in after.objects])
         lines.append(result_line(case.scene, qpos))
-    text = "".join(line + "\n" for line in lines)
-    if args.output is None:
-        sys.stdout.write(text)
-    else:
-        args.output.write_text(text)
+    write_result_lines(lines, args.output)
     return 0
 
 

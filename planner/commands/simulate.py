@@ -1,10 +1,9 @@
 """`stacktamp simulate`: executes each push of a JSONL file in MuJoCo."""
 
 import argparse
-import sys
 from pathlib import Path
 
-from prediction.push.jsonl import read_pushes, result_line
+from prediction.push.jsonl import read_pushes, result_line, write_result_lines
 from prediction.push.simulate import simulate_push
 from prediction.push.trajectory import PUSH_MOTION
 
@@ -13,11 +12,7 @@ def run(args: argparse.Namespace) -> int:
     cases = list(read_pushes(args.pushes))  # validate every line before simulating any
     lines = [result_line(case.scene, simulate_push(case.scene, case.action).qpos_after)
              for case in cases]
-    text = "".join(line + "\n" for line in lines)
-    if args.output is None:
-        sys.stdout.write(text)
-    else:
-        args.output.write_text(text)
+    write_result_lines(lines, args.output)
     return 0
 
 

@@ -161,3 +161,14 @@ def result_line(scene: Scene, qpos_after: np.ndarray) -> str:
         {"name": obj.name, "pos": [float(v) for v in q[:3]], "quat": [float(v) for v in q[3:]]}
         for obj, q in zip(scene.objects, qpos_after, strict=True)
     ]})
+
+
+def write_result_lines(lines: list[str], output: Path | None) -> None:
+    """Writes output lines to `output`, or to standard output when it is None."""
+    import sys
+
+    text = "".join(line + "\n" for line in lines)
+    if output is None:
+        sys.stdout.write(text)
+    else:
+        output.write_text(text)
