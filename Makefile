@@ -17,7 +17,8 @@ $(STAMP): pyproject.toml .ci/setup-system
 
 demo: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/stacktamp demo scenarios/default.yaml --out out/demo
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/stacktamp run scenarios/default.yaml --out out/demo
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/stacktamp run scenarios/default.yaml --out out/demo \
+	  || echo "demo: stacktamp run did not reach the goal (reason above); see out/demo/report.html"
 
 test: $(STAMP)
 	$(BIN)/ruff check .
