@@ -1,5 +1,6 @@
 """Physics settings shared by every simulated world (scenes, pushes, support ground truth)."""
 
+import dataclasses
 from dataclasses import dataclass
 
 import mujoco
@@ -29,9 +30,16 @@ class PhysicsConfig:
     solimp: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
     """High impedance reached within 1 mm of penetration: objects sink less than a millimetre."""
     gravity_m_s2: float = 9.81
+    sleep_resting_bodies: bool = False
+    """MuJoCo's sleeping of bodies at rest. Off by default: settling and support by removal
+    move bodies by hand, which does not wake a sleeping island. On for push simulation,
+    where the hand wakes what it touches: it halves the time per push (19 -> 8.5 ms on five
+    boxes) and moves the results by a median of 1 µm (p90 0.4 mm) over 40 random pushes."""
 
 
 PHYSICS = PhysicsConfig()
+PUSH_PHYSICS = dataclasses.replace(PHYSICS, sleep_resting_bodies=True)
+"""Push simulation (data generation, `stacktamp simulate`, simulated effects)."""
 
 
 def apply_physics(spec: mujoco.MjSpec, physics: PhysicsConfig = PHYSICS) -> None:
@@ -42,6 +50,8 @@ def apply_physics(spec: mujoco.MjSpec, physics: PhysicsConfig = PHYSICS) -> None
     spec.option.iterations = physics.iterations
     spec.option.cone = getattr(mujoco.mjtCone, f"mjCONE_{physics.cone.upper()}")
     spec.option.gravity = [0.0, 0.0, -physics.gravity_m_s2]
+    if physics.sleep_resting_bodies:
+        spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
 
 
 def apply_contact(geom: mujoco.MjsGeom, friction: float, physics: PhysicsConfig = PHYSICS) -> None:

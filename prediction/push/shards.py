@@ -33,7 +33,7 @@ from prediction.push.datagen import DATAGEN, DatagenConfig, PushRecord, scene_pu
 from prediction.push.hand import ARMAR6_HAND
 from prediction.push.simulate import PUSH_REST
 from prediction.push.trajectory import PUSH_MOTION
-from robot.physics import PHYSICS
+from robot.physics import PUSH_PHYSICS
 
 FORMAT = "stacktamp-push-v1"
 MANIFEST = "dataset.json"
@@ -101,7 +101,7 @@ def shard_path(out_dir: Path, shard: int) -> Path:
 
 def _parameters(config: DatagenConfig = DATAGEN) -> dict[str, str]:
     return {name: json.dumps(dataclasses.asdict(value)) for name, value in (
-        ("physics", PHYSICS), ("hand", ARMAR6_HAND), ("motion", PUSH_MOTION),
+        ("physics", PUSH_PHYSICS), ("hand", ARMAR6_HAND), ("motion", PUSH_MOTION),
         ("rest", PUSH_REST), ("scenes", config))}
 
 

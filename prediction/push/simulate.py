@@ -25,7 +25,7 @@ from prediction.push.hand import (
     strip_visual_assets,
 )
 from prediction.push.trajectory import PUSH_MOTION, PushAction, PushMotion, hand_path, sample_path
-from robot.physics import PHYSICS, PhysicsConfig
+from robot.physics import PUSH_PHYSICS, PhysicsConfig
 from robot.settle import RestCriteria, settle
 from robot.world import World, build_world_spec
 
@@ -57,7 +57,7 @@ class PushSimulator:
 
     def __init__(
         self, scene: Scene, hand: HandGeometry = ARMAR6_HAND, motion: PushMotion = PUSH_MOTION,
-        physics: PhysicsConfig = PHYSICS, rest: RestCriteria = PUSH_REST,
+        physics: PhysicsConfig = PUSH_PHYSICS, rest: RestCriteria = PUSH_REST,
     ) -> None:
         self.hand, self.motion, self.rest = hand, motion, rest
         self._dz_m = SIM_TABLE_TOP_Z_M - scene.table.top_z_m
@@ -140,7 +140,7 @@ def _shifted(scene: Scene, dz_m: float) -> Scene:
 
 def simulate_push(
     scene: Scene, action: PushAction, hand: HandGeometry = ARMAR6_HAND,
-    motion: PushMotion = PUSH_MOTION, physics: PhysicsConfig = PHYSICS,
+    motion: PushMotion = PUSH_MOTION, physics: PhysicsConfig = PUSH_PHYSICS,
 ) -> PushOutcome:
     """Object poses after pushing `scene` (objects at rest at their poses) with `action`."""
     return PushSimulator(scene, hand, motion, physics).push(action)
