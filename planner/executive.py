@@ -338,12 +338,13 @@ def _perceive_once(world: SimWorld, scenario: Scenario, rng: np.random.Generator
         distributions = {obj.name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
                          for obj in truth.objects}
         return truth, distributions, ()
-    from planner.perception_pipeline import perceive
+    from planner.perception_pipeline import perceive, scenario_view
 
     world.sync_camera()
     try:
         perception = perceive(world.camera_world, world.camera_data, rng,
-                              scenario.perception.noise)
+                              scenario.perception.noise,
+                              view=scenario_view(world.camera_world, scenario.perception.camera))
     except (InputError, StacktampError):
         raise
     except Exception as error:  # rendering backends fail in many ways

@@ -223,3 +223,12 @@ def perceive(
     objects = rest_fits(objects, world, image, resting)
     return Perception(image, MappingProxyType(objects), skipped, "auto", segments,
                       MappingProxyType(matches))
+
+
+def scenario_view(world, camera) -> View:
+    """The scenario's free camera (`perception.camera`), else the head-like default view."""
+    from robot.depth_camera import FreeCamera
+
+    if camera is None:
+        return head_camera(world)
+    return FreeCamera(camera.eye_m, camera.target_m, camera.fovy_deg)

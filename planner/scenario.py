@@ -38,10 +38,19 @@ _SIZE_MEANING = {
 
 
 @dataclass(frozen=True)
+class CameraPose:
+    eye_m: tuple[float, float, float]
+    target_m: tuple[float, float, float]
+    fovy_deg: float
+
+
+@dataclass(frozen=True)
 class PerceptionConfig:
     mode: str
     noise: str
     support_samples: int
+    camera: CameraPose | None = None
+    """The scenario's free depth-camera pose, if it gives one."""
 
 
 @dataclass(frozen=True)
@@ -235,6 +244,20 @@ def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig 
     return TaskConfig(domain_path=domain_path, goal=task.goal, problem_path=problem_path)
 
 
+def _perception(parsed: ScenarioFile, source: YamlSource) -> PerceptionConfig:
+    p = parsed.perception
+    camera = None
+    if p.camera is not None:
+        eye, target = np.asarray(p.camera.eye), np.asarray(p.camera.target)
+        if np.linalg.norm(target - eye) < 1e-3:
+            raise source.error(("perception", "camera", "target"),
+                               f"found {p.camera.target}, the same point as eye; expected a "
+                               "point the camera looks at")
+        camera = CameraPose(tuple(p.camera.eye), tuple(p.camera.target), p.camera.fovy)
+    return PerceptionConfig(mode=p.mode, noise=p.noise, support_samples=p.support_samples,
+                            camera=camera)
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Reads, validates and builds a scenario; every problem is an InputError naming the key."""
     source = read_yaml(Path(path))
@@ -254,7 +277,7 @@ def load_scenario(path: str | Path) -> Scenario:
     _check_overlaps(scene, source)
     return Scenario(
         name=parsed.name, robot=parsed.robot, seed=parsed.seed, scene=scene,
-        perception=PerceptionConfig(**parsed.perception.model_dump()),
+        perception=_perception(parsed, source),
         task=_task(parsed, scene, source),
         planner=PlannerConfig(**parsed.planner.model_dump()),
         source_path=source.path,

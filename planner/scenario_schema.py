@@ -36,10 +36,18 @@ class ObjectFile(_Strict):
     color: Annotated[list[UnitFloat], Field(min_length=3, max_length=4)] | None = None
 
 
+class CameraFile(_Strict):
+    eye: Annotated[list[float], Field(min_length=3, max_length=3)]
+    target: Annotated[list[float], Field(min_length=3, max_length=3)]
+    fovy: Annotated[float, Field(gt=0, lt=180)] = 45.0
+
+
 class PerceptionFile(_Strict):
     mode: Literal["camera", "ground_truth"] = "camera"
     noise: Literal["none", "kinect"] = "kinect"
     support_samples: Annotated[int, Field(ge=1)] = 100
+    camera: CameraFile | None = None
+    """A free depth-camera pose; without it the head-like default view is used."""
 
 
 class TaskFile(_Strict):

@@ -17,8 +17,14 @@ from perception.pcd import write_pcd
 from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Primitive, Sphere
 from planner.commands.common import add_scenario_argument, console, load
-from planner.perception_pipeline import SEGMENTATION_MODES, Perception, perceive, scene_cloud
-from robot.depth_camera import BACKGROUND, NamedCamera, head_camera
+from planner.perception_pipeline import (
+    SEGMENTATION_MODES,
+    Perception,
+    perceive,
+    scenario_view,
+    scene_cloud,
+)
+from robot.depth_camera import BACKGROUND, NamedCamera
 from robot.settle import build_and_settle
 from robot.world import OVERVIEW_CAMERA
 
@@ -162,7 +168,8 @@ def run(args: argparse.Namespace) -> int:
     noise = args.noise or scenario.perception.noise
     seed = scenario.seed if args.seed is None else args.seed
     world, data, _ = build_and_settle(scenario.scene)
-    view = NamedCamera(OVERVIEW_CAMERA) if args.camera == "overview" else head_camera(world)
+    view = (NamedCamera(OVERVIEW_CAMERA) if args.camera == "overview"
+            else scenario_view(world, scenario.perception.camera))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         perception = perceive(world, data, np.random.default_rng(seed), noise, view,

@@ -16,9 +16,9 @@ from perception.support import (
     probabilistic_support,
 )
 from planner.commands.common import add_scenario_argument, console, load, support_table
-from planner.perception_pipeline import perceive
+from planner.perception_pipeline import perceive, scenario_view
 from planner.support_plot import draw_support_graph
-from robot.depth_camera import NamedCamera, head_camera
+from robot.depth_camera import NamedCamera
 from robot.settle import build_and_settle
 from robot.world import OVERVIEW_CAMERA
 
@@ -36,7 +36,8 @@ def run(args: argparse.Namespace) -> int:
     scene = world.current_scene(data)
     perception = None
     if args.perceive:
-        view = NamedCamera(OVERVIEW_CAMERA) if args.camera == "overview" else head_camera(world)
+        view = (NamedCamera(OVERVIEW_CAMERA) if args.camera == "overview"
+            else scenario_view(world, scenario.perception.camera))
         perception = perceive(world, data, np.random.default_rng(scenario.seed),
                               scenario.perception.noise, view)
     if args.strategy == "prob":

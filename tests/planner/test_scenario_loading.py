@@ -140,3 +140,22 @@ def test_cli_subprocess_reports_missing_file(tmp_path: Path) -> None:
     )
     assert result.returncode == 2
     assert "file not found" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_perception_camera_pose(tmp_path: Path) -> None:
+    camera_yaml = "perception:\n  camera: {eye: [0.2, 0.5, 1.5], target: [0.6, 0.0, 0.85]}\n"
+    text = VALID.replace("task:", camera_yaml + "task:")
+    camera = load_scenario(write(tmp_path, text)).perception.camera
+    assert camera is not None and camera.eye_m == (0.2, 0.5, 1.5) and camera.fovy_deg == 45.0
+    bad = text.replace("target: [0.6, 0.0, 0.85]", "target: [0.2, 0.5, 1.5]")
+    assert "perception.camera.target" in error_of(tmp_path, bad)
+
+
+def test_perceive_uses_the_scenario_camera(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    import json
+
+    text = VALID.replace("task:", "perception:\n  camera: {eye: [0.1, 0.6, 1.5], target: [0.6, "
+                         "0.1, 0.85]}\ntask:")
+    assert main(["perceive", str(write(tmp_path, text)), "--noise", "none", "--json"]) == 0
+    objects = json.loads(capsys.readouterr().out)["objects"]
+    assert {o["id"] for o in objects} == {"a", "b"}
