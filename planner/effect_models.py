@@ -21,12 +21,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol, runtime_checkable
 
-import numpy as np
-import shapely
-from shapely.geometry import Polygon
-
 from perception.errors import InputError
-from perception.pose import quat_from_yaw
 from perception.scene import Scene
 from prediction.push import (
     PUSH_MOTION,
@@ -36,8 +31,6 @@ from prediction.push import (
     PushMotion,
     PushSimulator,
 )
-from prediction.push.simulate import SIM_TABLE_TOP_Z_M
-from prediction.push.trajectory import sample_path
 from robot.settle import settle
 
 __all__ = ["EFFECT_MODELS", "PADDLE_HAND", "PREDICTION_MOTION", "EffectModel", "LearnedEffects",
@@ -54,55 +47,11 @@ the robot's own pushes on the default scene its predictions of the pushed object
 off by a median 4.5 cm, the 9 cm open hand's (`ARMAR6_HAND`) by 6.5 cm."""
 
 
-def _reach_contact_m(scene: Scene, action: PushAction, simulator: PushSimulator) -> float:
-    """How far before e the hand's front face meets the first object on its way back from
-    e, however far that is, then chained as `prediction.push.trajectory` chains: objects
-    less than `approach_m` plus the hand's depth behind the farthest found also count."""
-    hand, motion = simulator.hand, simulator.motion
-    d, lateral = action.direction[:2], action.lateral[:2]
-    half_width = hand.half_width_m + motion.clearance_m
-    low, high = (action.end_m[2] + z for z in hand.z_range_m)
-    strip = shapely.box(-1e3, -half_width, 1e3, half_width)
-    spans = []
-    for obj in scene.objects:
-        half_height = obj.primitive.half_height_m(obj.pose.rotation)
-        z = obj.pose.position_m[2]
-        if z + half_height < low - motion.clearance_m or z - half_height > high:
-            continue
-        xy = np.asarray(obj.footprint().exterior.coords)[:, :2] - action.end_m[:2]
-        local = Polygon(np.column_stack([xy @ d, xy @ lateral])).intersection(strip)
-        if not local.is_empty and local.area > 0.0 and local.bounds[0] < 0.0:
-            spans.append((local.bounds[0], local.bounds[2]))
-    reach = None
-    for u_min, u_max in sorted(spans, key=lambda span: -span[1]):
-        if reach is None or u_max > reach - motion.approach_m - hand.depth_m:
-            reach = min(0.0 if reach is None else reach, u_min)
-    return 0.0 if reach is None else -reach
-
-
 class ReachingPushSimulator(PushSimulator):
     """`PushSimulator` whose hand starts `approach_m` before the first object behind e,
     however far e lies beyond it (long pushes, as the robot's push skill makes them)."""
 
-    def __init__(self, scene: Scene, *args, **kwargs) -> None:
-        super().__init__(scene, *args, **kwargs)
-        self._shift_m = SIM_TABLE_TOP_Z_M - scene.table.top_z_m
-
-    def hand_controls(self, action: PushAction) -> np.ndarray:
-        """Mocap position and quaternion of the hand at every step, shape (S, 7)."""
-        shifted = PushAction(action.direction, action.end_m + [0.0, 0.0, self._shift_m])
-        contact = _reach_contact_m(self.world.current_scene(self.data), shifted, self)
-        motion, d, e = self.motion, shifted.direction, shifted.end_m
-        start = e - (contact + motion.approach_m) * d
-        slow = e - (contact + min(motion.slow_down_m, motion.approach_m)) * d
-        withdrawn = e - motion.withdraw_back_m * d + np.array([0.0, 0.0, motion.withdraw_up_m])
-        waypoints = np.array([start, slow, e, withdrawn])
-        speeds = [motion.approach_speed_m_s, motion.push_speed_m_s, motion.withdraw_speed_m_s]
-        lengths = np.linalg.norm(np.diff(waypoints, axis=0), axis=1)
-        times = np.concatenate([[0.0], np.cumsum(lengths / np.asarray(speeds))])
-        positions = sample_path(waypoints, times, self.model.opt.timestep)
-        quat = np.broadcast_to(quat_from_yaw(action.yaw_rad), (len(positions), 4))
-        return np.hstack([positions, quat])
+    reach_far = True
 
 
 @runtime_checkable

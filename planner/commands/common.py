@@ -22,6 +22,18 @@ def add_scenario_argument(parser: argparse.ArgumentParser, optional: bool = Fals
         parser.add_argument("scenario", type=Path, help="scenario YAML file (see scenarios/)")
 
 
+def object_count_range(text: str) -> tuple[int, int]:
+    """argparse type for `--objects MIN-MAX` (or `N`): a range of object counts."""
+    low, _, high = text.partition("-")
+    try:
+        bounds = (int(low), int(high or low))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected MIN-MAX or N, got {text!r}") from None
+    if bounds[0] < 1 or bounds[1] < bounds[0]:
+        raise argparse.ArgumentTypeError(f"expected 1 <= MIN <= MAX, got {text!r}")
+    return bounds
+
+
 def load(args: argparse.Namespace) -> Scenario:
     return load_scenario(args.scenario)
 

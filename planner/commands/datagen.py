@@ -5,7 +5,7 @@ from pathlib import Path
 
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from planner.commands.common import console
+from planner.commands.common import console, object_count_range
 from planner.support_benchmark.dataset import BenchmarkSpec, pending_jobs
 from planner.support_benchmark.dataset import generate as generate_support
 from prediction.push.shards import DatasetSpec, generate, pending_shards
@@ -32,17 +32,6 @@ def run_push(args: argparse.Namespace) -> int:
     return 0
 
 
-def _object_range(text: str) -> tuple[int, int]:
-    low, _, high = text.partition("-")
-    try:
-        bounds = (int(low), int(high or low))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected MIN-MAX or N, got {text!r}") from None
-    if bounds[0] < 1 or bounds[1] < bounds[0]:
-        raise argparse.ArgumentTypeError(f"expected 1 <= MIN <= MAX, got {text!r}")
-    return bounds
-
-
 def _register_push(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "push", help="random pushes in random box scenes (thesis §4.1.2), as HDF5 shards",
@@ -59,7 +48,7 @@ def _register_push(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--scenes-per-shard", type=int, default=10, metavar="S")
     parser.add_argument("--workers", type=int, default=1, metavar="W",
                         help="local worker processes (default 1)")
-    parser.add_argument("--objects", type=_object_range, default=(1, 5), metavar="MIN-MAX",
+    parser.add_argument("--objects", type=object_count_range, default=(1, 5), metavar="MIN-MAX",
                         help="objects per scene, uniform in MIN-MAX (default 1-5; N for exactly N)")
     parser.add_argument("--seed", type=int, default=0, metavar="S")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")

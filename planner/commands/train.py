@@ -8,19 +8,8 @@ from pathlib import Path
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from perception.errors import InputError
-from planner.commands.common import console
+from planner.commands.common import console, object_count_range
 from prediction.predictor import DEFAULT_WEIGHTS
-
-
-def _object_range(text: str) -> tuple[int, int]:
-    low, _, high = text.partition("-")
-    try:
-        bounds = (int(low), int(high or low))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected MIN-MAX or N, got {text!r}") from None
-    if bounds[0] < 1 or bounds[1] < bounds[0]:
-        raise argparse.ArgumentTypeError(f"expected 1 <= MIN <= MAX, got {text!r}")
-    return bounds
 
 
 def run_push(args: argparse.Namespace) -> int:
@@ -132,7 +121,7 @@ def _register_push(kinds: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=0, metavar="S")
     parser.add_argument("--patience", type=int, default=8,
                         help="early stopping: epochs without a better validation loss")
-    parser.add_argument("--objects", type=_object_range, default=None, metavar="MIN-MAX",
+    parser.add_argument("--objects", type=object_count_range, default=None, metavar="MIN-MAX",
                         help="train only on pushes in scenes of MIN-MAX objects")
     parser.add_argument("--huber", type=float, default=None, metavar="DELTA",
                         help="Huber loss with threshold DELTA (standardized units) instead of "

@@ -101,11 +101,15 @@ class PushSimulator:
         qpos[:, 2] -= self._dz_m
         return qpos
 
+    reach_far = False
+    """Whether the hand starts before the first object behind e however far it lies
+    (`contact_distance_m`); subclasses for long pushes set it."""
+
     def hand_controls(self, action: PushAction) -> np.ndarray:
         """Mocap position and quaternion of the hand at every step, shape (S, 7)."""
         shifted = PushAction(action.direction, action.end_m + [0.0, 0.0, self._dz_m])
         waypoints, times = hand_path(self.world.current_scene(self.data), shifted, self.hand,
-                                     self.motion)
+                                     self.motion, self.reach_far)
         positions = sample_path(waypoints, times, self.model.opt.timestep)
         quat = np.broadcast_to(quat_from_yaw(action.yaw_rad), (len(positions), 4))
         return np.hstack([positions, quat])

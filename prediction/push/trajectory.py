@@ -77,13 +77,15 @@ def _in_push_frame(polygon: Polygon, action: PushAction) -> np.ndarray:
 
 def contact_distance_m(
     scene: Scene, action: PushAction, hand: HandGeometry = ARMAR6_HAND,
-    motion: PushMotion = PUSH_MOTION,
+    motion: PushMotion = PUSH_MOTION, reach_far: bool = False,
 ) -> float | None:
     """How far before e the hand's front face first meets an object, or None if it meets none.
 
     Objects are chained backward from e: an object is on the way when it lies in the
     hand's swept strip (laterally and vertically) and starts less than `approach_m` plus
     the hand's depth behind the farthest object found so far, so the start pose is clear.
+    With `reach_far` the first object counts however far behind e it lies (long pushes,
+    as the robot's push skill makes them).
     """
     half_width = hand.half_width_m + motion.clearance_m
     hand_low, hand_high = (action.end_m[2] + z for z in hand.z_range_m)
@@ -103,17 +105,17 @@ def contact_distance_m(
     reach = None
     for u_min, u_max in sorted(spans, key=lambda span: -span[1]):
         front = 0.0 if reach is None else reach
-        if u_max > front - motion.approach_m - hand.depth_m:
+        if (reach_far and reach is None) or u_max > front - motion.approach_m - hand.depth_m:
             reach = min(front, u_min)
     return None if reach is None else -reach
 
 
 def hand_path(
     scene: Scene, action: PushAction, hand: HandGeometry = ARMAR6_HAND,
-    motion: PushMotion = PUSH_MOTION,
+    motion: PushMotion = PUSH_MOTION, reach_far: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Waypoints of the hand frame, shape (W, 3), and the time (s) to reach each, shape (W,)."""
-    contact = contact_distance_m(scene, action, hand, motion) or 0.0
+    contact = contact_distance_m(scene, action, hand, motion, reach_far) or 0.0
     d, e = action.direction, action.end_m
     start = e - (contact + motion.approach_m) * d
     slow = e - (contact + min(motion.slow_down_m, motion.approach_m)) * d
