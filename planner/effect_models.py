@@ -60,7 +60,10 @@ class EffectModel(Protocol):
 
     name: str
 
-    def predict(self, scene: Scene, pushes: Sequence[PushAction]) -> list[Scene]: ...
+    def predict(self, scene: Scene, pushes: Sequence[PushAction],
+                held: tuple[str, ...] = ()) -> list[Scene]:
+        """`held`: objects a second hand holds in place (push-secured)."""
+        ...
 
 
 class SimulatedEffects:
@@ -72,10 +75,11 @@ class SimulatedEffects:
                  hand: HandGeometry = PADDLE_HAND) -> None:
         self.motion, self.hand = motion, hand
 
-    def predict(self, scene: Scene, pushes: Sequence[PushAction]) -> list[Scene]:
+    def predict(self, scene: Scene, pushes: Sequence[PushAction],
+                held: tuple[str, ...] = ()) -> list[Scene]:
         if not pushes:
             return []
-        simulator = ReachingPushSimulator(scene, hand=self.hand, motion=self.motion)
+        simulator = ReachingPushSimulator(scene, hand=self.hand, motion=self.motion, held=held)
         settle(simulator.world, simulator.data, PUSH_REST)
         start = simulator.object_qpos()
         predicted = []
@@ -96,7 +100,10 @@ class LearnedEffects:
             predictor = _load_predictor(model_path)
         self.predictor = predictor
 
-    def predict(self, scene: Scene, pushes: Sequence[PushAction]) -> list[Scene]:
+    def predict(self, scene: Scene, pushes: Sequence[PushAction],
+                held: tuple[str, ...] = ()) -> list[Scene]:
+        """`held` is ignored: the graph network was trained without a securing hand (the
+        secured object's motion is not judged, `planner.refinement`)."""
         if not pushes:
             return []
         # PushPredictor takes the thesis's a = (d, e) as pairs

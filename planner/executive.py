@@ -33,7 +33,6 @@ from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from perception.errors import InputError, StacktampError
@@ -41,9 +40,9 @@ from perception.parameters import SUPPORT
 from perception.scene import Scene
 from perception.support import ExtractionStrategy, GaussianGeometry, probabilistic_support
 from perception.support_graph import SupportGraph
-from planner.effect_models import PADDLE_HAND, ReachingPushSimulator, effect_model
-from planner.grounding import EffectCheck, check_effects, ground_scene
-from planner.push_sampling import PushCandidate
+from planner.effect_models import effect_model
+from planner.grounding import NOTHING_HIDDEN, EffectCheck, HiddenState, check_effects, ground_scene
+from planner.lift_refinement import LIFT_ACTIONS
 from planner.refinement import (
     CandidateEvaluation,
     RefinedAction,
@@ -57,11 +56,10 @@ from planner.refinement import (
     refine_plan,
 )
 from planner.scenario import Scenario
-from planner.sexpr import goal_atoms
+from planner.sexpr import goal_atoms, render
+from planner.sim_world import SimWorld
 from planner.strips import progress
 from planner.symbolic import GroundAction
-from robot.settle import RestCriteria, settle
-from robot.world import World, build_world
 
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
            "RunOptions", "RunResult", "RunStatus", "run_scenario"]
@@ -151,24 +149,31 @@ class PlanningRound:
 
 @dataclass(frozen=True)
 class PushExecution:
-    """How one push was carried out."""
+    """How one action (a push, a lift, a secured push or lift) was carried out."""
 
     executor: str
     """"robot" or "hand"."""
     detail: str
     """Arm, hand yaw and tracking, or why the floating hand was used."""
-    candidate: CandidateEvaluation
-    """The candidate executed (the chosen one, or the next-best the robot could do)."""
+    candidate: CandidateEvaluation | None
+    """The push executed (the chosen one, or the next-best the robot could do); None for
+    a lift."""
     success: bool
     time_s: float
     dry_run: CandidateEvaluation | None = None
     """The robot's push simulated in the perceived scene before executing it (robot only)."""
     rejected: tuple[str, ...] = ()
     """Candidates the robot could not do, and why."""
+    expected_scene: Scene | None = field(default=None, repr=False)
+    """Lifts: the refined prediction (the scene without the lifted object)."""
+    fall: str | None = None
+    """Secured actions: what the securing hand's force sensor said (Algorithm 5)."""
 
     @property
     def expected(self) -> Scene:
         """Where the objects should end: the dry run's outcome, else the effect model's."""
+        if self.expected_scene is not None:
+            return self.expected_scene
         return (self.dry_run or self.candidate).predicted
 
 
@@ -233,86 +238,6 @@ class _Stop(Exception):
         self.status, self.reason, self.failed_at = status, reason, failed_at
 
 
-class SimWorld:
-    """The simulated world the robot acts in, and a robot-less copy for the camera."""
-
-    def __init__(self, scenario: Scenario, executor: str) -> None:
-        self.scenario = scenario
-        self.robot: str | None = None
-        self.note = "floating hand only (--executor hand)"
-        world: World | None = None
-        if executor in ("auto", "robot"):
-            try:
-                from robot.scene_world import build_robot_world, new_robot_data
-
-                world = build_robot_world(scenario.scene, scenario.robot)
-                self.data = new_robot_data(world)
-                self.robot = scenario.robot
-                self.note = (f"{scenario.robot} push skill where an arm reaches the trajectory"
-                             + (", else the floating hand" if executor == "auto" else ""))
-            except (RuntimeError, ValueError, KeyError) as error:
-                if executor == "robot":
-                    raise StacktampError(f"cannot put {scenario.robot} in the world: "
-                                         f"{error}") from None
-                world = None
-                self.note = f"floating hand ({scenario.robot} could not be built: {error})"
-        if world is None:
-            world = build_world(scenario.scene)
-            self.data = world.new_data()
-        self.world = world
-        self.executor = executor
-        self.settle_result = settle(world, self.data)
-        self.camera_world = build_world(scenario.scene)
-        self.camera_data = self.camera_world.new_data()
-        self.sync_camera()
-
-    def scene(self) -> Scene:
-        return self.world.current_scene(self.data)
-
-    def sync_camera(self) -> None:
-        qpos = self.world.object_qpos(self.data)
-        addresses = self.camera_world.qpos_addresses[:, None] + np.arange(7)
-        self.camera_data.qpos[addresses] = qpos
-        self.camera_data.qvel[:] = 0.0
-        mujoco.mj_forward(self.camera_world.model, self.camera_data)
-
-    def set_object_qpos(self, qpos: np.ndarray) -> None:
-        self.data.qpos[self.world.qpos_addresses[:, None] + np.arange(7)] = qpos
-        self.data.qvel[self.world.qvel_addresses[:, None] + np.arange(6)] = 0.0
-        mujoco.mj_forward(self.world.model, self.data)
-
-    def push_with_hand(self, candidate: PushCandidate) -> str:
-        simulator = ReachingPushSimulator(self.scene(), hand=PADDLE_HAND)
-        outcome = simulator.push(candidate.push)
-        self.set_object_qpos(outcome.qpos_after)
-        settle(self.world, self.data, RestCriteria(max_time_s=1.0))
-        return "" if outcome.settled else "objects still moving when the push ended"
-
-    def push_with_robot(self, candidate: PushCandidate, perceived: Scene,
-                        world: World | None = None, data: mujoco.MjData | None = None):
-        """The robot's push skill for `candidate` (endpoint and height from the perceived
-        geometry), in this world or in `world`/`data` (a dry run)."""
-        from robot.skills.push import PUSH, execute_push
-
-        d = np.asarray(candidate.push.direction)
-        obj = perceived.object(candidate.moved)
-        end = np.asarray(candidate.push.end_m) - d * PUSH.hand_half_width_m
-        end[2] = obj.bottom_z_m + PUSH.tcp_height_above_support_m
-        return execute_push(world or self.world, self.data if data is None else data,
-                            self.robot, candidate.moved, d, end)
-
-    def dry_run(self, candidate: PushCandidate, perceived: Scene):
-        """The robot's push in a world built from the perceived scene (the robot's own model
-        of the table, arm and all): (skill outcome, resulting scene)."""
-        from robot.scene_world import build_robot_world, new_robot_data
-
-        world = build_robot_world(perceived, self.robot)
-        data = new_robot_data(world)
-        settle(world, data, RestCriteria(max_time_s=1.0))
-        outcome = self.push_with_robot(candidate, perceived, world, data)
-        return outcome, world.current_scene(data)
-
-
 def _implausible(scene: Scene, previous: Scene | None) -> list[str]:
     """Perceived objects that cannot be right: reaching 2 cm into the table, tilted over
     20°, or of another shape than the last time they were seen."""
@@ -331,7 +256,7 @@ def _implausible(scene: Scene, previous: Scene | None) -> list[str]:
 
 def _perceive_once(world: SimWorld, scenario: Scenario, rng: np.random.Generator):
     """(perceived scene, geometry distributions, skipped) from one look."""
-    truth = world.scene()
+    truth = world.visible_scene()
     if scenario.perception.mode == GROUND_TRUTH_MODE:
         from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
 
@@ -418,8 +343,9 @@ class _Run:
     def __init__(self, scenario: Scenario, options: RunOptions) -> None:
         if scenario.task is None:
             raise InputError(f"{scenario.source_path}: the scenario has no task; stacktamp run "
-                             "needs task.goal (e.g. (on-side large_box small_box right))")
-        if scenario.task.goal is None:
+                             "needs task.goal (e.g. (on-side large_box small_box right)) or "
+                             "task.clear_table: true")
+        if scenario.task.goal is None and not scenario.task.clear_table:
             raise InputError(f"{scenario.source_path}: task.problem is not supported by "
                              "stacktamp run; give the goal as task.goal")
         self.t0 = time.monotonic()
@@ -435,13 +361,19 @@ class _Run:
         reach = REACH_X_M.get(self.world.robot) if self.world.robot else None
         self.config = RefinementConfig(samples_per_action=samples,
                                        max_replans=scenario.planner.max_replans, reach_x_m=reach)
-        self.context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
-                                                effects, self.config, self.deadline)
+        self.effects = effects
+        self.context = self.context_for(scenario.task.goal or "(and)")
         self.initial = self.world.scene()
         self.perceptions: list[PerceptionRecord] = []
         self.rounds: list[PlanningRound] = []
         self.executions: list[ExecutionRecord] = []
         self.replans = 0
+        self.hidden: HiddenState = NOTHING_HIDDEN
+        """What executed actions did that the camera cannot see (pushed, lifted, hands)."""
+
+    def context_for(self, goal: str) -> RefinementContext:
+        return RefinementContext.create(self.scenario.task.domain_path, goal, self.effects,
+                                        self.config, self.deadline)
 
     # --- steps --------------------------------------------------------------------------
 
@@ -457,6 +389,7 @@ class _Run:
         record = _perceive(self.world, self.scenario, self.perception_rng, step, previous)
         self.perceptions.append(record)
         seen = {obj.name.lower() for obj in record.scene.objects}
+        seen |= {name.lower() for name in (*self.world.held, *self.world.put_away_names)}
         known = {obj.name.lower() for obj in self.scenario.scene.objects}
         missing = sorted({arg for atom in goal_atoms(self.context.goal) for arg in atom[1:]
                           if arg in known and arg not in seen})
@@ -466,13 +399,13 @@ class _Run:
         return record
 
     def true_goal_holds(self) -> bool:
-        return goal_holds(self.context, self.world.scene())
+        return goal_holds(self.context, self.world.visible_scene(), hidden=self.hidden)
 
     def plan(self, perception: PerceptionRecord) -> TaskRefinement:
         self.check_time("planning")
         bans = self.rounds[-1].task.bans if self.rounds else ()
         task = plan_and_refine(self.context, perception.scene, self.planning_rng,
-                               perception.support, bans)
+                               perception.support, bans, self.hidden)
         self.rounds.append(PlanningRound("plan", len(self.executions), task))
         if task.status is RefinementStatus.SOLVED:
             return task
@@ -494,6 +427,8 @@ class _Run:
         reaches and keeps the candidate valid (the chosen one, then the next-best); else
         with the floating hand."""
         self.check_time(f"executing {refined.action}")
+        if refined.action.name in LIFT_ACTIONS or refined.action.name == "push-secured":
+            return self.execute_with_robot_hands(refined, perceived, support)
         t0 = time.perf_counter()
         world = self.world
         if world.robot is not None:
@@ -538,36 +473,119 @@ class _Run:
                              refined.chosen, True, time.perf_counter() - t0, None,
                              tuple(misses))
 
+    def execute_with_robot_hands(self, refined: RefinedAction, perceived: Scene,
+                                 support: SupportGraph) -> PushExecution:
+        """Lifts (`robot.skills.grasp`) and the secured actions of Algorithm 5."""
+        t0 = time.perf_counter()
+        world, action = self.world, refined.action
+        if world.robot is None:
+            raise _Stop(RunStatus.UNSUPPORTED_ACTION, f"{action} needs the robot's hands "
+                        f"({world.note})", refined.index)
+        if refined.lift is not None and refined.lift.secured is None:
+            outcome = world.lift(refined.lift.lifted)
+            return PushExecution("robot", f"{world.robot}: {outcome.reason}", None,
+                                 outcome.success, time.perf_counter() - t0,
+                                 expected_scene=refined.predicted)
+        if refined.lift is not None:
+            outcome = world.lift_secured(refined.lift.lifted, refined.lift.secured, support)
+            success = outcome.grasp is not None and outcome.grasp.success
+            return PushExecution("robot", f"{world.robot}, Algorithm 5: {outcome.reason}",
+                                 None, success, time.perf_counter() - t0,
+                                 expected_scene=refined.predicted,
+                                 fall=_fall_note(outcome, refined.lift.secured))
+        names = {obj.name.lower(): obj.name for obj in perceived.objects}
+        secured = names.get(action.args[1], action.args[1])
+        attempt = refined.attempt
+        ranked = [attempt.evaluations[i] for i in attempt.ranked]
+        start = ranked.index(refined.chosen)
+        misses = []
+        for evaluation in ranked[start:start + 1 + self.options.robot_alternatives]:
+            outcome = world.push_secured(evaluation.candidate, perceived, secured, support)
+            if outcome.detection is None:  # nothing moved: try the next candidate
+                misses.append(f"#{evaluation.candidate.index}: {outcome.reason}")
+                continue
+            return PushExecution("robot", f"{world.robot}, Algorithm 5: {outcome.reason}",
+                                 evaluation, outcome.status.value == "executed",
+                                 time.perf_counter() - t0, None, tuple(misses),
+                                 fall=_fall_note(outcome, secured))
+        raise _Stop(RunStatus.EXECUTION_DIVERGED, f"{world.robot} can do none of the valid "
+                    f"pushes for {action} with a secured {secured}: {'; '.join(misses)}",
+                    refined.index)
+
+    def remember(self, refined: RefinedAction, execution: PushExecution,
+                 before: Scene) -> None:
+        """Adds what the action did that the camera cannot see, when the world shows it was
+        done: a lift that holds the object; a push that moved it."""
+        action = refined.action
+        if not execution.success:
+            return
+        if refined.lift is None and action.name in ("push", "push-secured"):
+            moved = execution.candidate.candidate.moved
+            shift = (self.world.scene().object(moved).pose.position_m[:2]
+                     - before.object(moved).pose.position_m[:2])
+            if np.linalg.norm(shift) < self.config.pushed_min_m:
+                return
+        self.hidden = self.hidden.after(self.context.domain, action, self.config.grounding)
+
     # --- the loop -----------------------------------------------------------------------
 
     def run(self) -> RunResult:
         try:
             perception = self.perceive(0)
-            if self.true_goal_holds():
-                return self.result(RunStatus.SUCCEEDED, "the goal holds at the start")
-            while True:
-                task = self.plan(perception)
-                if not task.plan:
-                    if self.true_goal_holds():
-                        return self.result(RunStatus.SUCCEEDED, "the goal holds")
-                    raise _Stop(RunStatus.PERCEPTION_FAILED, "the perceived scene satisfies "
-                                "the goal but the simulated world does not")
-                outcome = self.follow(task, perception)
-                if outcome is not None:
-                    return outcome
-                self.replans += 1
-                if self.replans > self.config.max_replans:
-                    last = self.executions[-1]
-                    raise _Stop(RunStatus.EXECUTION_DIVERGED,
-                                f"execution diverged: after {last.action} {last.verdict}, and "
-                                f"the {self.config.max_replans} replans allowed are used up",
-                                last.plan_index)
-                perception = self.perceptions[-1]
+            if self.scenario.task.clear_table:
+                return self.result(RunStatus.SUCCEEDED, self.clear_table(perception))
+            return self.result(RunStatus.SUCCEEDED, self.pursue(perception))
         except _Stop as stop:
             return self.result(stop.status, stop.reason, stop.failed_at)
 
-    def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> RunResult | None:
-        """Executes the refined plan; a result when the run ends, None to replan."""
+    def pursue(self, perception: PerceptionRecord) -> str:
+        """Plans, executes and replans until `self.context.goal` holds in the simulated
+        world (the reason) or the run fails (`_Stop`)."""
+        if self.true_goal_holds():
+            return "the goal holds at the start"
+        while True:
+            task = self.plan(perception)
+            if not task.plan:
+                if self.true_goal_holds():
+                    return "the goal holds"
+                raise _Stop(RunStatus.PERCEPTION_FAILED, "the perceived scene satisfies "
+                            "the goal but the simulated world does not")
+            outcome = self.follow(task, perception)
+            if outcome is not None:
+                return outcome
+            self.replans += 1
+            if self.replans > self.config.max_replans:
+                last = self.executions[-1]
+                raise _Stop(RunStatus.EXECUTION_DIVERGED,
+                            f"execution diverged: after {last.action} {last.verdict}, and "
+                            f"the {self.config.max_replans} replans allowed are used up",
+                            last.plan_index)
+            perception = self.perceptions[-1]
+
+    def clear_table(self, perception: PerceptionRecord) -> str:
+        """Thesis §5.1.1: lift the first object of the safe order (the planner chooses one
+        hand or a secured lift), hand it over, look again; until the table is empty."""
+        taken = []
+        while self.world.visible_scene().objects:
+            seen = [obj.name for obj in perception.scene.objects]
+            if not seen:
+                raise _Stop(RunStatus.PERCEPTION_FAILED, "the camera sees no object but "
+                            f"{len(self.world.visible_scene().objects)} are on the table")
+            order = [name for name in perception.support.safe_order() if name in seen]
+            target = order[0]
+            self.context = self.context_for(f"(lifted {target.lower()})")
+            self.pursue(perception)
+            self.world.put_away(target)
+            hand = next(h for h in self.config.grounding.hands if
+                        ("supp", h, target.lower()) in self.hidden.facts)
+            self.hidden = self.hidden.without("lifted", target.lower()) \
+                .without("supp", hand, target.lower()).freeing(hand)
+            taken.append(target)
+            perception = self.perceive(len(self.executions))
+        return f"the table is clear: {', '.join(taken)} taken in the safe order"
+
+    def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> str | None:
+        """Executes the refined plan; the reason when the goal holds, None to replan."""
         plan = list(task.plan)
         refined = list(task.refinement.actions)
         position = 0
@@ -578,6 +596,7 @@ class _Run:
             before = self.world.scene()
             execution = self.execute(action, perceived, tuple(plan[index + 1:]),
                                      perception.support)
+            self.remember(action, execution, before)
             after = self.world.scene()
             perception = self.perceive(len(self.executions) + 1)
             perceived = perception.scene
@@ -586,7 +605,7 @@ class _Run:
                                   self.config.grounding)
             rest = plan[index + 1:]
             state = ground_scene(perceived, self.context.domain, perception.support,
-                                 self.config.grounding)
+                                 self.config.grounding, hidden=self.hidden)
             still = progress(self.context.domain, state.facts, rest, self.context.goal)
             keep = False
             if done:
@@ -610,8 +629,8 @@ class _Run:
                 len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
                 action, execution, before, after, perception, check, done, verdict))
             if done:
-                return self.result(RunStatus.SUCCEEDED, f"the goal {self.scenario.task.goal} "
-                                   f"holds after {len(self.executions)} pushes")
+                return (f"the goal {render(self.context.goal)} holds after "
+                        f"{len(self.executions)} actions")
             if not (check.adds_hold and still.valid):
                 return None
             if keep:
@@ -620,7 +639,7 @@ class _Run:
             if not rest:
                 return None
             again = refine_plan(rest, perceived, self.context, self.planning_rng,
-                                perception.support)
+                                perception.support, hidden=self.hidden)
             task = dataclasses.replace(task, status=again.status, plan=tuple(rest),
                                        refinement=again, episodes=(), reason=again.reason,
                                        failed_at=again.failed_at, time_s=again.time_s)
@@ -640,6 +659,17 @@ class _Run:
             tuple(self.perceptions), tuple(self.rounds), tuple(self.executions), self.replans,
             failed_at, time.monotonic() - self.t0,
         )
+
+
+def _fall_note(outcome, secured: str) -> str:
+    """Algorithm 5's verdict in plain language."""
+    if outcome.detection is None:
+        return f"the action did not run: {outcome.reason}"
+    if outcome.detection.fired:
+        return (f"{secured} fell into the {outcome.securing_hand} hand (peak filtered force "
+                f"{outcome.detection.peak_n:.2f} N): the top-down support was real")
+    return (f"{secured} stayed (peak filtered force {outcome.detection.peak_n:.2f} N): the "
+            "suspected top-down support did not exist; the edge is removed")
 
 
 def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunResult:

@@ -42,7 +42,8 @@ from perception.support_graph import SupportGraph
 from planner.strips import Atom, Domain, format_atom
 from planner.symbolic import GroundAction
 
-__all__ = ["DEFAULT_GROUNDING", "SIDES", "EffectCheck", "GroundingConfig", "SymbolicState",
+__all__ = ["DEFAULT_GROUNDING", "SIDES", "EffectCheck", "GroundingConfig", "HiddenState",
+           "SymbolicState",
            "check_effects", "ground_scene", "is_free", "occupies", "on_side", "side_region",
            "support_probabilities"]
 
@@ -224,6 +225,54 @@ def _geometric_facts(scene: Scene, predicates: Mapping[str, int],
     return facts
 
 
+OBSERVABLE_PREDICATES = frozenset({"on-side", "occupies", "free", "supp"})
+"""Predicates grounded from geometry and support; `supp` only between scene items."""
+
+
+def observable(atom: Atom, config: GroundingConfig = DEFAULT_GROUNDING) -> bool:
+    """Whether the camera can show `atom` (supp by a hand cannot be seen)."""
+    hands = {hand.lower() for hand in config.hands}
+    return atom[0] in OBSERVABLE_PREDICATES and not (atom[0] == "supp" and atom[1] in hands)
+
+
+@dataclass(frozen=True)
+class HiddenState:
+    """What the camera cannot show: facts such as `(pushed a)`, `(lifted a)` and
+    `(supp right_hand a)`, and the hands that hold or secure something."""
+
+    facts: frozenset[Atom] = frozenset()
+    busy_hands: frozenset[str] = frozenset()
+
+    def after(self, domain: Domain, action: GroundAction,
+              config: GroundingConfig = DEFAULT_GROUNDING) -> "HiddenState":
+        """The hidden state once `action`'s unobservable effects took place."""
+        operator = domain.operator(action)
+        facts = set(self.facts)
+        busy = set(self.busy_hands)
+        for atom in operator.delete - operator.add:
+            if atom[0] == "hand-free":
+                busy.add(atom[1])
+            elif not observable(atom, config):
+                facts.discard(atom)
+        for atom in operator.add:
+            if atom[0] == "hand-free":
+                busy.discard(atom[1])
+            elif not observable(atom, config):
+                facts.add(atom)
+        return HiddenState(frozenset(facts), frozenset(busy))
+
+    def without(self, predicate: str, *args: str) -> "HiddenState":
+        """Forgets the facts of `predicate` whose first arguments are `args`."""
+        kept = {a for a in self.facts if not (a[0] == predicate and a[1:1 + len(args)] == args)}
+        return HiddenState(frozenset(kept), self.busy_hands)
+
+    def freeing(self, hand: str) -> "HiddenState":
+        return HiddenState(self.facts, self.busy_hands - {hand})
+
+
+NOTHING_HIDDEN = HiddenState()
+
+
 def ground_scene(
     scene: Scene,
     domain: Domain | Mapping[str, int],
@@ -231,17 +280,21 @@ def ground_scene(
     config: GroundingConfig = DEFAULT_GROUNDING,
     busy_hands: Iterable[str] = (),
     extra_facts: Iterable[Atom] = (),
+    hidden: HiddenState = NOTHING_HIDDEN,
 ) -> SymbolicState:
     """The symbolic state of `scene` for the predicates `domain` declares.
 
     support: P(SUPP) for `supp` facts (ignored when the domain has no `supp`).
     busy_hands: hands that hold or secure something (no `hand-free`).
     extra_facts: facts the scene cannot show, e.g. `(pushed box)` after a push.
+    hidden: more of both (what executed actions did that the camera cannot see).
     """
+    busy_hands = (*busy_hands, *hidden.busy_hands)
+    extra_facts = (*extra_facts, *hidden.facts)
     predicates = domain.predicates if isinstance(domain, Domain) else domain
     facts = _geometric_facts(scene, predicates, config)
     if "supp" in predicates:
-        known = {TABLE, *(obj.name for obj in scene.objects), *config.hands}
+        known = {TABLE, *(obj.name for obj in scene.objects)}
         for (supporter, supported), p in support_probabilities(support).items():
             if p >= config.support_threshold and supporter in known and supported in known:
                 facts.add(("supp", supporter.lower(), supported.lower()))

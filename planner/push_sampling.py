@@ -11,6 +11,8 @@ samples are wasted:
 - ``(make-side-free ?clr ?obj ?s)``: a yaw within ±90° of the direction from obj to
   clr (away from obj) and a travel that takes clr's bounding box out of region(obj, s)
   plus a random extra distance.
+- ``(push ?a ?b ?h)``, ``(push-secured ?a ?b ?h ?hs)`` (robot-actions): a uniform yaw and
+  a travel uniform in `free_travel_m`; the effect, ``(pushed ?a)``, asks only that a moves.
 
 Either way the travel t along d gives e = c + d (t - r) + l, where c is the object's
 centre, r its extent behind the centre along d (the hand meets its rear face) and l a
@@ -27,11 +29,13 @@ from planner.grounding import DEFAULT_GROUNDING, GroundingConfig, side_region
 from planner.symbolic import GroundAction
 from prediction.push import PushAction
 
-__all__ = ["PUSH_ACTIONS", "PushCandidate", "SamplingConfig", "UnsupportedAction",
-           "moved_object", "resample_around", "sample_candidates"]
+__all__ = ["FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "PushCandidate", "SamplingConfig",
+           "UnsupportedAction", "moved_object", "resample_around", "sample_candidates"]
 
-PUSH_ACTIONS = ("push-to-side", "make-side-free")
+PUSH_ACTIONS = ("push-to-side", "make-side-free", "push", "push-secured")
 """Symbolic actions realized by one push of their first argument."""
+FREE_PUSH_ACTIONS = ("push", "push-secured")
+"""robot-actions pushes (Listing 1): the effect is only that the object moved (`pushed`)."""
 
 
 class UnsupportedAction(InputError):
@@ -56,6 +60,8 @@ class SamplingConfig:
     """`resample_around`: the new aim is the old one plus this times (aim - predicted)."""
     resample_yaw_rad: float = 0.08
     resample_goal_m: float = 0.02
+    free_travel_m: tuple[float, float] = (0.03, 0.10)
+    """push / push-secured: the planned displacement of the pushed object."""
 
     def __post_init__(self) -> None:
         low, high = self.travel_range_m
@@ -156,6 +162,8 @@ def sample_candidates(
     if n < 1:
         raise InputError(f"samples per action: found {n}, expected an integer >= 1")
     moved = moved_object(action, scene_names)
+    if action.name in FREE_PUSH_ACTIONS:
+        return _free_candidates(scene, moved, rng, n, config)
     reference = scene_names.get(action.args[1], action.args[1])
     side = action.args[2]
     try:
@@ -184,6 +192,27 @@ def sample_candidates(
         travel = float(np.clip(travel, low, high))
         width = _width_m(obj, np.array([-np.sin(yaw), np.cos(yaw)]))
         lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
+        candidates.append(PushCandidate(index, moved, _push(obj, yaw, travel, lateral, config),
+                                        travel, (float(goal[0]), float(goal[1]))))
+    return candidates
+
+
+def _free_candidates(scene: Scene, moved: str, rng: np.random.Generator, n: int,
+                     config: SamplingConfig) -> list[PushCandidate]:
+    """push / push-secured: any direction, a travel in `free_travel_m`."""
+    try:
+        obj = scene.object(moved)
+    except KeyError as error:
+        raise InputError(f"push {moved}: {error.args[0]}") from None
+    centre = obj.pose.position_m[:2]
+    candidates = []
+    for index in range(n):
+        yaw = float(rng.uniform(-np.pi, np.pi))
+        travel = float(rng.uniform(*config.free_travel_m))
+        d = np.array([np.cos(yaw), np.sin(yaw)])
+        width = _width_m(obj, np.array([-d[1], d[0]]))
+        lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
+        goal = centre + d * travel
         candidates.append(PushCandidate(index, moved, _push(obj, yaw, travel, lateral, config),
                                         travel, (float(goal[0]), float(goal[1]))))
     return candidates

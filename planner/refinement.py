@@ -62,12 +62,16 @@ from planner.forbid import ForbiddenAction, action_context
 from planner.grounded_problem import GroundedProblem
 from planner.grounding import (
     DEFAULT_GROUNDING,
+    NOTHING_HIDDEN,
     GroundingConfig,
+    HiddenState,
     check_effects,
     ground_scene,
     side_region,
 )
+from planner.lift_refinement import LIFT_ACTIONS, LiftChoice, refine_lift
 from planner.push_sampling import (
+    FREE_PUSH_ACTIONS,
     SAMPLING,
     PushCandidate,
     SamplingConfig,
@@ -137,6 +141,8 @@ class RefinementConfig:
     second_round_seeds: int = 8
     max_tilt_rad: float = 0.35
     """An object tilted more than this (20°) has toppled."""
+    pushed_min_m: float = 0.02
+    """push / push-secured (robot-actions): `(pushed a)` needs a to move this far."""
     planner_timeout_s: float = 30.0
     engine: str = DEFAULT_ENGINE
     grounding: GroundingConfig = DEFAULT_GROUNDING
@@ -246,22 +252,24 @@ class ActionAttempt:
 
 @dataclass(frozen=True)
 class RefinedAction:
-    """A plan action with its chosen push."""
+    """A plan action with its chosen push, or its lift."""
 
     index: int
     action: GroundAction
-    attempt: ActionAttempt
-    chosen: CandidateEvaluation
+    attempt: ActionAttempt | None
+    """None for a lift."""
+    chosen: CandidateEvaluation | None
     rank: int
     """Position of the chosen candidate among the valid ones (0: the best)."""
+    lift: LiftChoice | None = None
 
     @property
     def start(self) -> Scene:
-        return self.attempt.start
+        return self.lift.start if self.lift is not None else self.attempt.start
 
     @property
     def predicted(self) -> Scene:
-        return self.chosen.predicted
+        return self.lift.predicted if self.lift is not None else self.chosen.predicted
 
 
 @dataclass(frozen=True)
@@ -327,6 +335,8 @@ def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: 
                      config: RefinementConfig) -> float:
     """How deep the pushed object ends inside region(obj, s) (push-to-side: its centre) or
     how far clear of it (make-side-free: its footprint), capped; 0 when not."""
+    if action.name in FREE_PUSH_ACTIONS:
+        return 0.0
     names = {obj.name.lower(): obj.name for obj in predicted.objects}
     try:
         reference = predicted.object(names.get(action.args[1], action.args[1]))
@@ -346,16 +356,22 @@ def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: 
 def judge_candidate(
     candidate: PushCandidate, predicted: Scene, start: Scene, action: GroundAction,
     rest: Sequence[GroundAction], context: RefinementContext, support=None,
+    hidden: HiddenState = NOTHING_HIDDEN,
 ) -> CandidateEvaluation:
     """The verdict on one candidate whose outcome, from `start`, is `predicted` (checks 1-4
-    of the module docstring, reach first), with its cost."""
+    of the module docstring, reach first), with its cost. `hidden`: what the camera cannot
+    show before the action (pushed, lifted, busy hands)."""
     config = context.config
     scene_names = {obj.name.lower(): obj.name for obj in start.objects}
     top = predicted.table.top_polygon()
     disturbance, blamed_motion = 0.0, []
     named = {scene_names.get(arg, arg) for arg in action.args}
+    # push-secured: the second hand holds its second argument, whatever the push does to it
+    secured = scene_names.get(action.args[1]) if action.name == "push-secured" else None
+    if action.name in FREE_PUSH_ACTIONS:
+        named = {candidate.moved}
     for before, after in zip(start.objects, predicted.objects, strict=True):
-        if before.name == candidate.moved:
+        if before.name in (candidate.moved, secured):
             continue
         moved_m = float(np.linalg.norm(after.pose.position_m[:2] - before.pose.position_m[:2]))
         turned = _yaw_change_rad(before.pose, after.pose)
@@ -388,6 +404,7 @@ def judge_candidate(
                 or not top.covers(shapely.Point(*obj.pose.position_m[:2])))
 
     already = {obj.name for obj in start.objects if down(obj)}  # not the push's doing
+    already.add(secured)
     fallen = [obj.name for obj in predicted.objects if obj.name not in already and down(obj)]
     if fallen:
         return verdict(Rejection.FELL, f"{', '.join(fallen)} toppled or left the table", fallen)
@@ -395,12 +412,19 @@ def judge_candidate(
         detail = "; ".join(f"{name} moved {100 * m:.1f} cm, turned {np.degrees(t):.0f}°"
                            for name, m, t in blamed_motion)
         return verdict(Rejection.DISTURBS, detail, [name for name, _, _ in blamed_motion])
+    if action.name in FREE_PUSH_ACTIONS:
+        moved_m = float(np.linalg.norm(predicted.object(candidate.moved).pose.position_m[:2]
+                                       - start.object(candidate.moved).pose.position_m[:2]))
+        if moved_m < config.pushed_min_m:
+            return verdict(Rejection.EFFECTS, f"(pushed {action.args[0]}) not achieved: it "
+                           f"moved {100 * moved_m:.1f} cm")
     strict = config.grounding.with_margin(config.effect_margin_m)
     check = check_effects(action, context.domain, predicted, None, strict)
     if not check.adds_hold:
         missing = ", ".join(format_atom(a) for a in check.missing_adds)
         return verdict(Rejection.EFFECTS, f"{missing} not achieved")
-    state = ground_scene(predicted, context.domain, support, config.grounding)
+    state = ground_scene(predicted, context.domain, support, config.grounding,
+                         hidden=hidden.after(context.domain, action, config.grounding))
     outcome = progress(context.domain, state.facts, rest, context.goal)
     if not outcome.valid:
         where = ("the goal" if outcome.failed_at is None
@@ -412,6 +436,7 @@ def judge_candidate(
 def evaluate_action(
     index: int, plan: Sequence[GroundAction], start: Scene, context: RefinementContext,
     rng: np.random.Generator, support=None, first_index: int = 0,
+    hidden: HiddenState = NOTHING_HIDDEN,
 ) -> ActionAttempt:
     """Samples, predicts in one batch and judges the candidates of `plan[index]` (whose
     position in the whole plan is `first_index + index`)."""
@@ -424,7 +449,7 @@ def evaluate_action(
     candidates = sample_candidates(action, start, scene_names, rng, n,
                                    context.config.grounding, context.config.sampling)
     evaluations, predict_s = _predict_and_judge(candidates, start, action, rest, context,
-                                                support)
+                                                support, hidden)
     if context.config.second_round and not any(e.valid for e in evaluations):
         # near misses: the action's effect was not reached, nothing else went wrong
         misses = sorted((e for e in evaluations if e.rejection is Rejection.EFFECTS),
@@ -435,7 +460,8 @@ def evaluate_action(
                                context.config.sampling)
         if more:
             context.check_time()
-            extra, extra_s = _predict_and_judge(more, start, action, rest, context, support)
+            extra, extra_s = _predict_and_judge(more, start, action, rest, context, support,
+                                                hidden)
             evaluations, predict_s = evaluations + extra, predict_s + extra_s
     ranked = tuple(sorted((i for i, e in enumerate(evaluations) if e.valid),
                           key=lambda i: (evaluations[i].cost, i)))
@@ -452,17 +478,23 @@ def _miss_m(evaluation: CandidateEvaluation) -> float:
 def _predict_and_judge(
     candidates: list[PushCandidate], start: Scene, action: GroundAction,
     rest: tuple[GroundAction, ...], context: RefinementContext, support,
+    hidden: HiddenState = NOTHING_HIDDEN,
 ) -> tuple[tuple[CandidateEvaluation, ...], float]:
     """Predicts the candidates' effects in one batch and judges each; also the prediction
     time [s]."""
     t0 = time.perf_counter()
-    predicted = context.effects.predict(start, [c.push for c in candidates])
+    pushes = [c.push for c in candidates]
+    if action.name == "push-secured":  # the second hand holds the secured object in place
+        names = {obj.name.lower(): obj.name for obj in start.objects}
+        predicted = context.effects.predict(start, pushes, held=(names[action.args[1]],))
+    else:
+        predicted = context.effects.predict(start, pushes)
     predict_s = time.perf_counter() - t0
     if len(predicted) != len(candidates):
         raise InputError(f"effect model {context.effects.name} returned {len(predicted)} "
                          f"scenes for {len(candidates)} pushes")
     evaluations = tuple(
-        judge_candidate(c, p, start, action, rest, context, support)
+        judge_candidate(c, p, start, action, rest, context, support, hidden)
         for c, p in zip(candidates, predicted, strict=True)
     )
     return evaluations, predict_s
@@ -491,9 +523,30 @@ class _Frame:
                 return True
         return False
 
+    @property
+    def predicted(self) -> Scene:
+        return self.chosen.predicted
+
     def refined(self) -> RefinedAction:
         return RefinedAction(self.attempt.index, self.attempt.action, self.attempt,
                              self.chosen, self.rank)
+
+
+@dataclass
+class _LiftFrame:
+    """A refined lift: nothing to backtrack to."""
+
+    lift: LiftChoice
+
+    @property
+    def predicted(self) -> Scene:
+        return self.lift.predicted
+
+    def advance(self, _diversity_m: float) -> bool:
+        return False
+
+    def refined(self) -> RefinedAction:
+        return RefinedAction(self.lift.index, self.lift.action, None, None, 0, self.lift)
 
 
 def _describe_choice(frame: _Frame) -> str:
@@ -508,13 +561,15 @@ def _describe_choice(frame: _Frame) -> str:
 def refine_plan(
     plan: Sequence[GroundAction], scene: Scene, context: RefinementContext,
     rng: np.random.Generator, support=None, first_index: int = 0,
+    hidden: HiddenState = NOTHING_HIDDEN,
 ) -> PlanRefinement:
     """Algorithm 6 with backtracking (see the module docstring) for one plan. Actions are
-    numbered from `first_index` (when `plan` continues a refined prefix)."""
+    numbered from `first_index` (when `plan` continues a refined prefix); `hidden` is what
+    the camera cannot show at the start. Lifts are refined by `planner.lift_refinement`."""
     t0 = time.perf_counter()
     plan = tuple(plan)
     events: list[str] = []
-    frames: list[_Frame] = []
+    frames: list[_Frame | _LiftFrame] = []
     backtracks = 0
 
     def finish(status, failed_at=None, attempt=None, reason="") -> PlanRefinement:
@@ -525,12 +580,22 @@ def refine_plan(
 
     try:
         for action in plan:
-            moved_object(action, {})  # raises UnsupportedAction before any sampling
+            if action.name not in LIFT_ACTIONS:
+                moved_object(action, {})  # raises UnsupportedAction before any sampling
+        hiddens = [hidden]
+        for action in plan:
+            hiddens.append(hiddens[-1].after(context.domain, action, context.config.grounding))
         while len(frames) < len(plan):
             local = len(frames)
             number = first_index + local + 1
-            start = scene if local == 0 else frames[-1].chosen.predicted
-            attempt = evaluate_action(local, plan, start, context, rng, support, first_index)
+            start = scene if local == 0 else frames[-1].predicted
+            if plan[local].name in LIFT_ACTIONS:
+                lift = _LiftFrame(refine_lift(first_index + local, plan[local], start))
+                frames.append(lift)
+                events.append(lift.lift.describe())
+                continue
+            attempt = evaluate_action(local, plan, start, context, rng, support, first_index,
+                                      hiddens[local])
             frame = _Frame(attempt)
             if frame.advance(context.config.diversity_m):
                 frames.append(frame)
@@ -540,7 +605,7 @@ def refine_plan(
             failure = (f"no valid push for action {number} {attempt.action}: "
                        f"{attempt.summary()}")
             previous = frames[-1] if frames else None
-            if previous is None:
+            if previous is None or isinstance(previous, _LiftFrame):
                 return finish(RefinementStatus.REFINEMENT_FAILED, local, attempt, failure)
             involved = attempt.blamed_counts().get(previous.attempt.moved, 0)
             if not involved:
@@ -570,9 +635,10 @@ def refine_plan(
     return finish(RefinementStatus.SOLVED, reason=f"all {len(plan)} actions refined")
 
 
-def _plan(context: RefinementContext, scene: Scene, support, bans: Sequence[ForbiddenAction]
-          ) -> tuple[PlanResult, tuple[GroundAction, ...]]:
-    state = ground_scene(scene, context.domain, support, context.config.grounding)
+def _plan(context: RefinementContext, scene: Scene, support, bans: Sequence[ForbiddenAction],
+          hidden: HiddenState = NOTHING_HIDDEN) -> tuple[PlanResult, tuple[GroundAction, ...]]:
+    state = ground_scene(scene, context.domain, support, context.config.grounding,
+                         hidden=hidden)
     grounded = GroundedProblem.build(context.domain, state.objects, state.facts, context.goal,
                                      bans)
     timeout_s = max(1.0, min(context.config.planner_timeout_s, context.remaining_s()))
@@ -591,7 +657,8 @@ def _joined(prefix: tuple[RefinedAction, ...], prefix_events: list[str],
 
 
 def _new_bans(context: RefinementContext, refinement: PlanRefinement, start: Scene,
-              support, bans: Sequence[ForbiddenAction]) -> list[ForbiddenAction]:
+              support, bans: Sequence[ForbiddenAction], hidden: HiddenState = NOTHING_HIDDEN
+              ) -> list[ForbiddenAction]:
     """Bans of the failing action: in the situation grounded from the predicted scene it
     failed in (where the next planner call starts), and in the situation the planner's own
     model expects there (progression from `start`), so that the planner recognises it
@@ -599,9 +666,13 @@ def _new_bans(context: RefinementContext, refinement: PlanRefinement, start: Sce
     k = len(refinement.actions)  # the failing action follows the refined ones
     failing = refinement.plan[k]
     reason = refinement.reason
+    before = hidden
+    for action in refinement.plan[:k]:
+        before = before.after(context.domain, action, context.config.grounding)
     grounded = ground_scene(refinement.failing_attempt.start, context.domain, support,
-                            context.config.grounding)
-    initial = ground_scene(start, context.domain, support, context.config.grounding)
+                            context.config.grounding, hidden=before)
+    initial = ground_scene(start, context.domain, support, context.config.grounding,
+                           hidden=hidden)
     expected = dataclasses.replace(
         initial, facts=progress(context.domain, initial.facts, refinement.plan[:k]).final)
     new = []
@@ -615,7 +686,7 @@ def _new_bans(context: RefinementContext, refinement: PlanRefinement, start: Sce
 
 def plan_and_refine(
     context: RefinementContext, scene: Scene, rng: np.random.Generator, support=None,
-    bans: Sequence[ForbiddenAction] = (),
+    bans: Sequence[ForbiddenAction] = (), hidden: HiddenState = NOTHING_HIDDEN,
 ) -> TaskRefinement:
     """Plans for the goal from the grounded `scene` and refines the plan. When action k has
     no valid push, it is forbidden where it failed and the planner is asked again from the
@@ -627,6 +698,7 @@ def plan_and_refine(
     prefix: tuple[RefinedAction, ...] = ()
     prefix_events: list[str] = []
     start = scene
+    start_hidden = hidden
 
     def finish(status, plan=(), refinement=None, reason="", failed_at=None) -> TaskRefinement:
         return TaskRefinement(status, tuple(plan), refinement, tuple(episodes), tuple(bans),
@@ -637,24 +709,25 @@ def plan_and_refine(
         if context.remaining_s() <= 0:
             return finish(RefinementStatus.TIME_LIMIT, reason="the wall-clock limit passed "
                           "before planning")
-        result, plan = _plan(context, start, support, bans)
+        result, plan = _plan(context, start, support, bans, start_hidden)
         if result.status is not PlanStatus.SOLVED:
             episodes.append(PlanningEpisode(result, (), tuple(bans), None))
             if prefix:  # nothing continues the kept prefix: plan from the beginning
                 prefix_events = [f"no plan continues after action {len(prefix)} "
                                  f"({result.reason}); planning from the start again"]
-                prefix, start = (), scene
+                prefix, start, start_hidden = (), scene, hidden
                 continue
             forbidden = f" with {len(bans)} forbidden action(s)" if bans else ""
             return finish(RefinementStatus.PLANNING_FAILED,
                           reason=f"symbolic planning {result.status.value}{forbidden}: "
                           f"{result.reason}")
-        suffix = refine_plan(plan, start, context, rng, support, first_index=len(prefix))
+        suffix = refine_plan(plan, start, context, rng, support, first_index=len(prefix),
+                             hidden=start_hidden)
         last = _joined(prefix, prefix_events, suffix)
         episodes.append(PlanningEpisode(result, last.plan, tuple(bans), last))
         if suffix.status is not RefinementStatus.REFINEMENT_FAILED:
             return finish(last.status, last.plan, last, last.reason)
-        new = _new_bans(context, suffix, start, support, bans)
+        new = _new_bans(context, suffix, start, support, bans, start_hidden)
         bans += new
         prefix = prefix + suffix.actions
         prefix_events = list(last.events) + [
@@ -662,11 +735,15 @@ def plan_and_refine(
             f"from the predicted scene after action {len(prefix)}" if prefix else
             f"{suffix.plan[0]} is forbidden where it failed; replanning"]
         start = suffix.failing_attempt.start
+        for action in suffix.plan[:len(suffix.actions)]:
+            start_hidden = start_hidden.after(context.domain, action, context.config.grounding)
     return finish(RefinementStatus.REFINEMENT_FAILED, last.plan, last,
                   f"{last.reason} (after {context.config.max_replans} replans)", last.failed_at)
 
 
-def goal_holds(context: RefinementContext, scene: Scene, support=None) -> bool:
-    """Whether the goal holds in the grounded scene."""
-    state = ground_scene(scene, context.domain, support, context.config.grounding)
+def goal_holds(context: RefinementContext, scene: Scene, support=None,
+               hidden: HiddenState = NOTHING_HIDDEN) -> bool:
+    """Whether the goal holds in the grounded scene (with what the camera cannot show)."""
+    state = ground_scene(scene, context.domain, support, context.config.grounding,
+                         hidden=hidden)
     return evaluate(context.goal, state.facts)

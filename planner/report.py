@@ -23,8 +23,9 @@ import numpy as np
 
 from perception.scene import Scene
 from planner.executive import ExecutionRecord, RunResult
-from planner.grounding import DEFAULT_GROUNDING, side_region
+from planner.grounding import DEFAULT_GROUNDING, SIDES, side_region
 from planner.refinement import ActionAttempt, CandidateEvaluation, PlanRefinement
+from planner.scenario import task_text
 
 __all__ = ["ReportFiles", "report_json", "write_report"]
 
@@ -87,6 +88,13 @@ def _attempt_json(attempt: ActionAttempt, with_candidates: bool) -> dict:
     return entry
 
 
+def _refined_json(refined) -> dict:
+    if refined.lift is not None:
+        return refined.lift.to_json()
+    return _attempt_json(refined.attempt, False) | {"chosen": refined.chosen.to_json(),
+                                                     "rank": refined.rank}
+
+
 def _refinement_json(refinement: PlanRefinement | None) -> dict | None:
     if refinement is None:
         return None
@@ -94,8 +102,7 @@ def _refinement_json(refinement: PlanRefinement | None) -> dict | None:
         "status": refinement.status.value, "reason": refinement.reason,
         "plan": [str(a) for a in refinement.plan], "backtracks": refinement.backtracks,
         "time_s": _r(refinement.time_s, 3), "events": list(refinement.events),
-        "actions": [_attempt_json(a.attempt, False) | {
-            "chosen": a.chosen.to_json(), "rank": a.rank} for a in refinement.actions],
+        "actions": [_refined_json(a) for a in refinement.actions],
     }
     if refinement.failed_at is not None:
         entry["failed_at"] = refinement.failed_at
@@ -106,16 +113,19 @@ def _refinement_json(refinement: PlanRefinement | None) -> dict | None:
 def _execution_json(record: ExecutionRecord) -> dict:
     attempt = record.refined.attempt
     executed = record.execution.candidate
+    expected = record.execution.expected
     return {
         "step": record.step, "round": record.round, "plan_index": record.plan_index,
         "action": str(record.action), "executor": record.execution.executor,
         "executor_detail": record.execution.detail, "executor_success": record.execution.success,
         "execution_time_s": _r(record.execution.time_s, 3),
-        "refinement": _attempt_json(attempt, True),
-        "chosen": record.refined.chosen.to_json(), "executed": executed.to_json(),
-        "predicted": _poses(executed.predicted), "observed": _poses(record.after),
+        "refinement": None if attempt is None else _attempt_json(attempt, True),
+        "chosen": None if record.refined.chosen is None else record.refined.chosen.to_json(),
+        "executed": None if executed is None else executed.to_json(),
+        "secured": record.execution.fall,
+        "predicted": _poses(expected), "observed": _poses(record.after),
         "perceived": _poses(record.perception.scene),
-        "prediction_error_m": _position_errors(executed.predicted, record.after),
+        "prediction_error_m": _position_errors(expected, record.after),
         "robot_dry_run": None if record.execution.dry_run is None else {
             "predicted": _poses(record.execution.dry_run.predicted),
             "error_m": _position_errors(record.execution.dry_run.predicted, record.after)},
@@ -159,7 +169,7 @@ def _timings(result: RunResult) -> dict:
         for r in refinements:
             if r is None:
                 continue
-            attempts = [a.attempt for a in r.actions]
+            attempts = [a.attempt for a in r.actions if a.attempt is not None]
             if r.failing_attempt is not None:
                 attempts.append(r.failing_attempt)
             # a replanned episode repeats the attempts of the prefix it kept
@@ -178,7 +188,7 @@ def decisions(result: RunResult) -> list[str]:
     """The run told in plain language, one sentence per decision."""
     lines = []
     scenario = result.scenario
-    lines.append(f"Task: {scenario.task.goal} in scenario {scenario.name!r} (seed {result.seed}); "
+    lines.append(f"Task: {task_text(scenario)} in scenario {scenario.name!r} (seed {result.seed}); "
                  f"effects predicted by the {result.effects_model} model; pushes executed by "
                  f"{result.executor_note}.")
     for record in result.perceptions[:1]:
@@ -226,7 +236,14 @@ def decisions(result: RunResult) -> list[str]:
             if task.refinement is not None:
                 lines += [f"Refinement: {e}." for e in task.refinement.events]
         for record in result.executions:
-            if record.round == result.rounds.index(planning_round):
+            if record.round == result.rounds.index(planning_round) and \
+                    record.execution.candidate is None:
+                lines.append(f"Action {record.step}: {record.action} by the robot "
+                             f"({record.execution.detail}). "
+                             + (f"Securing hand: {record.execution.fall}. "
+                                if record.execution.fall else "")
+                             + f"{record.verdict[0].upper()}{record.verdict[1:]}.")
+            elif record.round == result.rounds.index(planning_round):
                 executed = record.execution.candidate
                 moved = executed.candidate.moved
                 predicted = executed.predicted.object(moved).pose.position_m
@@ -254,7 +271,7 @@ def report_json(result: RunResult) -> dict:
         "stacktamp_run_report": REPORT_VERSION,
         "scenario": {"name": scenario.name, "path": str(scenario.source_path),
                      "robot": scenario.robot, "domain": scenario.task.domain_path.name,
-                     "goal": scenario.task.goal, "perception": scenario.perception.mode},
+                     "goal": task_text(scenario), "perception": scenario.perception.mode},
         "seed": result.seed,
         "status": result.status.value, "succeeded": result.succeeded, "reason": result.reason,
         "failed_at": result.failed_at,
@@ -310,7 +327,7 @@ def draw_candidates(
     figure, axes = plt.subplots(figsize=(7.6, 6.0), dpi=110)
     reference = attempt.action.args[1] if len(attempt.action.args) > 1 else None
     names = {obj.name.lower(): obj.name for obj in start.objects}
-    if reference in names and len(attempt.action.args) > 2:
+    if reference in names and len(attempt.action.args) > 2 and attempt.action.args[2] in SIDES:
         region = side_region(start.object(names[reference]), attempt.action.args[2],
                              DEFAULT_GROUNDING)
         xy = _plot_xy(np.asarray(region.exterior.coords)[:, :2])
@@ -405,6 +422,8 @@ def _pictures(result: RunResult, out_dir: Path) -> tuple[dict, list[Path], list[
     for record in result.executions:
         path = out_dir / f"push_{record.step}.png"
         attempt = record.refined.attempt
+        if attempt is None:  # a lift: no sampled pushes to draw
+            continue
         draw_candidates(attempt, path, f"push {record.step}: {record.action} — "
                         f"{attempt.valid_count}/{len(attempt.evaluations)} valid",
                         record.execution.candidate, record.after)
@@ -456,7 +475,7 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
         f"<h1>stacktamp run: {e(result.scenario.name)}</h1>",
         f"<p style='font-size:1.2em;color:{colour}'><b>{e(result.status.value)}</b>: "
         f"{e(result.reason)}</p>",
-        f"<p>Goal <code>{e(result.scenario.task.goal)}</code> · seed {result.seed} · effect "
+        f"<p>Goal <code>{e(task_text(result.scenario))}</code> · seed {result.seed} · effect "
         f"model <b>{e(result.effects_model)}</b> · executor: {e(result.executor_note)} · "
         f"{len(result.executions)} pushes · {data['refinement_replans']} replans in "
         f"refinement, {result.replans} after execution · {result.time_s:.1f} s</p>",
@@ -476,10 +495,19 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
                          + "".join(f"<td>{v:.3f}</td>" for v in obj["pos"])
                          + f"<td>{obj['yaw_deg']:.1f}</td></tr>")
         parts.append("</table><p>Perceived at the start.</p>")
-    parts.append("<h2>Pushes</h2>")
+    parts.append("<h2>Actions</h2>")
     for record, entry in zip(result.executions, data["executions"], strict=True):
         chosen = entry["executed"]
-        parts.append(f"<h3>Push {record.step}: <code>{e(str(record.action))}</code></h3>")
+        parts.append(f"<h3>Action {record.step}: <code>{e(str(record.action))}</code></h3>")
+        if chosen is None:  # a lift
+            secured = f" Securing hand: {e(entry['secured'])}." if entry["secured"] else ""
+            parts.append(f"<p>Executed by the {e(entry['executor'])} "
+                         f"({e(entry['executor_detail'])}).{secured} {e(record.verdict)}.</p>")
+            parts.append(image(pictures["scenes"].get(record.step),
+                               f"after action {record.step}"))
+            continue
+        if entry["secured"]:
+            parts.append(f"<p>Securing hand: {e(entry['secured'])}.</p>")
         parts.append(
             f"<p>{entry['refinement']['valid']} of {entry['refinement']['candidates']} sampled "
             f"pushes valid (rejected: {e(json.dumps(entry['refinement']['rejections']))}); "

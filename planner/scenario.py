@@ -53,12 +53,19 @@ class PerceptionConfig:
     """The scenario's free depth-camera pose, if it gives one."""
 
 
+DEFAULT_DOMAIN = "push-planning"
+CLEAR_TABLE_DOMAIN = "robot-actions"
+
+
 @dataclass(frozen=True)
 class TaskConfig:
     domain_path: Path
     goal: str | None
-    """PDDL goal formula over scene objects, or None when `problem_path` is given."""
+    """PDDL goal formula over scene objects, or None when `problem_path` is given or the
+    task is to clear the table."""
     problem_path: Path | None
+    clear_table: bool = False
+    """Take every object off the table, in the safe order (thesis §5.1.1)."""
 
 
 @dataclass(frozen=True)
@@ -229,10 +236,22 @@ def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig 
     if parsed.task is None:
         return None
     task = parsed.task
+    if task.clear_table:
+        if task.goal is not None or task.problem is not None:
+            raise source.error(("task",), "clear_table: true takes no goal or problem (the "
+                               "goal is the table cleared)")
+        domain_path = _domain_path(task.domain or CLEAR_TABLE_DOMAIN, source)
+        predicates = domain_predicates(parse_sexpr(domain_path.read_text(encoding="utf-8")))
+        if "lifted" not in predicates:
+            raise source.error(("task", "domain"), f"clear_table needs a domain with the "
+                               f"predicate lifted (as {CLEAR_TABLE_DOMAIN}); "
+                               f"{domain_path.name} has none")
+        return TaskConfig(domain_path=domain_path, goal=None, problem_path=None,
+                          clear_table=True)
     if (task.goal is None) == (task.problem is None):
-        raise source.error(("task",), "expected exactly one of goal (a PDDL formula) and "
-                           "problem (a path to a PDDL problem file)")
-    domain_path = _domain_path(task.domain, source)
+        raise source.error(("task",), "expected exactly one of goal (a PDDL formula), "
+                           "problem (a path to a PDDL problem file) and clear_table: true")
+    domain_path = _domain_path(task.domain or DEFAULT_DOMAIN, source)
     problem_path = None
     if task.problem is not None:
         problem_path = (source.path.parent / task.problem)
@@ -284,3 +303,11 @@ def load_scenario(path: str | Path) -> Scenario:
     )
 
 
+def task_text(scenario: Scenario) -> str:
+    """The scenario's task in a few words: its goal, problem file or "clear the table"."""
+    task = scenario.task
+    if task is None:
+        return "-"
+    if task.clear_table:
+        return "clear the table"
+    return task.goal or str(task.problem_path)

@@ -51,9 +51,12 @@ class PerceptionFile(_Strict):
 
 
 class TaskFile(_Strict):
-    domain: str = "push-planning"
+    domain: str | None = None
+    """Default: robot-actions for clear_table, else push-planning."""
     goal: str | None = None
     problem: str | None = None
+    clear_table: bool = False
+    """Take every object off the table in the safe order (thesis §5.1.1)."""
 
 
 class PlannerFile(_Strict):

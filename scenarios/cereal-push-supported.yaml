@@ -3,7 +3,7 @@
 # camera only 59 % of the tray is supported (support polygon analysis suspects top-down
 # support), but the tray stays when the small box is pushed away.
 name: cereal-push-supported
-robot: armar3
+robot: armar6
 seed: 0
 table: {size: [1.2, 1.6, 0.04], top_z: 0.85, pos: [0.75, 0.0]}
 objects:

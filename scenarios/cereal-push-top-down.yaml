@@ -3,7 +3,7 @@
 # holds it down. Pushing the small box off makes the tray fall, so the second hand must
 # secure the tray. cereal-push-supported.yaml turns the cereal box so it carries the tray.
 name: cereal-push-top-down
-robot: armar3
+robot: armar6
 seed: 0
 table: {size: [1.2, 1.6, 0.04], top_z: 0.85, pos: [0.75, 0.0]}
 objects:

@@ -1,7 +1,10 @@
 # A clear-the-table pile (thesis §5.1.1, Fig. 5.1): two blocks on a base box, a board
 # bridging them, a cup on the board and a can beside the pile. Taking the objects in the
-# safe manipulation order never pulls one from under another. No PDDL task: "clear the
-# table" is the executive's job (take objects in the safe order).
+# safe manipulation order never pulls one from under another. The task clear_table: true
+# has no PDDL goal of its own: the executive takes the object the safe order puts first,
+# plans (lifted <it>) with robot-actions (lift, or lift-secured when top-down support is
+# likely), hands it over and looks again, until the table is empty. Every object is at
+# most 10 cm wide along one axis, so that ARMAR-6's hand (2-12 cm) can grasp it.
 name: clear-table
 robot: armar6
 seed: 0
@@ -9,7 +12,7 @@ table: {size: [1.2, 1.6, 0.04], top_z: 0.85, pos: [0.75, 0.0]}
 objects:
   - name: base_box
     shape: box
-    size: [0.30, 0.20, 0.08]
+    size: [0.10, 0.20, 0.08]
     pos: [0.65, 0.0]
     mass: 0.6
     color: [0.55, 0.35, 0.20, 1]
@@ -43,3 +46,4 @@ objects:
     pos: [0.52, -0.28]
     mass: 0.3
     color: [0.55, 0.30, 0.60, 1]
+task: {clear_table: true}

@@ -7,6 +7,7 @@ from pathlib import Path
 from perception.errors import InputError, StacktampError
 from planner.commands.common import add_scenario_argument, console, load
 from planner.effect_models import EFFECT_MODELS
+from planner.scenario import task_text
 
 EXIT_SUCCESS = 0
 EXIT_FAILURE = 1
@@ -21,7 +22,7 @@ def run(args: argparse.Namespace) -> int:
                          time_limit_s=args.time_limit)
     scenario = load(args)
     out = console()
-    out.print(f"[bold]{scenario.name}[/bold]: {scenario.task.goal if scenario.task else '-'} "
+    out.print(f"[bold]{scenario.name}[/bold]: {task_text(scenario)} "
               f"({scenario.source_path.name}, seed "
               f"{scenario.seed if args.seed is None else args.seed}, effects {args.effects})")
     try:
@@ -46,8 +47,9 @@ def run(args: argparse.Namespace) -> int:
 def _summary(result) -> list[str]:
     lines = []
     for record in result.executions:
-        lines.append(f"push {record.step}: {record.action} by the {record.execution.executor}"
-                     f" — {record.verdict}")
+        secured = f"; {record.execution.fall}" if record.execution.fall else ""
+        lines.append(f"action {record.step}: {record.action} by the "
+                     f"{record.execution.executor}{secured} — {record.verdict}")
     colour = "green" if result.succeeded else "red"
     lines.append(f"[{colour}]{result.status.value}[/{colour}]: {result.reason} "
                  f"({result.time_s:.1f} s, {result.replans} replans after execution)")
@@ -72,9 +74,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "(perception.mode), grounds the symbolic state, plans with pyperplan, chooses "
             "each push by sampling candidates and predicting their effects (thesis Algorithm "
             "6, with backtracking and replanning), executes the pushes with the robot's push "
-            "skill (or a floating hand where no arm reaches), perceives again and replans "
-            "when the effects do not hold. Exit status 0 when the goal holds in the simulated "
-            "world at the end, 1 when the run fails (the reason is printed), 2 on bad input."
+            "skill (or a floating hand where no arm reaches) and the lifts with its grasp "
+            "skill, securing an object that may fall with the second hand when the plan says "
+            "so (Algorithm 5, with the wrist force fall detector), perceives again and "
+            "replans when the effects do not hold. A task with clear_table: true takes every "
+            "object off the table in the safe order (thesis §5.1.1). Exit status 0 when the "
+            "goal holds in the simulated world at the end, 1 when the run fails (the reason "
+            "is printed), 2 on bad input."
         ),
     )
     add_scenario_argument(parser, optional=True)

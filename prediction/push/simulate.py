@@ -58,13 +58,21 @@ class PushSimulator:
     def __init__(
         self, scene: Scene, hand: HandGeometry = ARMAR6_HAND, motion: PushMotion = PUSH_MOTION,
         physics: PhysicsConfig = PUSH_PHYSICS, rest: RestCriteria = PUSH_REST,
+        held: tuple[str, ...] = (),
     ) -> None:
+        """`held`: objects welded in place at their start pose, as a securing hand holds
+        them (push-secured, thesis Algorithm 5)."""
         self.hand, self.motion, self.rest = hand, motion, rest
         self._dz_m = SIM_TABLE_TOP_Z_M - scene.table.top_z_m
         self._scene = scene
         spec = build_world_spec(_shifted(scene, self._dz_m), physics)
         strip_visual_assets(spec)
         add_hand(spec, hand, physics)
+        for name in held:
+            weld = spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name1=name,
+                                     objtype=mujoco.mjtObj.mjOBJ_BODY)
+            weld.data = np.zeros(12)  # a zero relative quaternion: the pose at qpos0
+            weld.data[10] = 1.0  # torque scale
         self.world = World.from_spec(spec, _shifted(scene, self._dz_m))
         self.model = self.world.model
         self.data = mujoco.MjData(self.model)

@@ -169,10 +169,32 @@ def plan_bimanual(
     options: BimanualOptions = BIMANUAL,
 ) -> tuple[BimanualPlan | None, BimanualStatus, str]:
     """Algorithm 5's poses and SolveBimanualIK for lifting `target` while securing
-    `supporting`; the first feasible (secure pose, grasp) pair, both in preference order."""
+    `supporting`; the first feasible (secure pose, grasp) pair, both in preference order.
+    The hands of `choose_hands` are tried first, then the other way round (an overhang on
+    the target's side may only be reachable by the hand of that side)."""
+    first = choose_hands(world.current_scene(data).object(target).pose.position_m)
+    misses = []
+    for hands in (first, first[::-1]):
+        plan, status, reason = _plan_with_hands(robot, world, data, target, supporting, hands,
+                                                options)
+        if plan is not None:
+            return plan, status, reason
+        misses.append((status, reason))
+    return None, misses[0][0], "; ".join(reason for _, reason in misses)
+
+
+def _plan_with_hands(
+    robot: RobotName,
+    world: World,
+    data: mujoco.MjData,
+    target: str,
+    supporting: str,
+    hands: tuple[Side, Side],
+    options: BimanualOptions,
+) -> tuple[BimanualPlan | None, BimanualStatus, str]:
     handles = RobotHandles.from_model(world.model, robot)
     scene = world.current_scene(data)
-    action_hand, securing_hand = choose_hands(scene.object(target).pose.position_m)
+    action_hand, securing_hand = hands
     spec = ik_spec(scene, robot)
     posture = handles.posture(data)
     ik_options = IkOptions(max_attempts=options.ik_attempts,

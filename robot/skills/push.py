@@ -213,7 +213,7 @@ def motion_options(options: PushOptions) -> MotionOptions:
 
 def _plan(
     robot: RobotName, world: World, obj: SceneObject, d: np.ndarray, end_for: EndFor,
-    posture: dict[str, float], options: PushOptions,
+    posture: dict[str, float], options: PushOptions, arms: tuple[Side, ...] = SIDES,
 ) -> PushPlan | None:
     spec = ik_spec(world.scene, robot)
     heading = float(np.arctan2(d[1], d[0]))
@@ -221,7 +221,7 @@ def _plan(
     ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad)
     motion = motion_options(options)
     rng = np.random.default_rng(0)
-    for side in SIDES:
+    for side in arms:
         solver = arm_solver(robot, side, spec=spec, posture=posture, options=ik_options)
         arm = load_robot_data(robot).arm_joints(side)
         arm_adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
@@ -245,10 +245,12 @@ def plan_push(
     end_m,
     posture: dict[str, float],
     options: PushOptions = PUSH,
+    arms: tuple[Side, ...] = SIDES,
 ) -> PushPlan | None:
-    """§5.2.3's arg max over arms and yaw samples of Δq_min; None if nothing is feasible."""
+    """§5.2.3's arg max over `arms` and yaw samples of Δq_min; None if nothing is feasible."""
     end = np.asarray(end_m, dtype=float)
-    return _plan(robot, world, obj, _unit_horizontal(direction), lambda *_: end, posture, options)
+    return _plan(robot, world, obj, _unit_horizontal(direction), lambda *_: end, posture, options,
+                 arms)
 
 
 def plan_push_by(
@@ -289,12 +291,15 @@ def execute_push(
     direction,
     end_m,
     options: PushOptions = PUSH,
+    arms: tuple[Side, ...] = SIDES,
+    on_step=None,
 ) -> PushOutcome:
-    """Plan (§5.2.3) and execute a push of `object_name` in `data` (a robot world's data)."""
+    """Plan (§5.2.3) and execute a push of `object_name` in `data` (a robot world's data)
+    with one of `arms`; `on_step(data)` each control period."""
     handles = RobotHandles.from_model(world.model, robot)
     obj = world.current_scene(data).object(object_name)
-    plan = plan_push(robot, world, obj, direction, end_m, handles.posture(data), options)
-    return execute_push_plan(world, data, robot, plan, options)
+    plan = plan_push(robot, world, obj, direction, end_m, handles.posture(data), options, arms)
+    return execute_push_plan(world, data, robot, plan, options, on_step)
 
 
 def execute_push_by(
@@ -319,6 +324,7 @@ def execute_push_plan(
     robot: RobotName,
     plan: PushPlan | None,
     options: PushOptions = PUSH,
+    on_step=None,
 ) -> PushOutcome:
     """Follow `plan` with the position actuators, return to the posture, let objects settle."""
     handles = RobotHandles.from_model(world.model, robot)
@@ -330,16 +336,16 @@ def execute_push_plan(
     index = {n: i for i, n in enumerate(handles.joint_names)}
     q_home = handles.q(data)[[index[n] for n in plan.joint_names]]
     track(world, data, handles, plan.joint_names, q_home, plan.joint_waypoints[0],
-          options.move_time_s, motion)
+          options.move_time_s, motion, on_step)
     e = plan.end_index
     follow(world, data, handles, plan.joint_names, plan.joint_waypoints[:e + 1],
-           plan.waypoints_m[:e + 1], options.speed_m_s, motion)
-    hold(world, data, options.hold_s, motion)
+           plan.waypoints_m[:e + 1], options.speed_m_s, motion, on_step)
+    hold(world, data, options.hold_s, motion, on_step)
     end_error = float(np.linalg.norm(data.site(f"tcp_{plan.arm}").xpos - plan.waypoints_m[e]))
     follow(world, data, handles, plan.joint_names, plan.joint_waypoints[e:],
-           plan.waypoints_m[e:], options.speed_m_s, motion)
+           plan.waypoints_m[e:], options.speed_m_s, motion, on_step)
     track(world, data, handles, plan.joint_names, plan.joint_waypoints[-1], q_home,
-          options.move_time_s, motion)
+          options.move_time_s, motion, on_step)
     settle(world, data, RestCriteria(max_time_s=2.0))
     poses = world.object_poses(data)
     if end_error > options.tracking_tolerance_m:

@@ -237,12 +237,42 @@ def test_refinement_reports_the_action_that_failed():
     assert "action 2" in result.reason
 
 
-def test_unsupported_actions_are_reported_before_sampling():
+ROBOT_DOMAIN_PATH = DOMAINS_DIR / "robot-actions.pddl"
+PILE = Scene(TABLE, (box("base", 0.6, 0.0, (0.12, 0.12, 0.12)),
+                     SceneObject("top", Box((0.06, 0.06, 0.06)),
+                                 Pose([0.6, 0.0, TABLE.top_z_m + 0.15], quat_from_yaw(0.0)),
+                                 0.2)))
+PILE_SUPPORT = {("table", "base"): 1.0, ("base", "top"): 1.0}
+
+
+def test_a_lift_leaves_the_scene_without_the_lifted_object():
+    ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(lifted top)", KinematicEffects(),
+                                   RefinementConfig(samples_per_action=8))
+    lift = GroundAction("lift", ("top", "base", "left_hand"))
+    result = refine_plan([lift], PILE, ctx, np.random.default_rng(0), PILE_SUPPORT)
+    assert result.status is RefinementStatus.SOLVED
+    chosen = result.actions[0]
+    assert chosen.lift is not None and chosen.attempt is None
+    assert chosen.predicted.names == ["base"] and chosen.start.names == ["base", "top"]
+
+
+def test_planning_a_lift_then_a_push_carries_what_the_camera_cannot_see():
+    ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(and (lifted top) (pushed base))",
+                                   KinematicEffects(), RefinementConfig(samples_per_action=16))
+    result = plan_and_refine(ctx, PILE, np.random.default_rng(0), PILE_SUPPORT)
+    assert result.status is RefinementStatus.SOLVED, result.reason
+    names = [a.name for a in result.plan]
+    assert sorted(names) == ["lift", "push"]  # the goal needs both hidden facts
+    push = result.refinement.actions[names.index("push")]
+    assert push.chosen.valid and push.chosen.candidate.moved == "base"
+    assert push.chosen.candidate.travel_m >= ctx.config.pushed_min_m
+
+
+def test_actions_of_other_domains_are_unsupported():
     ctx = context(KinematicEffects())
-    lift = GroundAction("lift", ("sponge", "table", "left_hand"))
-    result = refine_plan([lift], THESIS_SCENE, ctx, np.random.default_rng(0))
+    wipe = GroundAction("wipe", ("sponge",))
+    result = refine_plan([wipe], THESIS_SCENE, ctx, np.random.default_rng(0))
     assert result.status is RefinementStatus.UNSUPPORTED_ACTION
-    assert "lift" in result.reason
 
 
 def test_time_limit_stops_refinement():

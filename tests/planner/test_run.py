@@ -9,7 +9,7 @@ import yaml
 from planner import cli
 from planner.executive import RunOptions, RunStatus, run_scenario
 from planner.report import write_report
-from planner.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR, load_scenario
+from planner.scenario import DEFAULT_SCENARIO, load_scenario
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
 
@@ -92,13 +92,20 @@ def test_cli_time_limit(tmp_path, capsys):
 
 @pytest.mark.parametrize("arguments", [
     ["run", "no/such/scenario.yaml"],
-    ["run", str(SCENARIOS_DIR / "clear-table.yaml")],  # no task
     ["run", str(ONE_PUSH), "--seed", "-1"],
     ["run", str(ONE_PUSH), "--effects", "learned", "--model", "no/such/weights.pt"],
 ])
 def test_cli_bad_input_exits_2(arguments, capsys):
     assert cli.main(arguments) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_cli_scenario_without_task_exits_2(tmp_path, capsys):
+    text = ONE_PUSH.read_text(encoding="utf-8")
+    no_task = tmp_path / "no-task.yaml"
+    no_task.write_text(text[:text.index("task:")], encoding="utf-8")
+    assert cli.main(["run", str(no_task)]) == 2
+    assert "clear_table" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("arguments", [["run", str(ONE_PUSH), "--samples", "0"],

@@ -1,0 +1,108 @@
+"""A push while the second hand secures an object that may fall: Algorithm 5 with a push.
+
+Thesis §5.1.2-5.1.3 (Fig. 5.3): a small box on a tray holds the tray down (top-down
+support, SUPP(box, tray)); pushing the box away may make the tray fall. The securing hand
+first slides its palm under the part of the tray that overhangs its supporters
+(`robot.skills.secure`, arm only, so that the torso stays where the push was planned),
+then the other arm pushes (`robot.skills.push`) while the securing hand's wrist force
+along gravity is recorded; `detect_fall` and `apply_fall_outcome` update the support
+graph as for a lift (`robot.skills.bimanual`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from perception.parameters import FALL_DETECTION, FallDetectionParameters
+from perception.support_graph import SupportGraph
+from robot.fall_detection import apply_fall_outcome, detect_fall, wrist_force_along_gravity_n
+from robot.models.robot_data import RobotName, Side
+from robot.scene_world import RobotHandles
+from robot.skills.bimanual import BimanualOutcome, BimanualStatus, choose_hands, hand_name
+from robot.skills.motion import MOTION, hold, hold_on_target
+from robot.skills.push import PUSH, PushOptions, execute_push_plan, plan_push
+from robot.skills.secure import SECURE, SecureOptions, execute_secure_plan, plan_secure
+from robot.world import World
+
+__all__ = ["SECURED_PUSH", "SecuredPushOptions", "execute_secured_push"]
+
+
+@dataclass(frozen=True)
+class SecuredPushOptions:
+    push: PushOptions = PUSH
+    secure: SecureOptions = SECURE
+    fall: FallDetectionParameters = FALL_DETECTION
+    settle_s: float = 0.5
+    """Secure pose held (its sag corrected) before the push and the recording."""
+    record_after_s: float = 1.0
+    """Recording continues this long after the push."""
+
+
+SECURED_PUSH = SecuredPushOptions()
+
+
+def _hand_orders(target_position_m: np.ndarray) -> list[tuple[Side, Side]]:
+    first = choose_hands(target_position_m)
+    return [first, (first[1], first[0])]
+
+
+def execute_secured_push(
+    world: World,
+    data: mujoco.MjData,
+    robot: RobotName,
+    target: str,
+    secured: str,
+    direction,
+    end_m,
+    graph: SupportGraph,
+    options: SecuredPushOptions = SECURED_PUSH,
+) -> BimanualOutcome:
+    """Secure `secured` with one hand, push `target` along `direction` to `end_m` with the
+    other, detect a fall into the securing hand and correct `graph` (Algorithm 5)."""
+    handles = RobotHandles.from_model(world.model, robot)
+    scene = world.current_scene(data)
+    misses = []
+    for action_hand, securing_hand in _hand_orders(scene.object(target).pose.position_m):
+        push = plan_push(robot, world, scene.object(target), direction, end_m,
+                         handles.posture(data), options.push, arms=(action_hand,))
+        if push is None:
+            misses.append(f"the {action_hand} arm reaches no push trajectory")
+            continue
+        secure, _status, why = plan_secure(robot, world, data, securing_hand, secured,
+                                           options.secure, with_torso=False)
+        if secure is None:
+            misses.append(f"the {securing_hand} hand cannot secure {secured}: {why}")
+            continue
+        break
+    else:
+        status = BimanualStatus.NO_SECURE_POSE if any("secure" in m for m in misses) \
+            else BimanualStatus.NO_GRASP
+        return BimanualOutcome(status, None, None, "; ".join(misses))
+    model = world.model
+    execute_secure_plan(world, data, robot, secure, options.secure)
+    hold_on_target(world, data, handles, secure.joint_names, secure.joint_waypoints[-1],
+                   options.settle_s, MOTION)
+    forces: list[float] = []
+
+    def record(step_data: mujoco.MjData) -> None:
+        forces.append(wrist_force_along_gravity_n(model, step_data, securing_hand))
+
+    pushed = execute_push_plan(world, data, robot, push, options.push, record)
+    hold(world, data, options.record_after_s, MOTION, record)
+    rate_hz = 1.0 / (model.opt.timestep * options.push.control_every_steps)
+    force = np.asarray(forces)
+    force.setflags(write=False)
+    detection = detect_fall(force, rate_hz, options.fall)
+    graph_new, graph_corrected = apply_fall_outcome(graph, hand_name(securing_hand), target,
+                                                    secured, detection)
+    verdict = (f"{secured} fell into the {securing_hand} hand" if detection.fired
+               else f"{secured} stayed")
+    status = BimanualStatus.EXECUTED if pushed.success else BimanualStatus.ACTION_FAILED
+    return BimanualOutcome(
+        status, action_hand, securing_hand,
+        f"{pushed.reason}; {verdict} (peak filtered force {detection.peak_n:.3f} N)",
+        None, detection, force, rate_hz, graph_new, graph_corrected,
+    )
