@@ -60,7 +60,7 @@ class SamplingConfig:
     """`resample_around`: the new aim is the old one plus this times (aim - predicted)."""
     resample_yaw_rad: float = 0.08
     resample_goal_m: float = 0.02
-    free_travel_m: tuple[float, float] = (0.03, 0.10)
+    free_travel_m: tuple[float, float] = (0.05, 0.12)
     """push / push-secured: the planned displacement of the pushed object."""
 
     def __post_init__(self) -> None:

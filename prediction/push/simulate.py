@@ -68,11 +68,9 @@ class PushSimulator:
         spec = build_world_spec(_shifted(scene, self._dz_m), physics)
         strip_visual_assets(spec)
         add_hand(spec, hand, physics)
+        shifted = _shifted(scene, self._dz_m)
         for name in held:
-            weld = spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name1=name,
-                                     objtype=mujoco.mjtObj.mjOBJ_BODY)
-            weld.data = np.zeros(12)  # a zero relative quaternion: the pose at qpos0
-            weld.data[10] = 1.0  # torque scale
+            add_hold(spec, name, shifted.object(name).pose, physics)
         self.world = World.from_spec(spec, _shifted(scene, self._dz_m))
         self.model = self.world.model
         self.data = mujoco.MjData(self.model)
@@ -139,6 +137,22 @@ class PushSimulator:
         result = settle(self.world, data, self.rest)
         settle_steps = int(round((data.time - start_s) / model.opt.timestep))
         return PushOutcome(self.object_qpos(), result.at_rest, len(controls), settle_steps)
+
+
+def add_hold(spec: mujoco.MjSpec, name: str, pose: Pose, physics: PhysicsConfig) -> None:
+    """Welds body `name` at `pose` to the world (a second hand holding it in place), as
+    stiff as contacts (`physics.solref`): it holds within a few millimetres."""
+    weld = spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name1=name,
+                             objtype=mujoco.mjtObj.mjOBJ_BODY)
+    rotation = pose.rotation
+    data = np.zeros(12)
+    # relpose: the world's pose in the body's frame (the inverse of the body's pose)
+    data[3:6] = -rotation.T @ pose.position_m
+    w, x, y, z = pose.quat_wxyz
+    data[6:10] = [w, -x, -y, -z]
+    data[10] = 1.0  # torque scale
+    weld.data = data
+    weld.solref = list(physics.solref)
 
 
 def _shifted(scene: Scene, dz_m: float) -> Scene:

@@ -95,6 +95,8 @@ class BimanualOptions:
     """(secure pose, grasp) pairs tried by SolveBimanualIK before giving up."""
     move_time_s: float = 2.0
     """Joint-space move of the whole body to the bimanual pre-poses."""
+    move_check_steps: int = 12
+    """Configurations of that move checked to keep the robot off the world."""
     settle_s: float = 0.5
     """Secure pose held (and its sag corrected) before the action and the recording."""
     record_after_s: float = 1.0
@@ -226,6 +228,9 @@ def _plan_with_hands(
     rng = np.random.default_rng(0)
     names = body.active
     adr = np.array([body.full_model.joint(n).qposadr[0] for n in names])
+    q_start = np.zeros(body.full_model.nq)
+    for name, value in posture.items():
+        q_start[body.full_model.joint(name).qposadr[0]] = value
     tried = 0
     for secure in secures:
         slide = secure_path(secure, options.secure)
@@ -238,8 +243,10 @@ def _plan_with_hands(
             targets = [{action_hand: pre, securing_hand: pose(p, secure.rotation)} for p in slide]
             found = best_path(robot, body, targets, rng, options.motion,
                               lambda q, s=body: everything.clear(data, s, q))
-            if found is None:
-                continue
+            if found is None or not all(
+                    everything.clear(data, body, q)
+                    for q in _joint_move(q_start, found[0][0], options.move_check_steps)):
+                continue  # MoveBody, a joint-space move, would sweep an arm through the world
             path, grasp_index = grasp_path(grasp, options.grasp)
             action_targets = [{action_hand: pose(p, grasp.rotation), securing_hand: held}
                               for p in path]
@@ -259,6 +266,11 @@ def _plan_with_hands(
     return None, BimanualStatus.NO_BIMANUAL_IK, \
         f"none of {tried} pairs of {len(secures)} secure poses and {len(grasps)} grasps " \
         f"has collision-free IK"
+
+
+def _joint_move(q_from: np.ndarray, q_to: np.ndarray, steps: int) -> list[np.ndarray]:
+    """Configurations along a straight joint-space move, ends excluded."""
+    return [q_from + (q_to - q_from) * t for t in np.linspace(0.0, 1.0, steps + 2)[1:-1]]
 
 
 def _reachable(robot: RobotName, spec, posture, ik_options: IkOptions, side: Side,
