@@ -47,6 +47,7 @@ from robot.scene_world import (
 )
 from robot.skills.motion import (
     MotionOptions,
+    WorldClearance,
     best_path,
     follow,
     frozen_arrays,
@@ -107,6 +108,8 @@ class GraspOptions:
     """The gripper 'closed on nothing' when its travel is within this of fully closed."""
     speed_m_s: float = 0.10
     move_time_s: float = 1.2
+    move_check_steps: int = 12
+    """Configurations of the joint-space move to the pre-grasp checked for clearance."""
     """Joint-space move from the current posture to the pre-grasp."""
     ik_limit_margin_rad: float = 0.05
     lifted_fraction: float = 0.9
@@ -295,8 +298,14 @@ def plan_candidates(
     candidates: list[GraspCandidate],
     posture: dict[str, float],
     options: GraspOptions = GRASP,
+    clearance: tuple[mujoco.MjData, WorldClearance] | None = None,
 ) -> GraspPlan | None:
-    """The candidate path with the largest Δq_min (None if none has IK everywhere)."""
+    """The candidate path with the largest Δq_min (None if none has IK everywhere).
+
+    `clearance` (the world's data and a `WorldClearance` leaving out the grasped object):
+    the joint-space move from `posture` to the pre-grasp must keep the arm off the world
+    (it would otherwise sweep through a pile on its way).
+    """
     spec = ik_spec(world.scene, robot)
     ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad)
     rng = np.random.default_rng(0)
@@ -312,10 +321,25 @@ def plan_candidates(
         found = best_path(robot, solver, targets, rng, options.motion)
         if found is None or (best is not None and found[1] <= best.min_limit_distance_rad):
             continue
+        if clearance is not None and not _joint_move_clear(solver, posture, found[0][0],
+                                                           clearance, options):
+            continue
         arm = load_robot_data(robot).arm_joints(side)
         adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
         best = GraspPlan(candidate, arm, found[0][:, adr], path, grasp_index, found[1])
     return best
+
+
+def _joint_move_clear(solver, posture: dict[str, float], q_to: np.ndarray,
+                      clearance: tuple[mujoco.MjData, WorldClearance],
+                      options: GraspOptions) -> bool:
+    data, world_clearance = clearance
+    q_from = np.zeros(solver.full_model.nq)
+    for name, value in posture.items():
+        q_from[solver.full_model.joint(name).qposadr[0]] = value
+    steps = np.linspace(0.0, 1.0, options.move_check_steps + 2)[1:]
+    return all(world_clearance.clear(data, solver, q_from + (q_to - q_from) * t)
+               for t in steps)
 
 
 def grasp_candidates(
@@ -358,8 +382,10 @@ def plan_grasp(
                      f"{options.max_width_m} m gripper"
     posture = handles.posture(data)
     by_kind = {GraspKind.TOP: top, GraspKind.SIDE: side}
+    clearance = (data, WorldClearance(world, handles, ignore=(object_name,),
+                                      grippers={arm: 0.0 for arm in arms}))
     for kind in kinds:
-        plan = plan_candidates(robot, world, by_kind[kind], posture, options)
+        plan = plan_candidates(robot, world, by_kind[kind], posture, options, clearance)
         if plan is not None:
             return plan, f"{kind} grasp with the {plan.candidate.arm} arm"
     return None, f"no IK along the {len(top)} top and {len(side)} side grasps with {list(arms)}"
