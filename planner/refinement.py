@@ -24,7 +24,9 @@ The valid candidate of least cost is chosen: the motion of the other objects (th
 thesis's "least pose change of not involved objects", m + `rotation_weight_m_per_rad`
 per rad) plus `travel_weight` per metre pushed, minus `robustness_weight` times how deep
 the object ends in its target region (or how far clear of the region it leaves), since
-execution never lands exactly where the prediction does. Candidates whose hand would
+execution never lands exactly where the prediction does, plus `corridor_weight` when
+the pushed object ends in the path the next push-to-side will sweep (a lookahead for
+geometry the symbolic state does not show). Candidates whose hand would
 leave the robot's reach (`reach_x_m`) are rejected first. The chosen candidate's
 predicted scene is the next action's start (Algorithm 6's O_next).
 
@@ -54,6 +56,7 @@ from pathlib import Path
 
 import numpy as np
 import shapely
+import shapely.affinity
 
 from perception.errors import InputError
 from perception.scene import Scene
@@ -132,6 +135,10 @@ class RefinementConfig:
     """Cost taken off per metre the pushed object ends inside the target region (or clear
     of the region it should leave), up to `robustness_cap_m`: execution is not exact."""
     robustness_cap_m: float = 0.05
+    corridor_weight: float = 0.2
+    """Cost added when the pushed object ends in the corridor the next push-to-side sweeps
+    (the next target's footprint moved straight to its region): a lookahead that keeps the
+    rest of the plan's pushes free, which the symbolic check cannot see."""
     reach_x_m: tuple[float, float] | None = None
     """Where the hand may be along x (the robot's reach), at the push's start and end; None:
     anywhere."""
@@ -353,6 +360,27 @@ def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: 
     return float(min(margin, config.robustness_cap_m))
 
 
+def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
+                      rest: Sequence[GroundAction], config: RefinementConfig) -> bool:
+    """Whether the pushed object ends where the next push-to-side would sweep its target."""
+    if not rest or rest[0].name != "push-to-side":
+        return False
+    names = {obj.name.lower(): obj.name for obj in predicted.objects}
+    target_name, reference_name = (names.get(a, a) for a in rest[0].args[:2])
+    if candidate.moved in (target_name, reference_name):
+        return False
+    try:
+        target, reference = predicted.object(target_name), predicted.object(reference_name)
+    except KeyError:
+        return False
+    goal = side_region(reference, rest[0].args[2], config.grounding).centroid
+    footprint = target.footprint()
+    there = shapely.affinity.translate(footprint, goal.x - footprint.centroid.x,
+                                       goal.y - footprint.centroid.y)
+    corridor = shapely.convex_hull(shapely.union(footprint, there))
+    return bool(corridor.intersects(predicted.object(candidate.moved).footprint()))
+
+
 def judge_candidate(
     candidate: PushCandidate, predicted: Scene, start: Scene, action: GroundAction,
     rest: Sequence[GroundAction], context: RefinementContext, support=None,
@@ -384,7 +412,8 @@ def judge_candidate(
         if too_much:
             blamed_motion.append((before.name, moved_m, turned))
     cost = disturbance + config.travel_weight * candidate.travel_m \
-        - config.robustness_weight * _effect_margin_m(action, candidate, predicted, config)
+        - config.robustness_weight * _effect_margin_m(action, candidate, predicted, config) \
+        + config.corridor_weight * _in_next_corridor(candidate, predicted, rest, config)
 
     def verdict(rejection, detail, blamed=()):
         return CandidateEvaluation(candidate, predicted, rejection, detail, disturbance, cost,

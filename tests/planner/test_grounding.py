@@ -240,3 +240,23 @@ def test_make_side_free_fails_when_another_object_still_occupies_the_side():
     check = check_effects(GroundAction("make-side-free", ("sponge", "small_box", "right")),
                           PUSH_PLANNING, other)
     assert ("free", "small_box", "right") in check.missing_adds
+
+
+# --- what the camera cannot show -----------------------------------------------------------
+
+
+def test_hidden_state_follows_the_unobservable_effects_of_a_lift():
+    from planner.grounding import NOTHING_HIDDEN
+
+    lift = GroundAction("lift-secured", ("a", "b", "left_hand", "right_hand"))
+    after = NOTHING_HIDDEN.after(ROBOT_ACTIONS, lift)
+    assert ("lifted", "a") in after.facts and ("supp", "left_hand", "a") in after.facts
+    assert ("supp", "right_hand", "b") in after.facts
+    assert after.busy_hands == {"left_hand", "right_hand"}
+    assert not any(atom[0] == "supp" and atom[1] == "a" for atom in after.facts)  # observable
+    state = ground_scene(scene(box("b", 0.6, 0.0)), ROBOT_ACTIONS, hidden=after)
+    assert state.holds(("lifted", "a")) and not state.holds(("hand-free", "left_hand"))
+    put_down = after.without("lifted", "a").without("supp", "left_hand", "a") \
+        .freeing("left_hand")
+    assert ground_scene(scene(box("b", 0.6, 0.0)), ROBOT_ACTIONS,
+                        hidden=put_down).holds(("hand-free", "left_hand"))

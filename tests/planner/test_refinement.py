@@ -173,8 +173,9 @@ BLOCKING_SCENE = Scene(TABLE, (
 
 
 def test_backtracking_when_the_first_push_blocks_the_second():
+    # without the corridor lookahead, which would avoid the block in the first place
     ctx = context(KinematicEffects(), travel_weight=1.0, robustness_weight=0.0,
-                  diversity_m=0.15, max_backtracks=4)
+                  diversity_m=0.15, max_backtracks=4, corridor_weight=0.0)
     result = refine_plan([MSF, PTS_RIGHT], BLOCKING_SCENE, ctx, np.random.default_rng(1))
     assert result.status is RefinementStatus.SOLVED, result.events
     assert result.backtracks >= 1
@@ -190,13 +191,21 @@ def test_backtracking_when_the_first_push_blocks_the_second():
 
 def test_without_backtracking_the_blocked_second_push_fails():
     ctx = context(KinematicEffects(), travel_weight=1.0, robustness_weight=0.0,
-                  diversity_m=0.15, max_backtracks=0)
+                  diversity_m=0.15, max_backtracks=0, corridor_weight=0.0)
     result = refine_plan([MSF, PTS_RIGHT], BLOCKING_SCENE, ctx, np.random.default_rng(1))
     assert result.status is RefinementStatus.REFINEMENT_FAILED
     assert result.failed_at == 1
     blamed = result.failing_attempt.blamed_counts()
     assert blamed.get("sponge", 0) > 0
     assert result.failing_attempt.rejection_counts().get(Rejection.DISTURBS.value, 0) > 0
+
+
+def test_the_corridor_lookahead_clears_the_sponge_out_of_the_way_at_once():
+    ctx = context(KinematicEffects(), travel_weight=1.0, robustness_weight=0.0,
+                  diversity_m=0.15, max_backtracks=0)
+    result = refine_plan([MSF, PTS_RIGHT], BLOCKING_SCENE, ctx, np.random.default_rng(1))
+    assert result.status is RefinementStatus.SOLVED, result.events
+    assert result.backtracks == 0
 
 
 # --- replanning with a forbidden action ----------------------------------------------------
@@ -243,6 +252,8 @@ PILE = Scene(TABLE, (box("base", 0.6, 0.0, (0.12, 0.12, 0.12)),
                                  Pose([0.6, 0.0, TABLE.top_z_m + 0.15], quat_from_yaw(0.0)),
                                  0.2)))
 PILE_SUPPORT = {("table", "base"): 1.0, ("base", "top"): 1.0}
+APART = Scene(TABLE, (box("base", 0.6, 0.15, (0.12, 0.12, 0.12)), box("top", 0.6, -0.15)))
+APART_SUPPORT = {("table", "base"): 1.0, ("table", "top"): 1.0}
 
 
 def test_a_lift_leaves_the_scene_without_the_lifted_object():
@@ -259,7 +270,7 @@ def test_a_lift_leaves_the_scene_without_the_lifted_object():
 def test_planning_a_lift_then_a_push_carries_what_the_camera_cannot_see():
     ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(and (lifted top) (pushed base))",
                                    KinematicEffects(), RefinementConfig(samples_per_action=16))
-    result = plan_and_refine(ctx, PILE, np.random.default_rng(0), PILE_SUPPORT)
+    result = plan_and_refine(ctx, APART, np.random.default_rng(0), APART_SUPPORT)
     assert result.status is RefinementStatus.SOLVED, result.reason
     names = [a.name for a in result.plan]
     assert sorted(names) == ["lift", "push"]  # the goal needs both hidden facts
@@ -331,3 +342,18 @@ def test_simplify_decides_equalities_and_contradictions():
     assert simplify(["and", ["=", "a", "a"], ["p", "a"]]) == ["p", "a"]
     assert simplify(["and", ["p", "a"], ["not", ["p", "a"]]]) == ["or"]
     assert simplify(["or", ["p", "a"], ["not", ["p", "a"]]]) == ["and"]
+
+
+def test_a_push_ending_in_the_next_pushes_corridor_costs_more():
+    from planner.push_sampling import PushCandidate
+    from planner.refinement import _in_next_corridor
+
+    config = RefinementConfig()
+    start = Scene(TABLE, (box("large_box", 0.52, 0.24, (0.20, 0.12, 0.10)),
+                          box("small_box", 0.68, 0.02), box("sponge", 0.68, -0.13)))
+    push = PushCandidate(0, "sponge", PushAction([1, 0, 0], [0.7, -0.13, 0.9]), 0.1, (0, 0))
+    in_the_way = start.with_poses({"sponge": Pose([0.50, -0.05, 0.88], quat_from_yaw(0.0))})
+    aside = start.with_poses({"sponge": Pose([0.68, -0.40, 0.88], quat_from_yaw(0.0))})
+    assert _in_next_corridor(push, in_the_way, [PTS_RIGHT], config)
+    assert not _in_next_corridor(push, aside, [PTS_RIGHT], config)
+    assert not _in_next_corridor(push, in_the_way, [], config)  # nothing follows

@@ -9,7 +9,7 @@ import yaml
 from planner import cli
 from planner.executive import RunOptions, RunStatus, run_scenario
 from planner.report import write_report
-from planner.scenario import DEFAULT_SCENARIO, load_scenario
+from planner.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR, load_scenario
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
 
@@ -130,3 +130,15 @@ def test_default_scenario_end_to_end(tmp_path):
     assert str(result.executions[0].action) == "(make-side-free sponge small_box right)"
     write_report(result, tmp_path)
     assert (tmp_path / "report.html").is_file()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant, falls", [("top-down", True), ("no-support", False)])
+def test_coffee_filters_are_lifted_with_the_second_hand_securing(variant, falls):
+    result = run_scenario(load_scenario(SCENARIOS_DIR / f"coffee-filters-{variant}.yaml"))
+    assert result.status is RunStatus.SUCCEEDED, result.reason
+    (record,) = result.executions
+    assert record.action.name == "lift-secured" and record.action.args[:2] == (
+        "coffee_filters", "container")
+    assert ("fell into" in record.execution.fall) is falls
+    assert "coffee_filters" in result.final_scene.names

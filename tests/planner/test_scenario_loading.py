@@ -159,3 +159,22 @@ def test_perceive_uses_the_scenario_camera(tmp_path: Path, capsys: pytest.Captur
     assert main(["perceive", str(write(tmp_path, text)), "--noise", "none", "--json"]) == 0
     objects = json.loads(capsys.readouterr().out)["objects"]
     assert {o["id"] for o in objects} == {"a", "b"}
+
+
+def test_clear_table_task_loads_with_robot_actions(tmp_path):
+    from planner.scenario import task_text
+
+    scenario = load_scenario(SCENARIOS_DIR / "clear-table.yaml")
+    assert scenario.task.clear_table and scenario.task.goal is None
+    assert scenario.task.domain_path.name == "robot-actions.pddl"
+    assert task_text(scenario) == "clear the table"
+
+
+def test_clear_table_with_a_goal_is_rejected(tmp_path, capsys):
+    text = (SCENARIOS_DIR / "clear-table.yaml").read_text(encoding="utf-8")
+    path = tmp_path / "both.yaml"
+    path.write_text(text.replace("task: {clear_table: true}",
+                                 'task: {clear_table: true, goal: "(lifted cup)"}'),
+                    encoding="utf-8")
+    assert main(["show", str(path), "-o", str(tmp_path / "x.png")]) == 2
+    assert "clear_table" in capsys.readouterr().err
