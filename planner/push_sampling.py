@@ -54,7 +54,7 @@ class SamplingConfig:
     """Hand frame (centre of the palm's front face) above the object's bottom."""
     clear_extra_m: tuple[float, float] = (0.03, 0.12)
     """make-side-free: travel past the point where clr's bounding box leaves the region."""
-    travel_range_m: tuple[float, float] = (0.01, 0.50)
+    travel_range_m: tuple[float, float] = (0.01, 0.40)
     """Travels outside this range are clipped into it."""
     correction_gain: float = 1.0
     """`resample_around`: the new aim is the old one plus this times (aim - predicted)."""

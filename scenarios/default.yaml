@@ -10,7 +10,7 @@ objects:
   - name: large_box
     shape: box
     size: [0.20, 0.12, 0.10]
-    pos: [0.52, 0.24]
+    pos: [0.55, 0.28]
     yaw: 0.3
     mass: 0.4
     color: [0.55, 0.35, 0.20, 1]
