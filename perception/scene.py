@@ -51,7 +51,12 @@ class SceneObject:
         return float(self.pose.position_m[2] - self.primitive.half_height_m(self.pose.rotation))
 
     def footprint(self) -> Polygon:
-        return self.primitive.footprint(self.pose)
+        """The ground projection (computed once: refinement asks for it many times)."""
+        cached = self.__dict__.get("_footprint")
+        if cached is None:
+            cached = self.primitive.footprint(self.pose)
+            object.__setattr__(self, "_footprint", cached)  # frozen: a cache, not state
+        return cached
 
 
 @dataclass(frozen=True)

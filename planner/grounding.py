@@ -129,6 +129,18 @@ class _Geometry:
             self.inner = self.outer = self.regions
 
 
+def _geometry(obj: SceneObject, config: GroundingConfig) -> _Geometry:
+    """`_Geometry(obj, config)`, kept with the (frozen) object: refinement grounds the same
+    predicted objects several times."""
+    cache = obj.__dict__.get("_grounding_geometry")
+    if cache is None:
+        cache = {}
+        object.__setattr__(obj, "_grounding_geometry", cache)
+    if config not in cache:
+        cache[config] = _Geometry(obj, config)
+    return cache[config]
+
+
 def _on_side(t: _Geometry, o: _Geometry, side: str) -> bool:
     region = o.inner[side]
     if t.name == o.name or region.is_empty or not region.covers(t.centre):
@@ -144,22 +156,22 @@ def on_side(target: SceneObject, obj: SceneObject, side: str,
             config: GroundingConfig = DEFAULT_GROUNDING) -> bool:
     """on-side(t, o, s): t's footprint centre in region(o, s), footprints not overlapping."""
     _check_side(side)
-    return _on_side(_Geometry(target, config), _Geometry(obj, config), side)
+    return _on_side(_geometry(target, config), _geometry(obj, config), side)
 
 
 def occupies(other: SceneObject, obj: SceneObject, side: str,
              config: GroundingConfig = DEFAULT_GROUNDING) -> bool:
     """occupies(c, o, s): c's footprint intersects region(o, s) (grown by the margin)."""
     _check_side(side)
-    return _occupies(_Geometry(other, config), _Geometry(obj, config), side)
+    return _occupies(_geometry(other, config), _geometry(obj, config), side)
 
 
 def is_free(scene: Scene, obj: SceneObject, side: str,
             config: GroundingConfig = DEFAULT_GROUNDING) -> bool:
     """free(o, s): no other object of the scene occupies region(o, s)."""
     _check_side(side)
-    o = _Geometry(obj, config)
-    return not any(_occupies(_Geometry(other, config), o, side) for other in scene.objects)
+    o = _geometry(obj, config)
+    return not any(_occupies(_geometry(other, config), o, side) for other in scene.objects)
 
 
 def support_probabilities(support: SupportEstimate | SupportGraph | Mapping | None
@@ -204,7 +216,7 @@ def _typed_objects(scene: Scene, config: GroundingConfig) -> dict[str, str]:
 def _geometric_facts(scene: Scene, predicates: Mapping[str, int],
                      config: GroundingConfig) -> set[Atom]:
     facts: set[Atom] = set()
-    geometry = [_Geometry(obj, config) for obj in scene.objects]
+    geometry = [_geometry(obj, config) for obj in scene.objects]
     for o in geometry:
         o_name = o.name.lower()
         for side in SIDES:

@@ -128,3 +128,75 @@ def register_run_bench(benches) -> None:
                         help=f"JSON lines of the runs (default {DEFAULT_OUT})")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.set_defaults(func=run_bench)
+
+
+def run_refine_bench(args: argparse.Namespace) -> int:
+    """Median time to refine one push action (sample, predict in one batch, judge)."""
+    import time
+
+    import numpy as np
+
+    from planner.effect_models import effect_model
+    from planner.refinement import RefinementConfig, RefinementContext, evaluate_action
+    from planner.symbolic import GroundAction
+    from robot.settle import settle
+    from robot.world import build_world
+
+    if args.repeats < 1 or args.samples < 1:
+        raise InputError("--repeats and --samples: expected integers >= 1")
+    scenario = load_scenario(args.scenario)
+    if scenario.task is None or scenario.task.goal is None:
+        raise InputError(f"{args.scenario}: expected a scenario with task.goal")
+    if args.threads is not None:
+        import torch
+
+        torch.set_num_threads(args.threads)
+    world = build_world(scenario.scene)
+    data = world.new_data()
+    settle(world, data)
+    scene = world.current_scene(data)
+    name, *arguments = args.action.strip("() ").split()
+    action = GroundAction(name, tuple(arguments))
+    config = RefinementConfig(samples_per_action=args.samples, second_round=False)
+    context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
+                                       effect_model(args.effects), config)
+    rest = [GroundAction(n, tuple(a)) for n, *a in
+            (step.strip("() ").split() for step in args.then)]
+    times, predict, valid = [], [], []
+    for repeat in range(args.repeats + 1):  # the first call warms up (weights, allocations)
+        rng = np.random.default_rng(repeat)
+        t0 = time.perf_counter()
+        attempt = evaluate_action(0, [action, *rest], scene, context, rng)
+        if repeat:
+            times.append(time.perf_counter() - t0)
+            predict.append(attempt.predict_time_s)
+            valid.append(attempt.valid_count)
+    result = {"scenario": scenario.name, "action": str(action), "effects": args.effects,
+              "samples": args.samples, "repeats": args.repeats,
+              "median_s": round(statistics.median(times), 3),
+              "median_prediction_s": round(statistics.median(predict), 3),
+              "valid_median": statistics.median(valid)}
+    print(json.dumps(result) if args.json else
+          f"refine {action} ({args.effects}, N = {args.samples}): median "
+          f"{result['median_s']:.3f} s, of which prediction {result['median_prediction_s']:.3f}"
+          f" s; {result['valid_median']} valid (median of {args.repeats})")
+    return 0
+
+
+def register_refine_bench(benches) -> None:
+    parser = benches.add_parser(
+        "refine", help="time to refine one push action (N candidates, one batch)",
+        description="Samples N push candidates for ACTION on the scenario's settled scene, "
+        "predicts their effects in one batch and judges them (planner.refinement), "
+        "repeatedly; prints the median wall time.",
+    )
+    parser.add_argument("scenario", type=Path)
+    parser.add_argument("--action", default="(make-side-free sponge small_box right)")
+    parser.add_argument("--then", nargs="*", default=["(push-to-side large_box small_box right)"],
+                        help="the rest of the plan (checked by symbolic progression)")
+    parser.add_argument("--effects", choices=("simulated", "learned"), default="learned")
+    parser.add_argument("--samples", type=int, default=256)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=None, help="torch threads")
+    parser.add_argument("--json", action="store_true")
+    parser.set_defaults(func=run_refine_bench)
