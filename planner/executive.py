@@ -15,12 +15,18 @@
    the whole trajectory by IK and keeps the candidate valid (the arm may sweep other
    objects along); else the next-best valid candidates are tried; when none passes, with
    the floating hand of `planner.effect_models.ReachingPushSimulator`. Each action records
-   which and why.
+   which and why. Lifts (robot-actions) go to the robot's grasp skill, the secured actions
+   (`lift-secured`, `push-secured`) to Algorithm 5 (`planner.sim_world.SimWorld`), whose
+   force-based fall detection is reported; what the camera cannot see afterwards (a held
+   object, `(pushed a)`, busy hands) is kept as `HiddenState` once the world shows it.
 5. Perceive again. Stop with success when the goal holds in the simulated world. If the
    action's effects hold in the perceived scene and the rest of the plan still applies,
    go on (with the pushes already refined if the scene is where the prediction put it,
    else refined again from the perceived scene); otherwise replan from what was seen, up
    to `planner.max_replans` times ("execution diverged" after that).
+
+`task.clear_table: true` repeats 2-5 with the goal `(lifted X)` for X the first object of
+the safe order (thesis §5.1.1) of what is seen, and hands X over, until the table is empty.
 
 Every run stops: a wall-clock limit (`time_limit_s`) is checked between steps and inside
 refinement, and the planner's timeout is bounded by it.
