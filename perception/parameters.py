@@ -18,6 +18,17 @@ class SupportParameters:
     """α_max: separating planes closer than this to vertical give unknown ACT (§3.3.1)."""
     support_area_ratio_min: float = 0.7
     """r_s,min: below this supported-area ratio an object may be held from above (§3.4.1)."""
+    centre_of_mass_margin_m: float | None = 0.0
+    """Deviation from Algorithm 2, None restores it. The thesis adds the top-down edge (B, A)
+    whenever r_s < r_s,min and names the centre of gravity as the "more sophisticated model"
+    (§3.3.1). With a number, such an edge is dropped when A's centre of mass (its primitive's
+    centre: uniform density) lies inside the support polygon P_s by at least this margin: A
+    then stands by itself and does not fall when B is removed. Why: r_s is the probability
+    that a centre of mass spread uniformly over A's footprint lies in P_s; on the generated
+    benchmark (ground truth by removal, uniform objects) 15 of SPA's 16 false top-down edges
+    with true geometry are packages over a smaller support with their centre inside P_s
+    (docs/benchmarks.md). 0 assumes uniform density exactly; a larger margin keeps more
+    top-down edges (the safe error: a second hand that was not needed)."""
     probability_threshold: float = 0.5
     """P(SUPP) at or above which `supp` holds in the symbolic state (DESIGN §2)."""
     monte_carlo_samples: int = 100

@@ -31,7 +31,8 @@ def support_codes(
         center_z[:, i + 1] = [posed.pose.position_m[2] for posed in object_samples]
     kinds = act_support(field, center_z, strategy, params)
     if strategy.support_polygon:
-        kinds = add_top_down_support(kinds, samples, params.support_area_ratio_min)
+        kinds = add_top_down_support(kinds, samples, params.support_area_ratio_min,
+                                     params.centre_of_mass_margin_m)
     return kinds
 
 

@@ -3,7 +3,9 @@
 For B acting on A, A's footprint P_A is intersected with the footprints of the objects A acts
 on (its supporters below, the table included); the support polygon P_s is the convex hull of
 those intersections and r_s = area(P_s) / area(P_A). Below r_s,min, A may be held by B from
-above, and a top-down edge (B, A) is added.
+above, and a top-down edge (B, A) is added, unless A's centre of mass lies inside P_s by
+`SupportParameters.centre_of_mass_margin_m` (a named deviation from the thesis, see there;
+None keeps Algorithm 2 as printed).
 """
 
 import numpy as np
@@ -23,10 +25,25 @@ def support_area_ratio(footprint: Polygon, supporter_footprints: list[Polygon]) 
     return float(min(1.0, hull.area / footprint.area))
 
 
+def stands_by_itself(support_polygons: np.ndarray, centres_xy_m: np.ndarray,
+                     margin_m: float) -> np.ndarray:
+    """Whether each centre of mass (K, 2) lies inside its support polygon (K,) by at least
+    `margin_m`: the object is statically stable without anything on top of it. Empty or
+    degenerate polygons (a point or segment of contact) hold no centre."""
+    points = shapely.points(np.asarray(centres_xy_m, dtype=float).reshape(-1, 2))
+    polygons = np.asarray(support_polygons, dtype=object)
+    inside = shapely.contains(polygons, points) & (shapely.area(polygons) > 0.0)
+    depth = shapely.distance(shapely.boundary(polygons), points)
+    return inside & (depth >= margin_m)
+
+
 def add_top_down_support(
-    kinds: np.ndarray, samples: SceneSamples, area_ratio_min: float
+    kinds: np.ndarray, samples: SceneSamples, area_ratio_min: float,
+    centre_of_mass_margin_m: float | None = None,
 ) -> np.ndarray:
     """Kinds (m, N, N) with Algorithm 2's top-down edges added; the input is not changed.
+    With `centre_of_mass_margin_m`, objects whose centre lies that deep inside their support
+    polygon get none (see `SupportParameters.centre_of_mass_margin_m`; None: as printed).
 
     Batched over samples: footprints are made only for objects that are acted on (and their
     supporters), the intersections, hulls and areas in vectorized shapely calls.
@@ -54,19 +71,25 @@ def add_top_down_support(
             other.append(footprint(k, int(c)))
             group.append(case)
     ratios = np.zeros(len(cases))
+    stable = np.zeros(len(cases), dtype=bool)
     if group:
         overlaps = shapely.intersection(
             np.asarray(own, dtype=object), np.asarray(other, dtype=object)
         )
         supported_cases, rank = np.unique(np.asarray(group), return_inverse=True)
         collections = shapely.geometrycollections(overlaps, indices=rank)
-        hull_area = shapely.area(shapely.convex_hull(collections))
+        hulls = shapely.convex_hull(collections)
+        hull_area = shapely.area(hulls)
         own_area = np.array([footprint(int(k), int(i) + 1).area for k, i in cases[supported_cases]])
         ratios[supported_cases] = np.divide(
             hull_area, own_area, out=np.zeros_like(hull_area), where=own_area > 0
         )
-    for (k, i), ratio in zip(cases, ratios, strict=True):
-        if ratio < area_ratio_min:
+        if centre_of_mass_margin_m is not None:
+            centres = np.array([samples.geometry[int(i)][int(k)].pose.position_m[:2]
+                                for k, i in cases[supported_cases]])
+            stable[supported_cases] = stands_by_itself(hulls, centres, centre_of_mass_margin_m)
+    for (k, i), ratio, by_itself in zip(cases, ratios, stable, strict=True):
+        if ratio < area_ratio_min and not by_itself:
             actors = np.flatnonzero(kinds[k, i + 1, :] == ACT_EDGE)
             actors = actors[(actors > 0) & (kinds[k, actors, i + 1] == NO_EDGE)]
             kinds[k, actors, i + 1] = TOP_DOWN_EDGE

@@ -10,9 +10,20 @@ down to that surface: its top is kept and its bottom placed on the surface. Wher
 saw through that space (free space: the depth image shows a surface farther away, as under
 an overhanging plank), the fit is left as it is.
 
+The dual case is a supporter whose top is hidden by the object resting on it: seen from
+above, an object overhanging its support hides the support's upper sides, the support's fit
+ends where its visible points end, and the object on it floats (its bottom-down extension
+fails the free-space test, since the camera sees past the supporter's small footprint).
+Where a fit still floats after resting, the fit below it (the one giving the highest surface
+under its footprint) is extended up to its bottom, keeping the lower fit's bottom, unless
+the camera saw free space beside the lower fit's sides in that height range. Without it the
+supporter set of Algorithm 2 (support polygon analysis) misses the hidden support, so the
+floating object gets r_s = 0 and a false top-down edge from everything on it.
+
 The state Gaussian N(μ, Σ) is mapped by the affine map that keeps the top and sets the bottom
-(c_z' = (top + z_s) / 2, e' = top - z_s, with top = c_z + e / 2), plus a small variance of
-the bottom height: the result is again a Gaussian over the same state.
+(c_z' = (top + z_s) / 2, e' = top - z_s, with top = c_z + e / 2), or keeps the bottom and sets
+the top, plus a small variance of the completed face's height: the result is again a Gaussian
+over the same state.
 """
 
 from collections.abc import Mapping
@@ -46,7 +57,10 @@ class RestingParameters:
     max_free_fraction: float = 0.2
     """Extend only when at most this fraction of the extension's visible surface is free."""
     bottom_std_m: float = 0.002
-    """Standard deviation of the bottom height after extension."""
+    """Standard deviation of the completed face's height (bottom, or a raised top)."""
+    raise_hidden_tops: bool = True
+    """Extend the fit under a still-floating fit up to it (the supporter's top hidden by the
+    object on it); False: bottoms only, as before (ablation)."""
 
 
 RESTING = RestingParameters()
@@ -129,23 +143,31 @@ def _side_points(primitive: Primitive, pose: Pose, bottom_z_m: float,
     return np.vstack(points), np.vstack(normals)
 
 
-def _rested(gaussian: StateGaussian, index: int, surface_z: float,
-            parameters: RestingParameters) -> StateGaussian:
-    """The Gaussian mapped so its top stays and its bottom lies at `surface_z`: state entries
-    2 (c_z) and `index` (the vertical extent) of box (c, ω, e) and cylinder (c, θ, r, h)."""
+def _completed(gaussian: StateGaussian, index: int, face_z_m: float, keep_top: bool,
+               parameters: RestingParameters) -> StateGaussian:
+    """The Gaussian mapped affinely so one horizontal face stays and the other lies at
+    `face_z_m`: state entries 2 (c_z) and `index` (the vertical extent) of box (c, ω, e) and
+    cylinder (c, θ, r, h). `keep_top`: the bottom moves (resting); else the top (raising)."""
     dimension = len(gaussian.mean)
     a = np.eye(dimension)
     b = np.zeros(dimension)
+    side = 1.0 if keep_top else -1.0  # the kept face is c_z + side * e / 2
     a[2] = 0.0
-    a[2, 2], a[2, index], b[2] = 0.5, 0.25, 0.5 * surface_z
+    a[2, 2], a[2, index], b[2] = 0.5, 0.25 * side, 0.5 * face_z_m
     a[index] = 0.0
-    a[index, 2], a[index, index], b[index] = 1.0, 0.5, -surface_z
+    a[index, 2], a[index, index], b[index] = side, 0.5, -side * face_z_m
     jitter = np.zeros(dimension)
-    jitter[2], jitter[index] = 0.5, -1.0
+    jitter[2], jitter[index] = 0.5, -side
     mean = a @ gaussian.mean + b
     covariance = a @ gaussian.covariance @ a.T + parameters.bottom_std_m**2 * np.outer(jitter,
                                                                                      jitter)
     return replace(gaussian, mean=mean, covariance=covariance)
+
+
+def _rested(gaussian: StateGaussian, index: int, surface_z: float,
+            parameters: RestingParameters) -> StateGaussian:
+    """The Gaussian with its top kept and its bottom at `surface_z`."""
+    return _completed(gaussian, index, surface_z, True, parameters)
 
 
 def _surface_below(name: str, footprint: Polygon, own_top_m: float, table: Table,
@@ -153,14 +175,38 @@ def _surface_below(name: str, footprint: Polygon, own_top_m: float, table: Table
                    parameters: RestingParameters) -> float | None:
     """Height of the highest surface under a fit: the table top, or the top of another fit
     that is lower and covers enough of the footprint; None if there is nothing below."""
-    surfaces = [table.top_z_m] if table.top_polygon().intersects(footprint) else []
+    surface = _highest_below(name, footprint, own_top_m, table, tops, parameters)
+    return None if surface is None else surface[0]
+
+
+def _highest_below(name: str, footprint: Polygon, own_top_m: float, table: Table,
+                   tops: Mapping[str, tuple[float, Polygon]],
+                   parameters: RestingParameters) -> tuple[float, str | None] | None:
+    """The highest surface under a fit and whose it is (None: the table)."""
+    surfaces: list[tuple[float, str | None]] = []
+    if table.top_polygon().intersects(footprint):
+        surfaces.append((table.top_z_m, None))
     for other, (top_m, other_footprint) in tops.items():
         if other == name or top_m >= own_top_m:
             continue
         overlap = shapely.intersection(footprint, other_footprint).area
         if overlap >= parameters.min_overlap_fraction * footprint.area:
-            surfaces.append(top_m)
-    return max(surfaces) if surfaces else None
+            surfaces.append((top_m, other))
+    return max(surfaces, key=lambda surface: surface[0]) if surfaces else None
+
+
+def _hidden_from_view(primitive: Primitive, pose: Pose, upper_z_m: float, lower_z_m: float,
+                      view: DepthView, parameters: RestingParameters) -> bool:
+    """Whether the camera saw (almost) no free space beside the sides of the prism over the
+    primitive's footprint between `lower_z_m` and `upper_z_m`, and saw some of it at all."""
+    points, normals = _side_points(primitive, pose, upper_z_m, lower_z_m)
+    facing = np.einsum("ij,ij->i", normals, view.position_m - points) > 0.0
+    observed, predicted = view.observed_and_predicted(points[facing])
+    seen = np.isfinite(observed)
+    if not seen.any():
+        return False
+    free = observed[seen] > predicted[seen] + parameters.free_space_depth_m
+    return bool(free.mean() <= parameters.max_free_fraction)
 
 
 def _rest_gaussian(name: str, gaussian: StateGaussian, table: Table,
@@ -179,16 +225,71 @@ def _rest_gaussian(name: str, gaussian: StateGaussian, table: Table,
                                parameters)
     if surface_m is None or bottom_m - surface_m < parameters.min_gap_m:
         return None
-    points, normals = _side_points(primitive, pose, bottom_m, surface_m)
-    facing = np.einsum("ij,ij->i", normals, view.position_m - points) > 0.0
-    observed, predicted = view.observed_and_predicted(points[facing])
-    seen = np.isfinite(observed)
-    if not seen.any():
-        return None
-    free = observed[seen] > predicted[seen] + parameters.free_space_depth_m
-    if free.mean() > parameters.max_free_fraction:
+    if not _hidden_from_view(primitive, pose, bottom_m, surface_m, view, parameters):
         return None
     return _rested(gaussian, index, surface_m, parameters)
+
+
+def _extents(objects: Mapping[str, ProbabilisticObject]) -> dict[str, tuple[float, float,
+                                                                                Polygon]]:
+    """Bottom and top height and footprint of every fit's mean primitive."""
+    extents = {}
+    for name, fitted in objects.items():
+        primitive, pose = fitted.mean_primitive()
+        half_height = primitive.half_height_m(pose.rotation)
+        extents[name] = (float(pose.position_m[2] - half_height),
+                         float(pose.position_m[2] + half_height), primitive.footprint(pose))
+    return extents
+
+
+def _raise_gaussian(gaussian: StateGaussian, top_z_m: float, view: DepthView,
+                    parameters: RestingParameters) -> StateGaussian | None:
+    """The Gaussian with its top raised to `top_z_m`, or None where it stays as fitted (not
+    upright, already reaching it, or free space seen beside the extension)."""
+    index = _vertical_index(gaussian, parameters)
+    if index is None:
+        return None
+    primitive, pose = gaussian.realize(gaussian.mean)
+    own_top_m = float(pose.position_m[2] + primitive.half_height_m(pose.rotation))
+    if top_z_m - own_top_m < parameters.min_gap_m:
+        return None
+    if not _hidden_from_view(primitive, pose, top_z_m, own_top_m, view, parameters):
+        return None
+    return _completed(gaussian, index, top_z_m, False, parameters)
+
+
+def _raise_hidden_tops(objects: dict[str, ProbabilisticObject], table: Table, view: DepthView,
+                       parameters: RestingParameters) -> dict[str, ProbabilisticObject]:
+    """The fits with the fit under each still-floating fit raised up to it (hidden top)."""
+    extents = _extents(objects)
+    tops = {name: (top, footprint) for name, (_, top, footprint) in extents.items()}
+    targets: dict[str, float] = {}  # lower fit → the lowest floating bottom above it
+    for name, (bottom, top, footprint) in extents.items():
+        below = _highest_below(name, footprint, top, table, tops, parameters)
+        if below is not None and bottom - below[0] < parameters.min_gap_m:
+            continue  # resting on something
+        # The fit under it may have a footprint shrunk by the same occlusion, so the overlap
+        # counts against the smaller of the two footprints here.
+        under = [(other_top, other) for other, (_, other_top, other_footprint) in extents.items()
+                 if other != name and other_top < bottom
+                 and shapely.intersection(footprint, other_footprint).area
+                 >= parameters.min_overlap_fraction * min(footprint.area, other_footprint.area)]
+        if below is not None:
+            under = [(other_top, other) for other_top, other in under if other_top >= below[0]]
+        if not under:
+            continue
+        _, lower = max(under)
+        targets[lower] = min(bottom, targets.get(lower, np.inf))
+    result = dict(objects)
+    for name, top_z_m in targets.items():
+        fitted = objects[name]
+        gaussians = dict(fitted.gaussians)
+        for shape, gaussian in fitted.gaussians.items():
+            raised = _raise_gaussian(gaussian, top_z_m, view, parameters)
+            if raised is not None:
+                gaussians[shape] = raised
+        result[name] = ProbabilisticObject(fitted.type_probabilities, gaussians)
+    return result
 
 
 def rest_hidden_bottoms(
@@ -198,13 +299,10 @@ def rest_hidden_bottoms(
     parameters: RestingParameters = RESTING,
 ) -> dict[str, ProbabilisticObject]:
     """The fits (name → ProbabilisticObject, same order) with every hidden bottom rested on
-    the surface below (see the module docstring); each primitive type's Gaussian is treated
-    on its own, the type probabilities are kept."""
-    tops = {}
-    for name, fitted in objects.items():
-        primitive, pose = fitted.mean_primitive()
-        tops[name] = (float(pose.position_m[2] + primitive.half_height_m(pose.rotation)),
-                      primitive.footprint(pose))
+    the surface below and, where a fit still floats, the hidden top of the fit below raised
+    to it (see the module docstring); each primitive type's Gaussian is treated on its own,
+    the type probabilities are kept."""
+    tops = {name: (top, footprint) for name, (_, top, footprint) in _extents(objects).items()}
     result: dict[str, ProbabilisticObject] = {}
     for name, fitted in objects.items():
         gaussians = dict(fitted.gaussians)
@@ -213,4 +311,6 @@ def rest_hidden_bottoms(
             if rested is not None:
                 gaussians[shape] = rested
         result[name] = ProbabilisticObject(fitted.type_probabilities, gaussians)
+    if parameters.raise_hidden_tops:
+        result = _raise_hidden_tops(result, table, view, parameters)
     return result

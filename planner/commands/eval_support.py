@@ -11,6 +11,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table as RichTable
 
 from perception.errors import InputError
+from perception.parameters import SUPPORT
 from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
 from planner.commands.common import console
 from planner.support_benchmark.evaluate import (
@@ -138,7 +139,9 @@ def report_json(results: list[SceneResult], options: EvalOptions, source: str,
     return {
         "source": source, "layout": "kit-sr" if kit_sr else "generated",
         "geometry": "perceived" if options.perceive or kit_sr else "ground-truth",
-        "noise": options.noise, "resting": options.resting, "samples": options.samples,
+        "noise": options.noise, "resting": options.resting,
+        "raise_hidden_tops": options.raise_hidden_tops,
+        "centre_of_mass_margin_m": options.centre_of_mass_margin_m, "samples": options.samples,
         "convention": CONVENTION,
         "scenes": len(results), "objects": sum(r.objects for r in results),
         "unperceived": sorted(f"{r.group}/{r.scene}/{name}" for r in results
@@ -162,8 +165,11 @@ def run(args: argparse.Namespace) -> int:
     strategies = tuple(dict.fromkeys(args.strategies or STRATEGIES))
     options = EvalOptions(strategies=strategies, perceive=args.perceive, noise=args.noise,
                           samples=args.samples, ground_truth_noise=GROUND_TRUTH_NOISE,
-                          resting=not args.no_resting, table_label=args.table_label,
-                          unit=args.unit)
+                          resting=not args.no_resting,
+                          raise_hidden_tops=not args.no_raise_tops,
+                          centre_of_mass_margin_m=None if args.spa_as_printed else
+                          args.com_margin,
+                          table_label=args.table_label, unit=args.unit)
     kit_sr = args.kit_sr is not None
     source = args.kit_sr if kit_sr else (args.data or DEFAULT_DATA)
     folders = scene_folders(source) if kit_sr else generated_scene_folders(source)
@@ -181,11 +187,16 @@ def run(args: argparse.Namespace) -> int:
     geometry = ("perceived geometry (KIT-SR point clouds, RANSAC fitting)" if kit_sr else
                 "perceived geometry (head camera, "
                 f"{options.noise or 'scenario'} depth noise, oracle segmentation, fitting"
-                f"{', resting prior' if options.resting else ', no resting prior'})"
+                f"{', resting prior' if options.resting else ', no resting prior'}"
+                f"{'' if not options.resting or options.raise_hidden_tops else ' (bottoms only)'})"
                 if options.perceive else "ground-truth geometry (prob: with fitting-like noise)")
     unperceived = sum(len(r.unperceived) for r in results)
     out.print(f"{source}: {len(results)} scenes, {sum(r.objects for r in results)} objects, "
               f"{geometry}; {unperceived} objects not perceived")
+    margin = options.centre_of_mass_margin_m
+    out.print("SPA: top-down edges where r_s < r_s,min" + (
+        " (Algorithm 2 as printed)" if margin is None else
+        f", except where the centre of mass lies {margin} m or more inside the support polygon"))
     out.print(f"convention: {CONVENTION}")
     for name, groups in _parts(results, kit_sr).items():
         selected = [r for r in results if groups is None or r.group in groups]
@@ -202,6 +213,16 @@ def run(args: argparse.Namespace) -> int:
                               "Table 3.2; change from Table 3.1 in parentheses)", shown))
     out.print(f1_brier_table(results, list(strategies)))
     return 0
+
+
+def _margin(text: str) -> float | None:
+    if text.strip().lower() == "none":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a length in metres or 'none', got "
+                                         f"{text!r}") from None
 
 
 def register_eval(kinds: argparse._SubParsersAction) -> None:
@@ -228,6 +249,16 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-resting", action="store_true",
                         help="ablation: keep single-view fits whose bottom is hidden as "
                         "fitted (no resting prior)")
+    parser.add_argument("--no-raise-tops", action="store_true",
+                        help="ablation: rest hidden bottoms only, do not raise the hidden top "
+                        "of a fit under a still-floating fit")
+    parser.add_argument("--com-margin", type=_margin, default=SUPPORT.centre_of_mass_margin_m,
+                        metavar="M", help="SPA: drop a top-down edge when the supported "
+                        "object's centre lies this deep (metres) inside its support polygon; "
+                        "'none': Algorithm 2 as printed in the thesis (default: "
+                        f"{SUPPORT.centre_of_mass_margin_m})")
+    parser.add_argument("--spa-as-printed", action="store_true",
+                        help="SPA exactly as thesis Algorithm 2 (same as --com-margin none)")
     parser.add_argument("--strategies", nargs="+", choices=STRATEGIES, default=None,
                         metavar="S", help=f"strategies to score (default: all of "
                         f"{', '.join(STRATEGIES)})")

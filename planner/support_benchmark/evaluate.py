@@ -12,13 +12,13 @@ perceive predicts no support at all (its ground-truth edges count as missed).
 import multiprocessing
 import warnings
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from perception.errors import InputError
-from perception.parameters import SUPPORT
+from perception.parameters import SUPPORT, SupportParameters
 from perception.scene import Scene, SceneObject, Table
 from perception.support import (
     RESTING,
@@ -55,6 +55,10 @@ class EvalOptions:
     """Noise `prob` puts on true geometry when not perceiving."""
     resting: bool = True
     """Perception rests fits with hidden bottoms on the surface below (False: ablation)."""
+    raise_hidden_tops: bool = True
+    """With resting, a fit under a still-floating fit is raised to it (False: ablation)."""
+    centre_of_mass_margin_m: float | None = SUPPORT.centre_of_mass_margin_m
+    """SPA's centre-of-mass check (`SupportParameters`); None: Algorithm 2 as printed."""
     table_label: int | None = None
     unit: str = "auto"
 
@@ -67,6 +71,13 @@ class EvalOptions:
             raise InputError(f"--samples: found {self.samples}, expected an integer >= 1")
         if self.unit not in ("auto", "m", "mm"):
             raise InputError(f"--unit: found {self.unit!r}, expected auto, m or mm")
+        margin = self.centre_of_mass_margin_m
+        if margin is not None and not (np.isfinite(margin) and margin >= 0.0):
+            raise InputError(f"--com-margin: found {margin}, expected a length >= 0 or none")
+
+    @property
+    def support(self) -> SupportParameters:
+        return replace(SUPPORT, centre_of_mass_margin_m=self.centre_of_mass_margin_m)
 
 
 @dataclass(frozen=True)
@@ -81,7 +92,8 @@ class SceneResult:
 
 def hypotheses(table: Table, mean_scene: Scene,
                distributions: Mapping[str, GeometryDistribution], seed: int, samples: int,
-               strategies: tuple[str, ...]) -> dict[str, dict[Pair, float]]:
+               strategies: tuple[str, ...], params: SupportParameters = SUPPORT
+               ) -> dict[str, dict[Pair, float]]:
     """P(SUPP) of each pair under each strategy (pairs with p = 0 left out)."""
     result: dict[str, dict[Pair, float]] = {}
     for strategy in strategies:
@@ -91,9 +103,9 @@ def hypotheses(table: Table, mean_scene: Scene,
         if strategy == "prob":
             graph = probabilistic_support(
                 table, distributions, np.random.default_rng(seed), samples,
-                ExtractionStrategy.from_name(PROB_STRATEGY), SUPPORT).graph()
+                ExtractionStrategy.from_name(PROB_STRATEGY), params).graph()
         else:
-            graph = extract_support(mean_scene, strategy)
+            graph = extract_support(mean_scene, strategy, params)
         result[strategy] = {(e.supporter, e.supported): e.probability for e in graph.edges}
     return result
 
@@ -119,7 +131,9 @@ def evaluate_generated_scene(folder: Path, options: EvalOptions) -> SceneResult:
             warnings.simplefilter("ignore", PerceptionWarning)
             perception = perceive(world, data, np.random.default_rng(scenario.seed),
                                   options.noise or scenario.perception.noise, head_camera(world),
-                                  resting=RESTING if options.resting else None)
+                                  resting=replace(RESTING,
+                                                  raise_hidden_tops=options.raise_hidden_tops)
+                                  if options.resting else None)
         mean_scene = perception.mean_scene(scene)
         distributions: Mapping[str, GeometryDistribution] = dict(perception.objects)
         unperceived = tuple(name for name in scene.names if name not in perception.objects)
@@ -128,7 +142,7 @@ def evaluate_generated_scene(folder: Path, options: EvalOptions) -> SceneResult:
         distributions = {obj.name: GaussianGeometry.from_object(obj, options.ground_truth_noise)
                          for obj in scene.objects}
     predicted = hypotheses(scene.table, mean_scene, distributions, scenario.seed, samples,
-                           options.strategies)
+                           options.strategies, options.support)
     return _scored(folder.parent.name, folder.name, tuple(scene.names), unperceived, truth,
                    predicted)
 
@@ -144,7 +158,8 @@ def evaluate_kit_sr_scene(folder: Path, options: EvalOptions, seed: int = 0) -> 
     mean_scene = Scene(loaded.table, tuple(mean_objects))
     unperceived = tuple(name for name in loaded.objects if name not in loaded.fitted)
     predicted = hypotheses(loaded.table, mean_scene, loaded.fitted, seed,
-                           options.samples or SUPPORT.monte_carlo_samples, options.strategies)
+                           options.samples or SUPPORT.monte_carlo_samples, options.strategies,
+                           options.support)
     return _scored(loaded.group, loaded.name, loaded.objects, unperceived, loaded.truth,
                    predicted)
 

@@ -56,7 +56,11 @@ def test_threshold_is_a_parameter() -> None:
     built = Scene(stack_scene().table, (c, a, b))
     noise = GeometryNoise(position_std_m=0.002, yaw_std_rad=0.01, size_std_m=0.001)
     distributions = {o.name: GaussianGeometry.from_object(o, noise) for o in built.objects}
-    support = probabilistic_support(built.table, distributions, np.random.default_rng(1), 100)
+    # A's centre is inside C, so only Algorithm 2 as printed (no centre-of-mass check) sees
+    # the borderline r_s.
+    as_printed = SupportParameters(centre_of_mass_margin_m=None)
+    support = probabilistic_support(built.table, distributions, np.random.default_rng(1), 100,
+                                    params=as_printed)
     p = support.joint("A", "B")
     assert 0.1 < p < 0.9
     need = bimanual_need(support, "B")

@@ -208,6 +208,20 @@ def test_eval_on_a_kit_sr_folder(tmp_path: Path, capsys: pytest.CaptureFixture) 
         assert report["parts"]["KIT-SR"][strategy]["pairs"] == 4
 
 
+def test_eval_spa_variant_flags(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    _kit_sr_scene(tmp_path / "kit" / "20", np.random.default_rng(3))
+    for flags, margin in ((["--spa-as-printed"], None), (["--com-margin", "0.004"], 0.004)):
+        assert main(["eval", "support", "--kit-sr", str(tmp_path / "kit"), "--strategies",
+                     "a10n+spa", *flags, "--no-raise-tops", "--json"]) == 0
+        report = json.loads(capsys.readouterr().out)
+        assert report["centre_of_mass_margin_m"] == margin
+        assert report["raise_hidden_tops"] is False
+        assert report["parts"]["KIT-SR"]["a10n+spa"]["f1"] == 1.0
+    assert main(["eval", "support", "--kit-sr", str(tmp_path / "kit"), "--com-margin",
+                 "-0.01"]) == 2
+    assert "--com-margin" in capsys.readouterr().err
+
+
 @pytest.mark.slow
 def test_eval_tables_on_the_tiny_benchmark(tiny: Path, capsys: pytest.CaptureFixture) -> None:
     assert main(["eval", "support", "--data", str(tiny), "--samples", "20", "--quiet"]) == 0
