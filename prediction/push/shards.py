@@ -5,7 +5,9 @@ shard covers `scenes_per_shard` consecutive scenes and is written to a temporary
 that is renamed into place only when complete (`os.replace`), so an interrupted run
 leaves whole shards and stray temporaries; a rerun deletes the temporaries, skips the
 whole shards and makes the rest. Scenes are seeded by (seed, scene index): the data
-are the same however often the run was interrupted and however many workers ran.
+are the same however often the run was interrupted and however many workers ran, local
+processes or Ray tasks on a cluster (`ray_address`; the tasks return arrays and the
+driver writes the files, so the cluster needs no shared file system).
 
 Shard layout (M pushes, K = max_objects, objects padded with zeros beyond `n_objects`):
 `qpos_before`, `qpos_after` (M, K, 7) [x, y, z, qw, qx, qy, qz]; `size_m` (M, K, 3);
@@ -18,12 +20,16 @@ pushes per scene, physics / hand / motion / scene parameters (JSON), code versio
 import dataclasses
 import hashlib
 import json
+import logging
 import multiprocessing
 import os
-from collections.abc import Callable
+import socket
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
+from types import ModuleType
 
 import h5py
 import numpy as np
@@ -37,6 +43,8 @@ from robot.physics import PUSH_PHYSICS
 
 FORMAT = "stacktamp-push-v1"
 MANIFEST = "dataset.json"
+RAY_CONNECT_TIMEOUT_S = 10.0
+"""How long to wait for a Ray head node's port to answer."""
 
 
 @dataclass(frozen=True)
@@ -128,26 +136,50 @@ def _stack(records: list[PushRecord], max_objects: int) -> dict[str, np.ndarray]
     return arrays
 
 
-def write_shard(out_dir: Path, spec: DatasetSpec, shard: int,
-                config: DatagenConfig | None = None) -> int:
-    """Generates shard `shard` and renames it into place; returns its number of pushes."""
+@dataclass(frozen=True)
+class ShardData:
+    """One shard's datasets and attributes: made anywhere, written by `save_shard`."""
+
+    shard: int
+    arrays: dict[str, np.ndarray]
+    attrs: dict[str, object]
+
+    @property
+    def n_pushes(self) -> int:
+        return len(self.arrays["scene_index"])
+
+
+def make_shard(spec: DatasetSpec, shard: int, config: DatagenConfig | None = None) -> ShardData:
+    """Simulates shard `shard`: deterministic in (spec, shard), wherever it runs."""
     config = spec.config if config is None else config
     scenes = spec.shard_scenes(shard)
     records = [record for index in scenes
                for record in scene_pushes(spec.seed, index, spec.pushes_per_scene, config)]
-    final = shard_path(out_dir, shard)
+    attrs = {
+        "format": FORMAT, "seed": spec.seed, "shard": shard, "scene_start": scenes.start,
+        "scene_stop": scenes.stop, "pushes_per_scene": spec.pushes_per_scene,
+        "max_objects": config.max_objects, "code_version": code_version(),
+        **_parameters(config),
+    }
+    return ShardData(shard, _stack(records, config.max_objects), attrs)
+
+
+def save_shard(out_dir: Path, data: ShardData) -> int:
+    """Writes `data` to a temporary file renamed into place; returns its number of pushes."""
+    final = shard_path(out_dir, data.shard)
     temporary = final.with_name(f"{final.name}.tmp-{os.getpid()}")
     with h5py.File(temporary, "w") as file:
-        for key, value in _stack(records, config.max_objects).items():
+        for key, value in data.arrays.items():
             file.create_dataset(key, data=value)
-        file.attrs.update({
-            "format": FORMAT, "seed": spec.seed, "shard": shard, "scene_start": scenes.start,
-            "scene_stop": scenes.stop, "pushes_per_scene": spec.pushes_per_scene,
-            "max_objects": config.max_objects, "code_version": code_version(),
-            **_parameters(config),
-        })
+        file.attrs.update(data.attrs)
     os.replace(temporary, final)
-    return len(records)
+    return data.n_pushes
+
+
+def write_shard(out_dir: Path, spec: DatasetSpec, shard: int,
+                config: DatagenConfig | None = None) -> int:
+    """Generates shard `shard` and renames it into place; returns its number of pushes."""
+    return save_shard(out_dir, make_shard(spec, shard, config))
 
 
 def _check_manifest(out_dir: Path, spec: DatasetSpec) -> None:
@@ -179,28 +211,124 @@ def _work(job: tuple[Path, DatasetSpec, int]) -> tuple[int, int]:
     return shard, write_shard(out_dir, spec, shard)
 
 
+def _local_results(out_dir: Path, spec: DatasetSpec, todo: list[int],
+                   workers: int) -> Iterator[tuple[int, int]]:
+    """Worker processes on this machine, each writing the shards it makes."""
+    jobs = [(out_dir, spec, shard) for shard in todo]
+    if workers == 1 or len(jobs) <= 1:
+        yield from map(_work, jobs)
+        return
+    with multiprocessing.get_context("spawn").Pool(min(workers, len(jobs))) as pool:
+        yield from pool.imap_unordered(_work, jobs)
+
+
+def import_ray() -> ModuleType:
+    """The optional `ray` module, or an InputError saying how to install it."""
+    try:
+        import ray
+    except ImportError as error:
+        raise InputError("--ray-address needs Ray, which is not installed: "
+                         "pip install 'stacktamp[ray]'") from error
+    return ray
+
+
+def check_ray_address(address: str, timeout_s: float = RAY_CONNECT_TIMEOUT_S) -> None:
+    """Fails fast on a malformed address or one nothing listens on: ray.init would retry
+    for minutes. "local" is left to Ray."""
+    ray = import_ray()
+    target = _auto_address(ray) if address == "auto" else address
+    if address == "local" or target is None:
+        return
+    host, sep, port = target.removeprefix("ray://").rpartition(":")
+    host = host.strip("[]")
+    if not sep or not host or not port.isdigit():
+        raise InputError(f"--ray-address: expected auto, local, HOST:PORT or ray://HOST:PORT, "
+                         f"got {address!r}")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout_s).close()
+    except OSError as error:
+        raise InputError(f"--ray-address {address}: cannot reach {host}:{port} "
+                         f"({error}); is the Ray head node running?") from error
+
+
+def _auto_address(ray: ModuleType) -> str | None:
+    """What "auto" stands for (RAY_ADDRESS, else the last `ray start` here), None if unknown.
+
+    Ray's own lookup (private, hence the guard): a cluster stopped without `ray stop`
+    leaves its address behind, and connecting to it would hang.
+    """
+    lookup = getattr(getattr(ray, "_private", None), "services", None)
+    if lookup is None or not hasattr(lookup, "canonicalize_bootstrap_address"):
+        return None
+    try:
+        return lookup.canonicalize_bootstrap_address("auto")
+    except (ConnectionError, ValueError) as error:
+        raise InputError(f"--ray-address auto: {error}") from error
+
+
+@contextmanager
+def _ray_session(address: str, local_cpus: int) -> Iterator[ModuleType]:
+    """Ray connected to `address` for the block ("local": a new instance of `local_cpus` CPUs).
+
+    A process that is already connected (its own `ray.init`) keeps its connection.
+    """
+    ray = import_ray()
+    if ray.is_initialized():
+        yield ray
+        return
+    # "local" always starts a new instance, even where RAY_ADDRESS or a cluster is found.
+    options: dict = {"num_cpus": local_cpus, "include_dashboard": False} \
+        if address == "local" else {}
+    try:
+        ray.init(address, **options, logging_level=logging.WARNING)
+    except (ConnectionError, ValueError, TimeoutError) as error:
+        raise InputError(f"--ray-address {address}: {error}") from error
+    try:
+        yield ray
+    finally:
+        ray.shutdown()
+
+
+def _ray_results(out_dir: Path, spec: DatasetSpec, todo: list[int], address: str,
+                 local_cpus: int) -> Iterator[tuple[int, int]]:
+    """One Ray task per shard; the tasks return arrays and this process writes the files.
+
+    Writing here needs no file system shared with the cluster, and keeps every write
+    atomic in one place.
+    """
+    if not todo:
+        return
+    with _ray_session(address, local_cpus) as ray:
+        task = ray.remote(make_shard)
+        running = [task.remote(spec, shard) for shard in todo]
+        while running:
+            ready, running = ray.wait(running, num_returns=1)
+            data = ray.get(ready[0])
+            yield data.shard, save_shard(out_dir, data)
+
+
 def generate(out_dir: Path, spec: DatasetSpec, workers: int = 1,
-             on_shard: Callable[[int, int], None] | None = None) -> list[int]:
+             on_shard: Callable[[int, int], None] | None = None,
+             ray_address: str | None = None) -> list[int]:
     """Writes every missing shard of the data set in `out_dir`; returns the shards made.
 
     `on_shard(shard, n_pushes)` is called as each shard lands (for progress display).
+    With `ray_address` ("auto", HOST:PORT, ray://HOST:PORT, or "local" to start an
+    instance of `workers` CPUs; a process already connected keeps its connection) each
+    shard is a Ray task instead of a local job; the data are the same either way.
     """
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
+    if ray_address is not None:
+        check_ray_address(ray_address)  # before anything is written
     out_dir.mkdir(parents=True, exist_ok=True)
     _check_manifest(out_dir, spec)
     todo = pending_shards(out_dir, spec)
-    jobs = [(out_dir, spec, shard) for shard in todo]
-    if workers == 1 or len(jobs) <= 1:
-        results = map(_work, jobs)
-        for shard, count in results:
-            if on_shard:
-                on_shard(shard, count)
-        return todo
-    with multiprocessing.get_context("spawn").Pool(min(workers, len(jobs))) as pool:
-        for shard, count in pool.imap_unordered(_work, jobs):
-            if on_shard:
-                on_shard(shard, count)
+    results = _local_results(out_dir, spec, todo, workers) if ray_address is None \
+        else _ray_results(out_dir, spec, todo, ray_address, workers)
+    for shard, count in results:
+        if on_shard:
+            on_shard(shard, count)
     return todo
 
 
