@@ -388,21 +388,24 @@ class _Run:
             raise _Stop(RunStatus.TIME_LIMIT, f"the wall-clock limit of "
                         f"{self.options.time_limit_s:g} s passed before {doing}")
 
-    def perceive(self, step: int) -> PerceptionRecord:
-        """Perceives the world after `step` executed actions."""
-        self.check_time("perceiving")
-        previous = self.perceptions[-1].scene if self.perceptions else None
-        record = _perceive(self.world, self.scenario, self.perception_rng, step, previous)
-        self.perceptions.append(record)
-        seen = {obj.name.lower() for obj in record.scene.objects}
-        seen |= {name.lower() for name in (*self.world.held, *self.world.put_away_names)}
+    def perceive(self, step: int, looks: int = 3) -> PerceptionRecord:
+        """Perceives the world after `step` executed actions; looks again (up to `looks`
+        times) while an object the goal names is not seen (too few points in one noisy
+        depth image)."""
         known = {obj.name.lower() for obj in self.scenario.scene.objects}
-        missing = sorted({arg for atom in goal_atoms(self.context.goal) for arg in atom[1:]
-                          if arg in known and arg not in seen})
-        if missing:
-            raise _Stop(RunStatus.PERCEPTION_FAILED, f"the camera did not see "
-                        f"{', '.join(missing)}, which the goal names")
-        return record
+        gone = {name.lower() for name in (*self.world.held, *self.world.put_away_names)}
+        for _ in range(looks):
+            self.check_time("perceiving")
+            previous = self.perceptions[-1].scene if self.perceptions else None
+            record = _perceive(self.world, self.scenario, self.perception_rng, step, previous)
+            self.perceptions.append(record)
+            seen = {obj.name.lower() for obj in record.scene.objects} | gone
+            missing = sorted({arg for atom in goal_atoms(self.context.goal) for arg in atom[1:]
+                              if arg in known and arg not in seen})
+            if not missing:
+                return record
+        raise _Stop(RunStatus.PERCEPTION_FAILED, f"the camera did not see "
+                    f"{', '.join(missing)}, which the goal names, in {looks} looks")
 
     def true_goal_holds(self) -> bool:
         return goal_holds(self.context, self.world.visible_scene(), hidden=self.hidden)
