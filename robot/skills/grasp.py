@@ -33,7 +33,7 @@ import numpy as np
 
 from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Sphere
-from perception.scene import SceneObject
+from perception.scene import TABLE, SceneObject
 from robot.ik import IkOptions, arm_solver
 from robot.models.hands import HAND_GEOMETRY
 from robot.models.robot_data import SIDES, RobotName, Side, load_robot_data
@@ -382,7 +382,9 @@ def plan_grasp(
                      f"{options.max_width_m} m gripper"
     posture = handles.posture(data)
     by_kind = {GraspKind.TOP: top, GraspKind.SIDE: side}
-    clearance = (data, WorldClearance(world, handles, ignore=(object_name,),
+    # the other objects only: a low side grasp's joint-space move may graze the table top,
+    # which the arm slides over, while sweeping through a pile knocks it over
+    clearance = (data, WorldClearance(world, handles, ignore=(object_name, TABLE),
                                       grippers={arm: 0.0 for arm in arms}))
     for kind in kinds:
         plan = plan_candidates(robot, world, by_kind[kind], posture, options, clearance)
