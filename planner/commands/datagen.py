@@ -1,4 +1,4 @@
-"""`stacktamp datagen`: training data for the prediction models (`push` for now)."""
+"""`stacktamp datagen`: training data for the prediction models (push, support, bag)."""
 
 import argparse
 from pathlib import Path
@@ -26,7 +26,8 @@ def run_push(args: argparse.Namespace) -> int:
     with Progress(*columns, console=out, disable=args.quiet) as progress:
         task = progress.add_task("push data", total=todo)
         generate(args.out, spec, args.workers,
-                 on_shard=lambda _shard, _count: progress.advance(task))
+                 on_shard=lambda _shard, _count: progress.advance(task),
+                 ray_address=args.ray_address)
     out.print(f"{spec.scenes * spec.pushes_per_scene} pushes in {spec.n_shards} shards "
               f"in {args.out}")
     return 0
@@ -39,7 +40,10 @@ def _register_push(subparsers: argparse._SubParsersAction) -> None:
             "Random scenes of 1-5 boxes (0.05-0.20 m, yaw only, varied mass and friction) in a "
             "1 m x 1 m region; pushes end near a target object's centre in a random horizontal "
             "direction and accumulate, with a fresh scene when an object leaves the table or "
-            "topples. Shards are written atomically: rerun the same command to resume."
+            "topples. Shards are written atomically: rerun the same command to resume. "
+            "With --ray-address each shard is a Ray task on a cluster (the tasks return "
+            "arrays, this process writes the files) and the data are the same as with local "
+            "workers; every node needs stacktamp installed."
         ),
     )
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="data set folder")
@@ -47,7 +51,12 @@ def _register_push(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--pushes-per-scene", type=int, default=200, metavar="K")
     parser.add_argument("--scenes-per-shard", type=int, default=10, metavar="S")
     parser.add_argument("--workers", type=int, default=1, metavar="W",
-                        help="local worker processes (default 1)")
+                        help="local worker processes, or the CPUs of --ray-address local "
+                             "(default 1)")
+    parser.add_argument("--ray-address", metavar="ADDRESS",
+                        help="run the shards on a Ray cluster: auto (RAY_ADDRESS, or the one "
+                             "`ray start` joined here), HOST:PORT, ray://HOST:10001, or local "
+                             "(start one here); needs pip install 'stacktamp[ray]'")
     parser.add_argument("--objects", type=object_count_range, default=(1, 5), metavar="MIN-MAX",
                         help="objects per scene, uniform in MIN-MAX (default 1-5; N for exactly N)")
     parser.add_argument("--seed", type=int, default=0, metavar="S")
@@ -100,9 +109,61 @@ def _register_support(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_support)
 
 
+def run_bag(args: argparse.Namespace) -> int:
+    from prediction.bag.shards import BagDatasetSpec, generate, pending
+    from prediction.bag.tasks import parse_tasks
+
+    tasks = parse_tasks(args.tasks)
+    spec = BagDatasetSpec(seed=args.seed, trajectories=args.trajectories,
+                          task_ids=tuple(t.task_id for t in tasks), per_part=args.per_part)
+    out = console()
+    total = len(tasks) * spec.n_parts
+    todo = len(pending(args.out, spec)) if args.out.exists() else total
+    if todo < total:
+        out.print(f"resuming: {total - todo} of {total} parts already in {args.out}")
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("parts"), TimeRemainingColumn())
+    with Progress(*columns, console=out, disable=args.quiet) as progress:
+        bar = progress.add_task("bag trajectories", total=todo)
+
+        def on_part(task, part, _count) -> None:
+            progress.update(bar, advance=1, description=f"{task.name} part {part + 1}")
+
+        generate(args.out, spec, on_part=on_part)
+    out.print(f"{len(tasks)} tasks x {spec.trajectories} trajectories (61 frames, 6 s) in "
+              f"{args.out}")
+    return 0
+
+
+def _register_bag(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "bag", help="deformable bag trajectories, one HDF5 file per task (thesis App. B)",
+        description=(
+            "A flex-cloth bag with two handles, rigid spheres and a table (robot/bag); the "
+            "20 tasks of thesis Appendix B (push a sphere towards the bag or another sphere, "
+            "move the left handle on a circle, open the bag, lift it; soft or stiff; empty "
+            "or with a sphere inside; right handle fixed or released). Each trajectory is "
+            "recorded at 10 Hz for 6 s (61 frames). Parts are written atomically and joined "
+            "into DIR/task-NN.h5 per task: rerun the same command to resume."
+        ),
+    )
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="data set folder")
+    parser.add_argument("--trajectories", type=int, default=30, metavar="N",
+                        help="trajectories per task (default 30; the thesis had 1000)")
+    parser.add_argument("--tasks", default="all", metavar="LIST",
+                        help="'all' (default), ids '1-4,9', an action (push, circle, open, "
+                        "lift) or task names")
+    parser.add_argument("--per-part", type=int, default=5, metavar="K",
+                        help="trajectories per atomically written part (default 5)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run_bag)
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("datagen", help="generate training data sets",
                                    description="Generates data sets for the prediction models.")
     kinds = parser.add_subparsers(title="data sets", metavar="KIND", required=True)
     _register_push(kinds)
     _register_support(kinds)
+    _register_bag(kinds)

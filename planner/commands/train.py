@@ -1,4 +1,4 @@
-"""`stacktamp train push`: trains the push graph network on a `datagen push` data set."""
+"""`stacktamp train push|bag`: trains the push graph network or the bag APM/PPM modules."""
 
 import argparse
 import os
@@ -143,8 +143,111 @@ def _register_push(kinds: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_push)
 
 
+def _int_list(text: str) -> tuple[int, ...]:
+    try:
+        values = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated integers, got {text!r}") from None
+    if any(v < 1 for v in values):
+        raise argparse.ArgumentTypeError(f"expected integers >= 1, got {text!r}")
+    return values
+
+
+def run_bag(args: argparse.Namespace) -> int:
+    import json
+
+    import torch
+
+    from prediction.bag.data import load_trajectories
+    from prediction.bag.model import KINDS, BagModelConfig
+    from prediction.bag.training import (
+        BagTrainConfig,
+        metadata_of,
+        save_weights,
+        train,
+        weights_path,
+    )
+
+    kinds = tuple(k.strip() for k in args.kinds.split(","))
+    unknown = [k for k in kinds if k not in KINDS]
+    if unknown:
+        raise InputError(f"--kinds: unknown {unknown}; expected a comma-separated subset of "
+                         f"{list(KINDS)}")
+    if args.threads is not None:
+        if args.threads < 1:
+            raise InputError(f"--threads: expected >= 1, got {args.threads}")
+        torch.set_num_threads(args.threads)
+    torch.set_flush_denormal(True)
+    out = console()
+    trajectories = load_trajectories(args.data, args.seed)
+    by_split = {s: [t for t in trajectories if t.split == s] for s in ("train", "val", "test")}
+    out.print(f"{len(trajectories)} trajectories from {args.data}: "
+              + ", ".join(f"{len(v)} {k}" for k, v in by_split.items()))
+    manifest_path = args.data / "dataset.json"
+    manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else None
+    config = BagTrainConfig(epochs=args.epochs, batch=args.batch, lr=args.lr, seed=args.seed,
+                            patience=args.patience, max_minutes=args.max_minutes,
+                            max_samples=args.max_samples)
+    for horizon in args.horizons:
+        for kind in kinds:
+            model_config = BagModelConfig(kind, horizon)
+
+            def on_epoch(record, improved: bool, kind=kind, horizon=horizon) -> None:
+                out.print(f"{kind} h={horizon} epoch {record.epoch + 1:3d}  train "
+                          f"{record.train_loss:.4f}  val {record.val_loss:.4f}  "
+                          f"{record.elapsed_s / 60:.1f} min{'  *' if improved else ''}")
+
+            model, history, best = train(model_config, config, by_split["train"],
+                                         by_split["val"], on_epoch)
+            path = weights_path(kind, horizon, args.out_dir)
+            save_weights(path, model, metadata_of(config, history, best, {
+                "command": "stacktamp " + " ".join(sys.argv[1:]), "dataset": manifest,
+                "trajectories": {k: len(v) for k, v in by_split.items()},
+                "torch_threads": torch.get_num_threads()}))
+            out.print(f"weights: {path} (epoch {best + 1} of {len(history)}, val loss "
+                      f"{history[best].val_loss:.4f})")
+    return 0
+
+
+def _register_bag(kinds: argparse._SubParsersAction) -> None:
+    parser = kinds.add_parser(
+        "bag", help="the bag APM and PPM modules for horizons 1 and 5 (thesis §4.2.4)",
+        description=(
+            "Trains each (module, horizon) on a `stacktamp datagen bag` folder: the APM "
+            "(active-vertex classifier, cross-entropy) and the PPM (position regression, "
+            "MSE), Adam, early stopping on the validation split of the 80/10/10 split by "
+            "trajectory; writes OUT_DIR/bag_{apm,ppm}_h{1,5}.pt. On a shared CPU use "
+            "--threads 1."
+        ),
+    )
+    parser.add_argument("--data", type=Path, required=True, metavar="DIR",
+                        help="a `stacktamp datagen bag` folder")
+    parser.add_argument("--out-dir", type=Path, default=DEFAULT_WEIGHTS.parent, metavar="DIR",
+                        help="weights folder (default prediction/weights)")
+    parser.add_argument("--kinds", default="apm,ppm", metavar="LIST",
+                        help="modules to train: apm, ppm or apm,ppm (default)")
+    parser.add_argument("--horizons", type=_int_list, default=(1, 5), metavar="LIST",
+                        help="horizons in frames (default 1,5)")
+    parser.add_argument("--epochs", type=int, default=30, metavar="E")
+    parser.add_argument("--batch", type=int, default=64, metavar="B")
+    parser.add_argument("--lr", type=float, default=1e-3)
+    parser.add_argument("--seed", type=int, default=0, metavar="S",
+                        help="seed of the split, the shuffling and the initialization")
+    parser.add_argument("--patience", type=int, default=5,
+                        help="early stopping: epochs without a better validation loss")
+    parser.add_argument("--max-minutes", type=float, default=None, metavar="T",
+                        help="per module: stop after the epoch that passes T minutes")
+    parser.add_argument("--max-samples", type=int, default=None, metavar="N",
+                        help="training pairs per epoch (a seeded random subset)")
+    parser.add_argument("--threads", type=int, default=None, metavar="N",
+                        help="torch CPU threads (default: torch's choice)")
+    parser.set_defaults(func=run_bag)
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("train", help="train prediction models",
                                    description="Trains the learned prediction models.")
     kinds = parser.add_subparsers(title="models", metavar="MODEL", required=True)
     _register_push(kinds)
+    _register_bag(kinds)

@@ -1,0 +1,1 @@
+"""Deformable bag prediction (thesis §4.2, Appendix B): tasks, data, keypoint graphs, models."""
