@@ -382,12 +382,19 @@ def plan_grasp(
                      f"{options.max_width_m} m gripper"
     posture = handles.posture(data)
     by_kind = {GraspKind.TOP: top, GraspKind.SIDE: side}
-    # the other objects only: a low side grasp's joint-space move may graze the table top,
-    # which the arm slides over, while sweeping through a pile knocks it over
-    clearance = (data, WorldClearance(world, handles, ignore=(object_name, TABLE),
-                                      grippers={arm: 0.0 for arm in arms}))
+    grippers = {arm: 0.0 for arm in arms}
+    # first keep the move off everything; failing that off the other objects only: a low
+    # side grasp's joint-space move may graze the table top, which the arm slides over,
+    # while sweeping through a pile knocks it over
+    clearances = [(data, WorldClearance(world, handles, ignore=(object_name,),
+                                        grippers=grippers)),
+                  (data, WorldClearance(world, handles, ignore=(object_name, TABLE),
+                                        grippers=grippers))]
     for kind in kinds:
-        plan = plan_candidates(robot, world, by_kind[kind], posture, options, clearance)
+        plan = None
+        for clearance in clearances:
+            plan = plan or plan_candidates(robot, world, by_kind[kind], posture, options,
+                                           clearance)
         if plan is not None:
             return plan, f"{kind} grasp with the {plan.candidate.arm} arm"
     return None, f"no IK along the {len(top)} top and {len(side)} side grasps with {list(arms)}"
