@@ -79,6 +79,7 @@ from planner.push_sampling import (
     PushCandidate,
     SamplingConfig,
     UnsupportedAction,
+    extent_behind_m,
     moved_object,
     resample_around,
     sample_candidates,
@@ -86,6 +87,7 @@ from planner.push_sampling import (
 from planner.sexpr import SExpr, parse_sexpr
 from planner.strips import Domain, evaluate, format_atom, progress
 from planner.symbolic import DEFAULT_ENGINE, GroundAction, PlanResult, PlanStatus, solve
+from robot.skills.push import PUSH
 
 __all__ = [
     "ActionAttempt", "CandidateEvaluation", "PlanRefinement", "PlanningEpisode",
@@ -362,18 +364,32 @@ def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: 
 
 def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
                       rest: Sequence[GroundAction], config: RefinementConfig) -> bool:
-    """Whether the pushed object ends where the next push-to-side would sweep its target."""
+    """Whether the pushed object ends where the next push-to-side would sweep its target,
+    or, when it is that target, where the robot's hand could not start the straight push
+    into the next region."""
     if not rest or rest[0].name != "push-to-side":
         return False
     names = {obj.name.lower(): obj.name for obj in predicted.objects}
     target_name, reference_name = (names.get(a, a) for a in rest[0].args[:2])
-    if candidate.moved in (target_name, reference_name):
+    if candidate.moved == reference_name:
         return False
     try:
         target, reference = predicted.object(target_name), predicted.object(reference_name)
     except KeyError:
         return False
     goal = side_region(reference, rest[0].args[2], config.grounding).centroid
+    if candidate.moved == target_name:
+        # the same object next: could the hand start the straight push to the region?
+        if config.reach_x_m is None:
+            return False
+        centre = target.pose.position_m[:2]
+        offset = np.array([goal.x, goal.y]) - centre
+        if np.linalg.norm(offset) < 1e-6:
+            return False
+        d = offset / np.linalg.norm(offset)
+        begin_x = centre[0] - d[0] * (extent_behind_m(target, d) + PUSH.approach_offset_m)
+        low, high = config.reach_x_m
+        return not low <= begin_x <= high
     footprint = target.footprint()
     there = shapely.affinity.translate(footprint, goal.x - footprint.centroid.x,
                                        goal.y - footprint.centroid.y)
@@ -422,7 +438,8 @@ def judge_candidate(
     if config.reach_x_m is not None:
         low, high = config.reach_x_m
         end = np.asarray(candidate.push.end_m)
-        begin = end - np.asarray(candidate.push.direction) * (candidate.travel_m + 0.1)
+        back_m = candidate.travel_m + PUSH.approach_offset_m
+        begin = end - np.asarray(candidate.push.direction) * back_m
         if not (low <= end[0] <= high and low <= begin[0] <= high):
             return verdict(Rejection.REACH, f"the hand would be at x = {begin[0]:.2f} .. "
                            f"{end[0]:.2f} m, outside the robot's reach {low:g} .. {high:g} m")
