@@ -460,6 +460,11 @@ class _Run:
                                   f"{dry.detail}")
                     continue
                 real = world.push_with_robot(evaluation.candidate, perceived)
+                if real.status is PushStatus.NO_TRAJECTORY:
+                    # the real world (the arm's true posture, the objects' true poses) is
+                    # not the dry run's: nothing moved, so the next candidate may be tried
+                    misses.append(f"{number}: the dry run reached it, the real arm does not")
+                    continue
                 which = ("the chosen candidate" if evaluation is refined.chosen else
                          f"candidate {number}, the best the robot's dry runs kept valid")
                 detail = (f"{world.robot} {real.arm} arm, hand yaw "
