@@ -345,8 +345,8 @@ def test_simplify_decides_equalities_and_contradictions():
 
 
 def test_a_push_ending_in_the_next_pushes_corridor_costs_more():
+    from planner.candidate_judging import _in_next_corridor
     from planner.push_sampling import PushCandidate
-    from planner.refinement import _in_next_corridor
 
     config = RefinementConfig()
     start = Scene(TABLE, (box("large_box", 0.52, 0.24, (0.20, 0.12, 0.10)),

@@ -1,0 +1,183 @@
+"""Whether one push candidate is valid, and its cost (checks 1-4 and the cost of
+`planner.refinement`'s docstring)."""
+
+from collections.abc import Sequence
+
+import numpy as np
+import shapely
+import shapely.affinity
+
+from perception.scene import Scene
+from planner.grounding import (
+    NOTHING_HIDDEN,
+    HiddenState,
+    check_effects,
+    ground_scene,
+    side_region,
+)
+from planner.push_sampling import (
+    FREE_PUSH_ACTIONS,
+    PushCandidate,
+    extent_behind_m,
+)
+from planner.refinement_types import (
+    CandidateEvaluation,
+    RefinementConfig,
+    RefinementContext,
+    Rejection,
+)
+from planner.strips import format_atom, progress
+from planner.symbolic import GroundAction
+from robot.skills.push import PUSH
+
+__all__ = ["judge_candidate"]
+
+
+def _tilt_rad(rotation: np.ndarray) -> float:
+    return float(np.arccos(np.clip(abs(rotation[2, 2]), 0.0, 1.0)))
+
+
+def _yaw_change_rad(before, after) -> float:
+    relative = before.rotation.T @ after.rotation
+    return float(np.arccos(np.clip((np.trace(relative) - 1.0) / 2.0, -1.0, 1.0)))
+
+
+def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: Scene,
+                     config: RefinementConfig) -> float:
+    """How deep the pushed object ends inside region(obj, s) (push-to-side: its centre) or
+    how far clear of it (make-side-free: its footprint), capped; 0 when not."""
+    if action.name in FREE_PUSH_ACTIONS:
+        return 0.0
+    names = {obj.name.lower(): obj.name for obj in predicted.objects}
+    try:
+        reference = predicted.object(names.get(action.args[1], action.args[1]))
+        moved = predicted.object(candidate.moved)
+    except KeyError:
+        return 0.0
+    region = side_region(reference, action.args[2], config.grounding)
+    footprint = moved.footprint()
+    if action.name == "push-to-side":
+        centre = footprint.centroid
+        margin = region.exterior.distance(centre) if region.covers(centre) else 0.0
+    else:
+        margin = footprint.distance(region)
+    return float(min(margin, config.robustness_cap_m))
+
+
+def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
+                      rest: Sequence[GroundAction], config: RefinementConfig) -> bool:
+    """Whether the pushed object ends where the next push-to-side would sweep its target,
+    or, when it is that target, where the robot's hand could not start the straight push
+    into the next region."""
+    if not rest or rest[0].name != "push-to-side":
+        return False
+    names = {obj.name.lower(): obj.name for obj in predicted.objects}
+    target_name, reference_name = (names.get(a, a) for a in rest[0].args[:2])
+    if candidate.moved == reference_name:
+        return False
+    try:
+        target, reference = predicted.object(target_name), predicted.object(reference_name)
+    except KeyError:
+        return False
+    goal = side_region(reference, rest[0].args[2], config.grounding).centroid
+    if candidate.moved == target_name:
+        # the same object next: could the hand start the straight push to the region?
+        if config.reach_x_m is None:
+            return False
+        centre = target.pose.position_m[:2]
+        offset = np.array([goal.x, goal.y]) - centre
+        if np.linalg.norm(offset) < 1e-6:
+            return False
+        d = offset / np.linalg.norm(offset)
+        begin_x = centre[0] - d[0] * (extent_behind_m(target, d) + PUSH.approach_offset_m)
+        low, high = config.reach_x_m
+        return not low <= begin_x <= high
+    footprint = target.footprint()
+    there = shapely.affinity.translate(footprint, goal.x - footprint.centroid.x,
+                                       goal.y - footprint.centroid.y)
+    corridor = shapely.convex_hull(shapely.union(footprint, there))
+    return bool(corridor.intersects(predicted.object(candidate.moved).footprint()))
+
+
+def judge_candidate(
+    candidate: PushCandidate, predicted: Scene, start: Scene, action: GroundAction,
+    rest: Sequence[GroundAction], context: RefinementContext, support=None,
+    hidden: HiddenState = NOTHING_HIDDEN,
+) -> CandidateEvaluation:
+    """The verdict on one candidate whose outcome, from `start`, is `predicted` (checks 1-4
+    of the module docstring, reach first), with its cost. `hidden`: what the camera cannot
+    show before the action (pushed, lifted, busy hands)."""
+    config = context.config
+    scene_names = {obj.name.lower(): obj.name for obj in start.objects}
+    top = predicted.table.top_polygon()
+    disturbance, blamed_motion = 0.0, []
+    named = {scene_names.get(arg, arg) for arg in action.args}
+    # push-secured: the second hand holds its second argument, whatever the push does to it
+    secured = scene_names.get(action.args[1]) if action.name == "push-secured" else None
+    if action.name in FREE_PUSH_ACTIONS:
+        named = {candidate.moved}
+    for before, after in zip(start.objects, predicted.objects, strict=True):
+        if before.name in (candidate.moved, secured):
+            continue
+        moved_m = float(np.linalg.norm(after.pose.position_m[:2] - before.pose.position_m[:2]))
+        turned = _yaw_change_rad(before.pose, after.pose)
+        disturbance += moved_m + config.rotation_weight_m_per_rad * turned
+        if before.name in named:
+            too_much = moved_m > config.max_reference_motion_m
+        else:
+            too_much = moved_m > config.max_other_motion_m or \
+                turned > config.max_other_rotation_rad
+        if too_much:
+            blamed_motion.append((before.name, moved_m, turned))
+    cost = disturbance + config.travel_weight * candidate.travel_m \
+        - config.robustness_weight * _effect_margin_m(action, candidate, predicted, config) \
+        + config.corridor_weight * _in_next_corridor(candidate, predicted, rest, config)
+
+    def verdict(rejection, detail, blamed=()):
+        return CandidateEvaluation(candidate, predicted, rejection, detail, disturbance, cost,
+                                   tuple(blamed))
+
+    if config.reach_x_m is not None:
+        low, high = config.reach_x_m
+        end = np.asarray(candidate.push.end_m)
+        back_m = candidate.travel_m + PUSH.approach_offset_m
+        begin = end - np.asarray(candidate.push.direction) * back_m
+        if not (low <= end[0] <= high and low <= begin[0] <= high):
+            return verdict(Rejection.REACH, f"the hand would be at x = {begin[0]:.2f} .. "
+                           f"{end[0]:.2f} m, outside the robot's reach {low:g} .. {high:g} m")
+
+    def down(obj) -> bool:
+        return (_tilt_rad(obj.pose.rotation) > config.max_tilt_rad
+                or obj.bottom_z_m < predicted.table.top_z_m - 0.02
+                or not top.covers(shapely.Point(*obj.pose.position_m[:2])))
+
+    already = {obj.name for obj in start.objects if down(obj)}  # not the push's doing
+    already.add(secured)
+    fallen = [obj.name for obj in predicted.objects if obj.name not in already and down(obj)]
+    if fallen:
+        return verdict(Rejection.FELL, f"{', '.join(fallen)} toppled or left the table", fallen)
+    if blamed_motion:
+        detail = "; ".join(f"{name} moved {100 * m:.1f} cm, turned {np.degrees(t):.0f}°"
+                           for name, m, t in blamed_motion)
+        return verdict(Rejection.DISTURBS, detail, [name for name, _, _ in blamed_motion])
+    if action.name in FREE_PUSH_ACTIONS:
+        moved_m = float(np.linalg.norm(predicted.object(candidate.moved).pose.position_m[:2]
+                                       - start.object(candidate.moved).pose.position_m[:2]))
+        if moved_m < config.pushed_min_m:
+            return verdict(Rejection.EFFECTS, f"(pushed {action.args[0]}) not achieved: it "
+                           f"moved {100 * moved_m:.1f} cm")
+    strict = config.grounding.with_margin(config.effect_margin_m)
+    check = check_effects(action, context.domain, predicted, None, strict)
+    if not check.adds_hold:
+        missing = ", ".join(format_atom(a) for a in check.missing_adds)
+        return verdict(Rejection.EFFECTS, f"{missing} not achieved")
+    state = ground_scene(predicted, context.domain, support, config.grounding,
+                         hidden=hidden.after(context.domain, action, config.grounding))
+    outcome = progress(context.domain, state.facts, rest, context.goal)
+    if not outcome.valid:
+        where = ("the goal" if outcome.failed_at is None
+                 else f"{rest[outcome.failed_at]} (next action +{outcome.failed_at + 1})")
+        return verdict(Rejection.PLAN, f"{where} would not hold: {', '.join(outcome.unmet)}")
+    return verdict(None, "valid")
+
+

@@ -1,0 +1,267 @@
+"""The data of plan refinement (`planner.refinement`): settings, context, outcomes."""
+
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+
+import numpy as np
+
+from perception.errors import InputError
+from perception.scene import Scene
+from planner.effect_models import EffectModel
+from planner.forbid import ForbiddenAction
+from planner.grounding import (
+    DEFAULT_GROUNDING,
+    GroundingConfig,
+)
+from planner.lift_refinement import LiftChoice
+from planner.push_sampling import (
+    SAMPLING,
+    PushCandidate,
+    SamplingConfig,
+)
+from planner.sexpr import SExpr, parse_sexpr
+from planner.strips import Domain
+from planner.symbolic import DEFAULT_ENGINE, GroundAction, PlanResult
+
+__all__ = ["ActionAttempt", "CandidateEvaluation", "PlanRefinement", "PlanningEpisode",
+           "RefinedAction", "RefinementConfig", "RefinementContext", "RefinementStatus",
+           "Rejection", "TaskRefinement", "TimeLimitReached"]
+
+
+class RefinementStatus(Enum):
+    """How planning and refinement ended (STYLE.md: outcomes as status enums)."""
+
+    SOLVED = "solved"
+    """Every action has a valid push (or the goal already holds: empty plan)."""
+    REFINEMENT_FAILED = "refinement failed"
+    """Action `failed_at` had no valid candidate, after backtracking and replanning."""
+    PLANNING_FAILED = "planning failed"
+    """The symbolic planner found no plan (unsolvable, timeout, error)."""
+    UNSUPPORTED_ACTION = "unsupported action"
+    """The plan holds an action no push realizes (lift, secure, ...)."""
+    TIME_LIMIT = "time limit"
+    """The wall-clock limit passed."""
+
+
+class Rejection(Enum):
+    """Why a candidate is not valid."""
+
+    REACH = "reach"
+    FELL = "fell"
+    DISTURBS = "disturbs"
+    EFFECTS = "effects"
+    PLAN = "plan"
+
+
+@dataclass(frozen=True)
+class RefinementConfig:
+    samples_per_action: int = 256
+    max_backtracks: int = 3
+    max_replans: int = 3
+    max_other_motion_m: float = 0.03
+    max_other_rotation_rad: float = 0.35
+    max_reference_motion_m: float = 0.10
+    effect_margin_m: float = 0.01
+    rotation_weight_m_per_rad: float = 0.05
+    travel_weight: float = 0.02
+    robustness_weight: float = 0.5
+    """Cost taken off per metre the pushed object ends inside the target region (or clear
+    of the region it should leave), up to `robustness_cap_m`: execution is not exact."""
+    robustness_cap_m: float = 0.05
+    corridor_weight: float = 0.2
+    """Cost added when the pushed object ends in the corridor the next push-to-side sweeps
+    (the next target's footprint moved straight to its region): a lookahead that keeps the
+    rest of the plan's pushes free, which the symbolic check cannot see."""
+    reach_x_m: tuple[float, float] | None = None
+    """Where the hand may be along x (the robot's reach), at the push's start and end; None:
+    anywhere."""
+    diversity_m: float = 0.03
+    second_round: bool = True
+    """When no candidate is valid, sample as many again around the best near misses."""
+    second_round_seeds: int = 8
+    max_tilt_rad: float = 0.35
+    """An object tilted more than this (20°) has toppled."""
+    pushed_min_m: float = 0.02
+    """push / push-secured (robot-actions): `(pushed a)` needs a to move this far."""
+    planner_timeout_s: float = 30.0
+    engine: str = DEFAULT_ENGINE
+    grounding: GroundingConfig = DEFAULT_GROUNDING
+    sampling: SamplingConfig = SAMPLING
+
+    def __post_init__(self) -> None:
+        if self.samples_per_action < 1:
+            raise InputError(f"samples per action: found {self.samples_per_action}, expected "
+                             "an integer >= 1")
+        for name in ("max_backtracks", "max_replans"):
+            if getattr(self, name) < 0:
+                raise InputError(f"{name}: found {getattr(self, name)}, expected >= 0")
+
+
+class TimeLimitReached(Exception):
+    """The refinement's wall-clock deadline passed."""
+
+
+@dataclass(frozen=True)
+class RefinementContext:
+    """What refinement needs besides the scene: the task, the effect model, the settings."""
+
+    domain: Domain
+    domain_path: Path
+    goal_text: str
+    goal: SExpr
+    effects: EffectModel
+    config: RefinementConfig = RefinementConfig()
+    deadline_s: float | None = None
+    """`time.monotonic()` after which refinement stops with TIME_LIMIT."""
+
+    @classmethod
+    def create(cls, domain_path: Path, goal: str, effects: EffectModel,
+               config: RefinementConfig = RefinementConfig(),
+               deadline_s: float | None = None) -> "RefinementContext":
+        return cls(Domain.from_file(domain_path), Path(domain_path), goal,
+                   parse_sexpr(goal), effects, config, deadline_s)
+
+    def check_time(self) -> None:
+        if self.deadline_s is not None and time.monotonic() > self.deadline_s:
+            raise TimeLimitReached
+
+    def remaining_s(self) -> float:
+        return np.inf if self.deadline_s is None else self.deadline_s - time.monotonic()
+
+
+@dataclass(frozen=True)
+class CandidateEvaluation:
+    """A candidate, its predicted outcome and the verdict."""
+
+    candidate: PushCandidate
+    predicted: Scene = field(repr=False)
+    rejection: Rejection | None
+    """None when valid."""
+    detail: str
+    disturbance_m: float
+    """Motion of the other objects, m (+ rotation_weight_m_per_rad per rad)."""
+    cost: float
+    blamed: tuple[str, ...] = ()
+    """Objects that moved too much (DISTURBS) or fell (FELL)."""
+
+    @property
+    def valid(self) -> bool:
+        return self.rejection is None
+
+    def to_json(self) -> dict:
+        entry = self.candidate.to_json() | {
+            "valid": self.valid, "disturbance_m": round(self.disturbance_m, 4),
+            "cost": round(self.cost, 4),
+        }
+        if self.rejection is not None:
+            entry |= {"rejection": self.rejection.value, "detail": self.detail}
+        return entry
+
+
+@dataclass(frozen=True)
+class ActionAttempt:
+    """One round of sampling and batched prediction for plan action `index`."""
+
+    index: int
+    action: GroundAction
+    moved: str
+    start: Scene = field(repr=False)
+    evaluations: tuple[CandidateEvaluation, ...] = field(repr=False)
+    ranked: tuple[int, ...]
+    """Indices into `evaluations` of the valid candidates, cheapest first."""
+    predict_time_s: float
+    time_s: float
+
+    @property
+    def valid_count(self) -> int:
+        return len(self.ranked)
+
+    def rejection_counts(self) -> dict[str, int]:
+        counts = Counter(e.rejection.value for e in self.evaluations if e.rejection is not None)
+        return dict(sorted(counts.items()))
+
+    def blamed_counts(self) -> dict[str, int]:
+        return dict(Counter(name for e in self.evaluations if not e.valid for name in e.blamed))
+
+    def summary(self) -> str:
+        rejected = ", ".join(f"{count} {reason}" for reason, count in
+                             self.rejection_counts().items()) or "none rejected"
+        return (f"{self.valid_count} of {len(self.evaluations)} candidates valid "
+                f"(rejected: {rejected})")
+
+
+@dataclass(frozen=True)
+class RefinedAction:
+    """A plan action with its chosen push, or its lift."""
+
+    index: int
+    action: GroundAction
+    attempt: ActionAttempt | None
+    """None for a lift."""
+    chosen: CandidateEvaluation | None
+    rank: int
+    """Position of the chosen candidate among the valid ones (0: the best)."""
+    lift: LiftChoice | None = None
+
+    @property
+    def start(self) -> Scene:
+        return self.lift.start if self.lift is not None else self.attempt.start
+
+    @property
+    def predicted(self) -> Scene:
+        return self.lift.predicted if self.lift is not None else self.chosen.predicted
+
+
+@dataclass(frozen=True)
+class PlanRefinement:
+    """Outcome of refining one symbolic plan."""
+
+    status: RefinementStatus
+    plan: tuple[GroundAction, ...]
+    actions: tuple[RefinedAction, ...]
+    """The refined actions (all of them when SOLVED, the prefix before `failed_at` else)."""
+    failed_at: int | None
+    """Index of the action without a valid candidate."""
+    failing_attempt: ActionAttempt | None
+    reason: str
+    backtracks: int
+    events: tuple[str, ...]
+    """What happened, in plain language, in order."""
+    time_s: float
+
+
+@dataclass(frozen=True)
+class PlanningEpisode:
+    """One call of the symbolic planner and the refinement of its plan."""
+
+    plan_result: PlanResult
+    plan: tuple[GroundAction, ...]
+    bans: tuple[ForbiddenAction, ...]
+    refinement: PlanRefinement | None
+
+
+@dataclass(frozen=True)
+class TaskRefinement:
+    """Outcome of planning and refining, with the replans it took."""
+
+    status: RefinementStatus
+    plan: tuple[GroundAction, ...]
+    refinement: PlanRefinement | None
+    episodes: tuple[PlanningEpisode, ...]
+    bans: tuple[ForbiddenAction, ...]
+    reason: str
+    failed_at: int | None
+    time_s: float
+
+    @property
+    def replans(self) -> int:
+        return max(0, len(self.episodes) - 1)
+
+    @property
+    def solved(self) -> bool:
+        return self.status is RefinementStatus.SOLVED
+
+
