@@ -260,6 +260,18 @@ def _implausible(scene: Scene, previous: Scene | None) -> list[str]:
     return names
 
 
+def _moved_to(previous, seen):
+    """`previous` (a trusted earlier fit) at the horizontal position and yaw of `seen` (an
+    implausible fit of the same object now)."""
+    from perception.pose import Pose, quat_from_yaw
+
+    position = np.array([*seen.pose.position_m[:2], previous.pose.position_m[2]])
+    if previous.primitive.shape == "box" and seen.primitive.shape == "box":
+        yaw = float(np.arctan2(seen.pose.rotation[1, 0], seen.pose.rotation[0, 0]))
+        return previous.with_pose(Pose(position, quat_from_yaw(yaw)))
+    return previous.with_pose(Pose(position, previous.pose.quat_wxyz))
+
+
 def _perceive_once(world: SimWorld, scenario: Scenario, rng: np.random.Generator):
     """(perceived scene, geometry distributions, skipped) from one look."""
     truth = world.visible_scene()
@@ -307,10 +319,13 @@ def _perceive(world: SimWorld, scenario: Scenario, rng: np.random.Generator, ste
         scene, distributions, skipped, bad = best
         if bad and previous is not None:
             # object permanence: an object fitted wrongly in every look is most likely
-            # hidden behind another one; keep what was seen of it last time
+            # partly hidden; keep its last shape, size and height, but where the visible
+            # points put it now (it may be the object just pushed)
             from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
 
-            kept = {obj.name: obj for obj in previous.objects if obj.name in bad}
+            now = {obj.name: obj for obj in scene.objects}
+            kept = {obj.name: _moved_to(obj, now[obj.name]) for obj in previous.objects
+                    if obj.name in bad and obj.name in now}
             scene = Scene(scene.table, tuple(kept.get(obj.name, obj) for obj in scene.objects))
             distributions = dict(distributions) | {
                 name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
