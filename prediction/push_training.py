@@ -12,7 +12,6 @@ import copy
 import dataclasses
 import datetime
 import json
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -25,6 +24,7 @@ from perception.errors import InputError
 from prediction.push.shards import MANIFEST
 from prediction.push_data import PushBatch, PushData, split_by_scene
 from prediction.push_model import Normalization, PushGNN, PushModelConfig
+from prediction.weights_file import atomic_save, load_model, save_model
 
 WEIGHTS_FORMAT = "stacktamp-push-gnn-v1"
 CHECKPOINT_FORMAT = "stacktamp-push-gnn-checkpoint-v1"
@@ -155,13 +155,6 @@ class EpochRecord:
     elapsed_s: float
 
 
-def _atomic_save(value: dict, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    torch.save(value, temporary)
-    os.replace(temporary, path)
-
-
 def dataset_manifest(folder: Path) -> dict:
     try:
         return json.loads((Path(folder) / MANIFEST).read_text())
@@ -281,7 +274,7 @@ def train(
         if improved:
             best_loss, best_epoch = val_loss, epoch
             best_state = copy.deepcopy(model.state_dict())
-        _atomic_save({
+        atomic_save({
             "format": CHECKPOINT_FORMAT, "config": config.to_dict(), "model": model.state_dict(),
             "optimizer": optimizer.state_dict(), "scheduler": scheduler.state_dict(),
             "torch_rng": torch.get_rng_state(), "history": [dataclasses.asdict(r)
@@ -325,24 +318,13 @@ def _load_checkpoint(path: Path, config: TrainConfig) -> dict | None:
 
 def save_weights(path: Path, model: PushGNN, metadata: dict) -> None:
     """The model, its configuration and normalization, and `metadata`, written atomically."""
-    _atomic_save({"format": WEIGHTS_FORMAT, "config": model.config.to_dict(),
-                  "state_dict": model.state_dict(), "metadata": metadata}, path)
+    save_model(path, model, metadata, WEIGHTS_FORMAT)
 
 
 def load_weights(path: Path) -> tuple[PushGNN, dict]:
     """The model in evaluation mode and the metadata saved with it."""
-    if not Path(path).exists():
-        raise InputError(f"{path}: no such model file; train one with `stacktamp train push`")
-    try:
-        state = torch.load(path, weights_only=True)
-    except Exception as error:  # noqa: BLE001
-        raise InputError(f"{path}: unreadable model file ({error})") from None
-    if not isinstance(state, dict) or state.get("format") != WEIGHTS_FORMAT:
-        raise InputError(f"{path}: not a push model file (expected format {WEIGHTS_FORMAT})")
-    model = PushGNN(PushModelConfig.from_dict(state["config"]))
-    model.load_state_dict(state["state_dict"])
-    model.eval()
-    return model, state["metadata"]
+    return load_model(path, WEIGHTS_FORMAT,
+                      lambda config: PushGNN(PushModelConfig.from_dict(config)), "push")
 
 
 def today() -> str:

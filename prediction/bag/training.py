@@ -8,7 +8,6 @@ the time budget). The test split is never read here.
 """
 
 import datetime
-import os
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -20,6 +19,7 @@ import torch
 from perception.errors import InputError
 from prediction.bag.data import BagTrajectory, graphs_at, samples, targets_at
 from prediction.bag.model import BagGNN, BagModelConfig, BagNormalization
+from prediction.weights_file import load_model, save_model
 
 WEIGHTS_FORMAT = "stacktamp-bag-gnn-v1"
 WEIGHTS_DIR = Path(__file__).resolve().parent.parent / "weights"
@@ -136,28 +136,13 @@ def train(model_config: BagModelConfig, config: BagTrainConfig, train_set: list[
 
 def save_weights(path: Path, model: BagGNN, metadata: dict) -> None:
     """The module, its configuration and normalization, and `metadata`, written atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    torch.save({"format": WEIGHTS_FORMAT, "config": model.config.to_dict(),
-                "state_dict": model.state_dict(), "metadata": metadata}, temporary)
-    os.replace(temporary, path)
+    save_model(path, model, metadata, WEIGHTS_FORMAT)
 
 
 def load_weights(path: Path) -> tuple[BagGNN, dict]:
     """The module in evaluation mode and its metadata."""
-    if not Path(path).exists():
-        raise InputError(f"{path}: no such bag model file; train one with `stacktamp train bag`")
-    try:
-        state = torch.load(path, weights_only=True)
-    except Exception as error:  # noqa: BLE001
-        raise InputError(f"{path}: unreadable model file ({error})") from None
-    if not isinstance(state, dict) or state.get("format") != WEIGHTS_FORMAT:
-        raise InputError(f"{path}: not a bag model file (expected format {WEIGHTS_FORMAT})")
-    model = BagGNN(BagModelConfig.from_dict(state["config"]))
-    model.load_state_dict(state["state_dict"])
-    model.eval()
-    return model, state["metadata"]
+    return load_model(path, WEIGHTS_FORMAT,
+                      lambda config: BagGNN(BagModelConfig.from_dict(config)), "bag")
 
 
 def metadata_of(config: BagTrainConfig, history: list[EpochRecord], best_epoch: int,

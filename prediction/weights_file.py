@@ -1,0 +1,45 @@
+"""Model weights files: one torch dict tagged with a format, written atomically, read back
+with a clear message when the file is missing, unreadable or of another kind."""
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+import torch
+
+from perception.errors import InputError
+
+__all__ = ["atomic_save", "load_model", "save_model"]
+
+
+def atomic_save(value: dict, path: Path) -> None:
+    """`torch.save` to a temporary file beside `path`, then renamed: never a half file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
+    torch.save(value, temporary)
+    os.replace(temporary, path)
+
+
+def save_model(path: Path, model: torch.nn.Module, metadata: dict, format_tag: str) -> None:
+    """The model (with its `config.to_dict()`), its weights and `metadata`."""
+    atomic_save({"format": format_tag, "config": model.config.to_dict(),
+                 "state_dict": model.state_dict(), "metadata": metadata}, path)
+
+
+def load_model(path: Path, format_tag: str, build: Callable[[dict], torch.nn.Module],
+               kind: str) -> tuple[torch.nn.Module, dict]:
+    """The model `build(config dict)` with the saved weights, in evaluation mode, and its
+    metadata; `kind` names the model in messages (`stacktamp train KIND` makes one)."""
+    if not Path(path).exists():
+        raise InputError(f"{path}: no such model file; train one with `stacktamp train {kind}`")
+    try:
+        state = torch.load(path, weights_only=True)
+    except Exception as error:  # noqa: BLE001
+        raise InputError(f"{path}: unreadable model file ({error})") from None
+    if not isinstance(state, dict) or state.get("format") != format_tag:
+        raise InputError(f"{path}: not a {kind} model file (expected format {format_tag})")
+    model = build(state["config"])
+    model.load_state_dict(state["state_dict"])
+    model.eval()
+    return model, state["metadata"]
