@@ -23,7 +23,6 @@ radius: the action), `trajectory` (N,) index, `stable` (N,) bool.
 """
 
 import json
-import os
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -35,6 +34,7 @@ from perception.errors import InputError
 from prediction.bag.episodes import EPISODES, EpisodeConfig, sample_episode
 from prediction.bag.record import MAX_GRASPED, simulate_episode
 from prediction.bag.tasks import TASKS, BagTask
+from prediction.dataset_files import check_manifest, write_hdf5
 from robot.bag.mesh import BagMesh
 from robot.bag.physics import BAG_PHYSICS
 
@@ -74,6 +74,10 @@ class BagDatasetSpec:
         entries = asdict(self)
         entries["task_ids"] = list(self.task_ids)
         return {"format": FORMAT, **entries, "physics": asdict(BAG_PHYSICS)}
+
+
+COMPRESS_ABOVE_NDIM = 2
+"""Trajectories of vertex positions (3-D and more) are gzip-compressed."""
 
 
 def task_path(out_dir: Path, task: BagTask) -> Path:
@@ -124,15 +128,6 @@ def trajectory_arrays(seed: int, task: BagTask, index: int,
     }
 
 
-def _write_atomic(path: Path, arrays: dict[str, np.ndarray], attrs: dict) -> None:
-    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    with h5py.File(temporary, "w") as file:
-        for key, value in arrays.items():
-            file.create_dataset(key, data=value, compression="gzip" if value.ndim > 2 else None)
-        file.attrs.update(attrs)
-    os.replace(temporary, path)
-
-
 def _attrs(spec: BagDatasetSpec, task: BagTask) -> dict:
     return {"format": FORMAT, "seed": spec.seed, "task_id": task.task_id, "task": task.name,
             "action": task.action, "stiffness": task.stiffness, "frames": spec.episodes.frames,
@@ -145,7 +140,8 @@ def write_part(out_dir: Path, spec: BagDatasetSpec, task: BagTask, part: int) ->
     arrays = {key: np.stack([row[key] for row in rows]) for key in rows[0]}
     folder = _parts_dir(out_dir, task)
     folder.mkdir(parents=True, exist_ok=True)
-    _write_atomic(folder / f"part-{part:05d}.h5", arrays, _attrs(spec, task))
+    write_hdf5(folder / f"part-{part:05d}.h5", arrays, _attrs(spec, task),
+               COMPRESS_ABOVE_NDIM)
     return len(rows)
 
 
@@ -157,30 +153,19 @@ def _join(out_dir: Path, spec: BagDatasetSpec, task: BagTask) -> None:
         with h5py.File(path, "r") as file:
             for key in file:
                 parts.setdefault(key, []).append(file[key][()])
-    _write_atomic(task_path(out_dir, task),
-                  {key: np.concatenate(values) for key, values in parts.items()},
-                  _attrs(spec, task))
+    write_hdf5(task_path(out_dir, task),
+               {key: np.concatenate(values) for key, values in parts.items()},
+               _attrs(spec, task), COMPRESS_ABOVE_NDIM)
     for path in paths:
         path.unlink()
     folder.rmdir()
 
 
 def _check_manifest(out_dir: Path, spec: BagDatasetSpec) -> None:
-    manifest = out_dir / MANIFEST
-    wanted = json.loads(json.dumps(spec.manifest()))
-    if manifest.exists():
-        try:
-            found = json.loads(manifest.read_text())
-        except (OSError, json.JSONDecodeError) as error:
-            raise InputError(f"{manifest}: unreadable ({error})") from error
-        if found != wanted:
-            raise InputError(f"{out_dir} holds a bag data set with other parameters "
-                             f"(seed {found.get('seed')}, {found.get('trajectories')} per "
-                             f"task, tasks {found.get('task_ids')}); use another --out folder")
-    else:
-        temporary = manifest.with_name(f"{MANIFEST}.tmp-{os.getpid()}")
-        temporary.write_text(json.dumps(wanted, indent=2) + "\n")
-        os.replace(temporary, manifest)
+    check_manifest(out_dir, MANIFEST, json.loads(json.dumps(spec.manifest())), lambda found: (
+        f"{out_dir} holds a bag data set with other parameters (seed {found.get('seed')}, "
+        f"{found.get('trajectories')} per task, tasks {found.get('task_ids')}); use another "
+        "--out folder"))
 
 
 def pending(out_dir: Path, spec: BagDatasetSpec) -> list[tuple[BagTask, int]]:

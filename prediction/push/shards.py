@@ -22,7 +22,6 @@ import hashlib
 import json
 import logging
 import multiprocessing
-import os
 import socket
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -35,6 +34,7 @@ import h5py
 import numpy as np
 
 from perception.errors import InputError
+from prediction.dataset_files import check_manifest, write_hdf5
 from prediction.push.datagen import DATAGEN, DatagenConfig, PushRecord, scene_pushes
 from prediction.push.hand import ARMAR6_HAND
 from prediction.push.simulate import PUSH_REST
@@ -166,13 +166,7 @@ def make_shard(spec: DatasetSpec, shard: int, config: DatagenConfig | None = Non
 
 def save_shard(out_dir: Path, data: ShardData) -> int:
     """Writes `data` to a temporary file renamed into place; returns its number of pushes."""
-    final = shard_path(out_dir, data.shard)
-    temporary = final.with_name(f"{final.name}.tmp-{os.getpid()}")
-    with h5py.File(temporary, "w") as file:
-        for key, value in data.arrays.items():
-            file.create_dataset(key, data=value)
-        file.attrs.update(data.attrs)
-    os.replace(temporary, final)
+    write_hdf5(shard_path(out_dir, data.shard), data.arrays, data.attrs)
     return data.n_pushes
 
 
@@ -183,20 +177,10 @@ def write_shard(out_dir: Path, spec: DatasetSpec, shard: int,
 
 
 def _check_manifest(out_dir: Path, spec: DatasetSpec) -> None:
-    manifest = out_dir / MANIFEST
     wanted = {"format": FORMAT, **spec.manifest()}
-    if manifest.exists():
-        try:
-            found = json.loads(manifest.read_text())
-        except (OSError, json.JSONDecodeError) as error:
-            raise InputError(f"{manifest}: unreadable ({error})") from error
-        if found != wanted:
-            raise InputError(f"{out_dir} holds a data set with other parameters: {found}; "
-                             f"asked for {wanted}. Use another --out folder.")
-    else:
-        temporary = manifest.with_name(f"{MANIFEST}.tmp-{os.getpid()}")
-        temporary.write_text(json.dumps(wanted, indent=2) + "\n")
-        os.replace(temporary, manifest)
+    check_manifest(out_dir, MANIFEST, wanted, lambda found: (
+        f"{out_dir} holds a data set with other parameters: {found}; asked for {wanted}. "
+        "Use another --out folder."))
 
 
 def pending_shards(out_dir: Path, spec: DatasetSpec) -> list[int]:
