@@ -11,6 +11,15 @@ from planner.support_benchmark.dataset import generate as generate_support
 from prediction.push.shards import DatasetSpec, generate, pending_shards
 
 
+def _progress(out, todo: int, total: int, unit: str, folder: Path, quiet: bool) -> Progress:
+    """The bar over the `todo` of `total` files still to make (saying so when resuming)."""
+    if todo < total:
+        out.print(f"resuming: {total - todo} of {total} {unit} already in {folder}")
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn(unit), TimeRemainingColumn())
+    return Progress(*columns, console=out, disable=quiet)
+
+
 def run_push(args: argparse.Namespace) -> int:
     min_objects, max_objects = args.objects
     spec = DatasetSpec(seed=args.seed, scenes=args.scenes, pushes_per_scene=args.pushes_per_scene,
@@ -18,12 +27,7 @@ def run_push(args: argparse.Namespace) -> int:
                        max_objects=max_objects)
     out = console()
     todo = len(pending_shards(args.out, spec)) if args.out.exists() else spec.n_shards
-    if todo < spec.n_shards:
-        out.print(f"resuming: {spec.n_shards - todo} of {spec.n_shards} shards already in "
-                  f"{args.out}")
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("shards"), TimeRemainingColumn())
-    with Progress(*columns, console=out, disable=args.quiet) as progress:
+    with _progress(out, todo, spec.n_shards, "shards", args.out, args.quiet) as progress:
         task = progress.add_task("push data", total=todo)
         generate(args.out, spec, args.workers,
                  on_shard=lambda _shard, _count: progress.advance(task),
@@ -68,12 +72,7 @@ def run_support(args: argparse.Namespace) -> int:
     spec = BenchmarkSpec(seed=args.seed, per_group=args.per_group, osd=args.osd)
     out = console()
     todo = len(pending_jobs(args.out, spec)) if args.out.exists() else len(spec.jobs())
-    if todo < len(spec.jobs()):
-        out.print(f"resuming: {len(spec.jobs()) - todo} of {len(spec.jobs())} scenes already in "
-                  f"{args.out}")
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("scenes"), TimeRemainingColumn())
-    with Progress(*columns, console=out, disable=args.quiet) as progress:
+    with _progress(out, todo, len(spec.jobs()), "scenes", args.out, args.quiet) as progress:
         task = progress.add_task("support scenes", total=todo)
         made = generate_support(args.out, spec, args.workers,
                                 on_scene=lambda _record: progress.advance(task))
@@ -119,11 +118,7 @@ def run_bag(args: argparse.Namespace) -> int:
     out = console()
     total = len(tasks) * spec.n_parts
     todo = len(pending(args.out, spec)) if args.out.exists() else total
-    if todo < total:
-        out.print(f"resuming: {total - todo} of {total} parts already in {args.out}")
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("parts"), TimeRemainingColumn())
-    with Progress(*columns, console=out, disable=args.quiet) as progress:
+    with _progress(out, todo, total, "parts", args.out, args.quiet) as progress:
         bar = progress.add_task("bag trajectories", total=todo)
 
         def on_part(task, part, _count) -> None:
