@@ -15,6 +15,7 @@ from planner.grounding import (
     ground_scene,
     side_region,
 )
+from planner.lift_refinement import SECURED_ACTIONS
 from planner.push_sampling import (
     FREE_PUSH_ACTIONS,
     PushCandidate,
@@ -113,7 +114,7 @@ def judge_candidate(
     disturbance, blamed_motion = 0.0, []
     named = {scene_names.get(arg, arg) for arg in action.args}
     # push-secured: the second hand holds its second argument, whatever the push does to it
-    secured = scene_names.get(action.args[1]) if action.name == "push-secured" else None
+    secured = scene_names.get(action.args[1]) if action.name in SECURED_ACTIONS else None
     if action.name in FREE_PUSH_ACTIONS:
         named = {candidate.moved}
     for before, after in zip(start.objects, predicted.objects, strict=True):

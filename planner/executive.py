@@ -48,7 +48,8 @@ from perception.support import ExtractionStrategy, GaussianGeometry, probabilist
 from perception.support_graph import SupportGraph
 from planner.effect_models import effect_model
 from planner.grounding import NOTHING_HIDDEN, EffectCheck, HiddenState, check_effects, ground_scene
-from planner.lift_refinement import LIFT_ACTIONS
+from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS
+from planner.push_sampling import FREE_PUSH_ACTIONS
 from planner.refinement import (
     CandidateEvaluation,
     RefinedAction,
@@ -451,7 +452,7 @@ class _Run:
         reaches and keeps the candidate valid (the chosen one, then the next-best); else
         with the floating hand."""
         self.check_time(f"executing {refined.action}")
-        if refined.action.name in LIFT_ACTIONS or refined.action.name == "push-secured":
+        if refined.action.name in LIFT_ACTIONS + SECURED_ACTIONS:
             return self.execute_with_robot_hands(refined, perceived, support)
         t0 = time.perf_counter()
         world = self.world
@@ -548,7 +549,7 @@ class _Run:
         action = refined.action
         if not execution.success:
             return
-        if refined.lift is None and action.name in ("push", "push-secured"):
+        if refined.lift is None and action.name in FREE_PUSH_ACTIONS:
             moved = execution.candidate.candidate.moved
             shift = (self.world.scene().object(moved).pose.position_m[:2]
                      - before.object(moved).pose.position_m[:2])

@@ -66,7 +66,7 @@ from planner.grounding import (
     HiddenState,
     ground_scene,
 )
-from planner.lift_refinement import LIFT_ACTIONS, LiftChoice, refine_lift
+from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS, LiftChoice, refine_lift
 from planner.push_sampling import (
     PushCandidate,
     UnsupportedAction,
@@ -149,7 +149,7 @@ def _predict_and_judge(
     time [s]."""
     t0 = time.perf_counter()
     pushes = [c.push for c in candidates]
-    if action.name == "push-secured":  # the second hand holds the secured object in place
+    if action.name in SECURED_ACTIONS:  # the second hand holds the secured object in place
         names = {obj.name.lower(): obj.name for obj in start.objects}
         predicted = context.effects.predict(start, pushes, held=(names[action.args[1]],))
     else:
