@@ -148,6 +148,36 @@ class BimanualOutcome:
     """G_corr of Algorithm 5."""
 
 
+class SecuringHandWatch:
+    """Records the securing hand's wrist force along gravity (call it every control period,
+    e.g. as a skill's `on_step`) and gives Algorithm 5's verdict on the recording."""
+
+    def __init__(self, model: mujoco.MjModel, side: Side) -> None:
+        self.model, self.side = model, side
+        self.forces: list[float] = []
+
+    def __call__(self, step_data: mujoco.MjData) -> None:
+        self.forces.append(wrist_force_along_gravity_n(self.model, step_data, self.side))
+
+    def outcome(self, status: BimanualStatus, action_hand: Side, action_reason: str,
+                graph: SupportGraph, target: str, supporting: str, rate_hz: float,
+                fall: FallDetectionParameters, grasp: GraspOutcome | None = None
+                ) -> BimanualOutcome:
+        """`detect_fall` on the recording and `apply_fall_outcome` on `graph`."""
+        force = np.asarray(self.forces)
+        force.setflags(write=False)
+        detection = detect_fall(force, rate_hz, fall)
+        graph_new, graph_corrected = apply_fall_outcome(graph, hand_name(self.side), target,
+                                                        supporting, detection)
+        verdict = (f"{supporting} fell into the {self.side} hand" if detection.fired
+                   else f"{supporting} stayed")
+        return BimanualOutcome(
+            status, action_hand, self.side,
+            f"{action_reason}; {verdict} (peak filtered force {detection.peak_n:.3f} N)",
+            grasp, detection, force, rate_hz, graph_new, graph_corrected,
+        )
+
+
 def hand_name(side: Side) -> str:
     """The securing hand's vertex in support graphs."""
     return f"{side}_hand"
@@ -326,25 +356,10 @@ def execute_bimanual_plan(
            plan.secure_waypoints_m, options.secure.speed_m_s, motion)
     hold_on_target(world, data, handles, plan.body_joint_names, plan.body_waypoints[-1],
                    options.settle_s, motion)
-    forces: list[float] = []
-
-    def record(step_data: mujoco.MjData) -> None:
-        forces.append(wrist_force_along_gravity_n(model, step_data, plan.securing_hand))
-
-    grasp = execute_grasp_plan(world, data, robot, target, plan.action, options.grasp, record)
-    hold(world, data, options.record_after_s, motion, record)
-    rate_hz = 1.0 / (model.opt.timestep * motion.control_every_steps)
-    force = np.asarray(forces)
-    force.setflags(write=False)
-    detection = detect_fall(force, rate_hz, options.fall)
-    graph_new, graph_corrected = apply_fall_outcome(
-        graph, hand_name(plan.securing_hand), target, supporting, detection
-    )
+    watch = SecuringHandWatch(model, plan.securing_hand)
+    grasp = execute_grasp_plan(world, data, robot, target, plan.action, options.grasp, watch)
+    hold(world, data, options.record_after_s, motion, watch)
     status = BimanualStatus.EXECUTED if grasp.success else BimanualStatus.ACTION_FAILED
-    verdict = (f"{supporting} fell into the {plan.securing_hand} hand" if detection.fired
-               else f"{supporting} stayed")
-    return BimanualOutcome(
-        status, plan.action_hand, plan.securing_hand,
-        f"{grasp.reason}; {verdict} (peak filtered force {detection.peak_n:.3f} N)",
-        grasp, detection, force, rate_hz, graph_new, graph_corrected,
-    )
+    return watch.outcome(status, plan.action_hand, grasp.reason, graph, target, supporting,
+                         1.0 / (model.opt.timestep * motion.control_every_steps), options.fall,
+                         grasp)

@@ -18,10 +18,14 @@ import numpy as np
 
 from perception.parameters import FALL_DETECTION, FallDetectionParameters
 from perception.support_graph import SupportGraph
-from robot.fall_detection import apply_fall_outcome, detect_fall, wrist_force_along_gravity_n
 from robot.models.robot_data import RobotName, Side
 from robot.scene_world import RobotHandles
-from robot.skills.bimanual import BimanualOutcome, BimanualStatus, choose_hands, hand_name
+from robot.skills.bimanual import (
+    BimanualOutcome,
+    BimanualStatus,
+    SecuringHandWatch,
+    choose_hands,
+)
 from robot.skills.motion import MOTION, hold, hold_on_target
 from robot.skills.push import PUSH, PushOptions, execute_push_plan, plan_push
 from robot.skills.secure import SECURE, SecureOptions, execute_secure_plan, plan_secure
@@ -81,28 +85,13 @@ def execute_secured_push(
         status = BimanualStatus.NO_SECURE_POSE if any("secure" in m for m in misses) \
             else BimanualStatus.NO_GRASP
         return BimanualOutcome(status, None, None, "; ".join(misses))
-    model = world.model
     execute_secure_plan(world, data, robot, secure, options.secure)
     hold_on_target(world, data, handles, secure.joint_names, secure.joint_waypoints[-1],
                    options.settle_s, MOTION)
-    forces: list[float] = []
-
-    def record(step_data: mujoco.MjData) -> None:
-        forces.append(wrist_force_along_gravity_n(model, step_data, securing_hand))
-
-    pushed = execute_push_plan(world, data, robot, push, options.push, record)
-    hold(world, data, options.record_after_s, MOTION, record)
-    rate_hz = 1.0 / (model.opt.timestep * options.push.control_every_steps)
-    force = np.asarray(forces)
-    force.setflags(write=False)
-    detection = detect_fall(force, rate_hz, options.fall)
-    graph_new, graph_corrected = apply_fall_outcome(graph, hand_name(securing_hand), target,
-                                                    secured, detection)
-    verdict = (f"{secured} fell into the {securing_hand} hand" if detection.fired
-               else f"{secured} stayed")
+    watch = SecuringHandWatch(world.model, securing_hand)
+    pushed = execute_push_plan(world, data, robot, push, options.push, watch)
+    hold(world, data, options.record_after_s, MOTION, watch)
     status = BimanualStatus.EXECUTED if pushed.success else BimanualStatus.ACTION_FAILED
-    return BimanualOutcome(
-        status, action_hand, securing_hand,
-        f"{pushed.reason}; {verdict} (peak filtered force {detection.peak_n:.3f} N)",
-        None, detection, force, rate_hz, graph_new, graph_corrected,
-    )
+    rate_hz = 1.0 / (world.model.opt.timestep * options.push.control_every_steps)
+    return watch.outcome(status, action_hand, pushed.reason, graph, target, secured, rate_hz,
+                         options.fall)
