@@ -258,9 +258,6 @@ def _plan_with_hands(
     rng = np.random.default_rng(0)
     names = body.active
     adr = np.array([body.full_model.joint(n).qposadr[0] for n in names])
-    q_start = np.zeros(body.full_model.nq)
-    for name, value in posture.items():
-        q_start[body.full_model.joint(name).qposadr[0]] = value
     tried = 0
     for secure in secures:
         slide = secure_path(secure, options.secure)
@@ -273,9 +270,8 @@ def _plan_with_hands(
             targets = [{action_hand: pre, securing_hand: pose(p, secure.rotation)} for p in slide]
             found = best_path(robot, body, targets, rng, options.motion,
                               lambda q, s=body: everything.clear(data, s, q))
-            if found is None or not all(
-                    everything.clear(data, body, q)
-                    for q in _joint_move(q_start, found[0][0], options.move_check_steps)):
+            if found is None or not everything.move_clear(data, body, posture, found[0][0],
+                                                          options.move_check_steps):
                 continue  # MoveBody, a joint-space move, would sweep an arm through the world
             path, grasp_index = grasp_path(grasp, options.grasp)
             action_targets = [{action_hand: pose(p, grasp.rotation), securing_hand: held}
@@ -296,11 +292,6 @@ def _plan_with_hands(
     return None, BimanualStatus.NO_BIMANUAL_IK, \
         f"none of {tried} pairs of {len(secures)} secure poses and {len(grasps)} grasps " \
         f"has collision-free IK"
-
-
-def _joint_move(q_from: np.ndarray, q_to: np.ndarray, steps: int) -> list[np.ndarray]:
-    """Configurations along a straight joint-space move, ends excluded."""
-    return [q_from + (q_to - q_from) * t for t in np.linspace(0.0, 1.0, steps + 2)[1:-1]]
 
 
 def _reachable(robot: RobotName, spec, posture, ik_options: IkOptions, side: Side,

@@ -321,25 +321,13 @@ def plan_candidates(
         found = best_path(robot, solver, targets, rng, options.motion)
         if found is None or (best is not None and found[1] <= best.min_limit_distance_rad):
             continue
-        if clearance is not None and not _joint_move_clear(solver, posture, found[0][0],
-                                                           clearance, options):
-            continue
+        if clearance is not None and not clearance[1].move_clear(
+                clearance[0], solver, posture, found[0][0], options.move_check_steps):
+            continue  # the joint-space move to the pre-grasp would sweep through the world
         arm = load_robot_data(robot).arm_joints(side)
         adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
         best = GraspPlan(candidate, arm, found[0][:, adr], path, grasp_index, found[1])
     return best
-
-
-def _joint_move_clear(solver, posture: dict[str, float], q_to: np.ndarray,
-                      clearance: tuple[mujoco.MjData, WorldClearance],
-                      options: GraspOptions) -> bool:
-    data, world_clearance = clearance
-    q_from = np.zeros(solver.full_model.nq)
-    for name, value in posture.items():
-        q_from[solver.full_model.joint(name).qposadr[0]] = value
-    steps = np.linspace(0.0, 1.0, options.move_check_steps + 2)[1:]
-    return all(world_clearance.clear(data, solver, q_from + (q_to - q_from) * t)
-               for t in steps)
 
 
 def grasp_candidates(

@@ -319,6 +319,22 @@ class WorldClearance:
                    for name in self.handles.joint_names}
         return not self.contacts(data, posture, margin_m)
 
+    def move_clear(self, data: mujoco.MjData, solver: IkSolver, posture: dict[str, float],
+                   q_to: np.ndarray, steps: int) -> bool:
+        """Whether a straight joint-space move from `posture` to the solver's full q `q_to`
+        (`steps` configurations along it, and its end) keeps the robot off the world."""
+        q_from = full_q(solver, posture)
+        return all(self.clear(data, solver, q_from + (q_to - q_from) * t)
+                   for t in np.linspace(0.0, 1.0, steps + 2)[1:])
+
+
+def full_q(solver: IkSolver, posture: dict[str, float]) -> np.ndarray:
+    """The solver's full robot configuration holding `posture` (other joints zero)."""
+    q = np.zeros(solver.full_model.nq)
+    for name, value in posture.items():
+        q[solver.full_model.joint(name).qposadr[0]] = value
+    return q
+
 
 def robot_world_contacts(
     world: World,

@@ -21,6 +21,7 @@ from robot.scene_world import START_KEY, RobotHandles, ik_spec
 from robot.skills.motion import (
     MotionOptions,
     follow,
+    full_q,
     pose,
     segment_m,
     set_gripper,
@@ -86,9 +87,7 @@ def execute_retreat(
                                                  options.motion.waypoint_spacing_m)])
         solver = arm_solver(robot, side, spec=ik_spec(scene, robot),
                             posture=handles.posture(data), options=IkOptions(max_attempts=2))
-        q_now = np.zeros(solver.full_model.nq)
-        for name, value in handles.posture(data).items():
-            q_now[solver.full_model.joint(name).qposadr[0]] = value
+        q_now = full_q(solver, handles.posture(data))
         targets = [{side: pose(p, rotation)} for p in path]
         qs = solve_path(solver, targets, options.motion, q_first=q_now)
         if qs is None:
