@@ -26,6 +26,11 @@ STASH_M = np.array([-3.0, 0.0, 0.5])
 """Where put-away objects float, 0.3 m apart along y: far from the table and the camera."""
 
 
+def stash_position_m(index: int) -> np.ndarray:
+    """Where the scene's object number `index` floats once out of the scene."""
+    return STASH_M + [0.0, 0.3 * index, 0.0]
+
+
 class SimWorld:
     """The simulated world the robot acts in, and a robot-less copy for the camera."""
 
@@ -80,7 +85,7 @@ class SimWorld:
         names = [obj.name for obj in self.scene().objects]
         for k, name in enumerate(names):
             if name in self.held or name in self.put_away_names:
-                qpos[k, :3] = STASH_M + [0.0, 0.3 * k, 0.0]
+                qpos[k, :3] = stash_position_m(k)
         addresses = self.camera_world.qpos_addresses[:, None] + np.arange(7)
         self.camera_data.qpos[addresses] = qpos
         self.camera_data.qvel[:] = 0.0
@@ -175,7 +180,7 @@ class SimWorld:
         self.world.model.body_gravcomp[body] = 1.0
         k = [obj.name for obj in self.scene().objects].index(name)
         qpos = self.world.object_qpos(self.data).copy()
-        qpos[k, :3] = STASH_M + [0.0, 0.3 * k, 0.0]
+        qpos[k, :3] = stash_position_m(k)
         qpos[k, 3:] = [1.0, 0.0, 0.0, 0.0]
         self.set_object_qpos(qpos)
         if self.robot is not None:
