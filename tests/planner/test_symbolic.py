@@ -23,7 +23,7 @@ from planner.symbolic import (
     solve,
 )
 
-BENCHMARKS = Path(__file__).resolve().parents[2].parent / "shared" / "pddl-benchmarks"
+BENCHMARKS = Path(__file__).resolve().parent / "pddl-benchmarks"
 
 # Small instances: pyperplan solves each in well under a second.
 BENCHMARK_TASKS = [
@@ -70,8 +70,6 @@ NUMERIC_PROBLEM = """
 
 
 def benchmark(domain: str, task: str) -> tuple[Path, Path]:
-    if not BENCHMARKS.is_dir():
-        pytest.skip(f"benchmark problems not found at {BENCHMARKS} (shared/ beside the clone)")
     return BENCHMARKS / domain / "domain.pddl", BENCHMARKS / domain / f"{task}.pddl"
 
 
