@@ -513,11 +513,17 @@ class _Run:
                         f"({world.note})", refined.index)
         if refined.lift is not None and refined.lift.secured is None:
             outcome = world.lift(refined.lift.lifted)
+            if outcome.status.value in _NOTHING_MOVED:
+                raise _Stop(RunStatus.EXECUTION_DIVERGED, f"{world.robot} cannot {action}: "
+                            f"{outcome.reason}", refined.index)
             return PushExecution("robot", f"{world.robot}: {outcome.reason}", None,
                                  outcome.success, time.perf_counter() - t0,
                                  expected_scene=refined.predicted)
         if refined.lift is not None:
             outcome = world.lift_secured(refined.lift.lifted, refined.lift.secured, support)
+            if outcome.status.value in _NOTHING_MOVED:
+                raise _Stop(RunStatus.EXECUTION_DIVERGED, f"{world.robot} cannot {action}: "
+                            f"{outcome.reason}", refined.index)
             success = outcome.grasp is not None and outcome.grasp.success
             return PushExecution("robot", f"{world.robot}, Algorithm 5: {outcome.reason}",
                                  None, success, time.perf_counter() - t0,
@@ -689,6 +695,11 @@ class _Run:
             tuple(self.perceptions), tuple(self.rounds), tuple(self.executions), self.replans,
             failed_at, time.monotonic() - self.t0,
         )
+
+
+# skill outcomes that leave the world untouched: looking again and replanning would find
+# the same action, so the run stops with the skill's reason
+_NOTHING_MOVED = frozenset({"no-grasp", "no-trajectory", "no-secure-pose", "no-bimanual-ik"})
 
 
 def _fall_note(outcome, secured: str) -> str:

@@ -34,7 +34,7 @@ import numpy as np
 from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Sphere
 from perception.scene import TABLE, SceneObject
-from robot.ik import IkOptions, arm_solver
+from robot.ik import IkOptions, IkSolver, arm_solver
 from robot.models.hands import HAND_GEOMETRY
 from robot.models.robot_data import SIDES, RobotName, Side, load_robot_data
 from robot.scene_world import (
@@ -299,12 +299,14 @@ def plan_candidates(
     posture: dict[str, float],
     options: GraspOptions = GRASP,
     clearance: tuple[mujoco.MjData, WorldClearance] | None = None,
+    with_torso: bool = False,
 ) -> GraspPlan | None:
     """The candidate path with the largest Δq_min (None if none has IK everywhere).
 
     `clearance` (the world's data and a `WorldClearance` leaving out the grasped object):
     the joint-space move from `posture` to the pre-grasp must keep the arm off the world
-    (it would otherwise sweep through a pile on its way).
+    (it would otherwise sweep through a pile on its way). `with_torso`: the torso's joints
+    move with the arm (ARMAR-III's arm alone ends below a grasp on top of a stack).
     """
     spec = ik_spec(world.scene, robot)
     ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad)
@@ -314,7 +316,8 @@ def plan_candidates(
     for candidate in candidates:
         side = candidate.arm
         if side not in solvers:
-            solvers[side] = arm_solver(robot, side, spec=spec, posture=posture, options=ik_options)
+            solvers[side] = _grasp_solver(robot, side, with_torso, spec=spec, posture=posture,
+                                          options=ik_options)
         solver = solvers[side]
         path, grasp_index = grasp_path(candidate, options)
         targets = [{side: pose(p, candidate.rotation)} for p in path]
@@ -324,10 +327,18 @@ def plan_candidates(
         if clearance is not None and not clearance[1].move_clear(
                 clearance[0], solver, posture, found[0][0], options.move_check_steps):
             continue  # the joint-space move to the pre-grasp would sweep through the world
-        arm = load_robot_data(robot).arm_joints(side)
-        adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
-        best = GraspPlan(candidate, arm, found[0][:, adr], path, grasp_index, found[1])
+        joints = solver.active
+        adr = np.array([solver.full_model.joint(j).qposadr[0] for j in joints])
+        best = GraspPlan(candidate, joints, found[0][:, adr], path, grasp_index, found[1])
     return best
+
+
+def _grasp_solver(robot: RobotName, side: Side, with_torso: bool, **kwargs) -> IkSolver:
+    """The `side` arm's solver, with the torso's joints too when `with_torso`."""
+    if not with_torso:
+        return arm_solver(robot, side, **kwargs)
+    data = load_robot_data(robot)
+    return IkSolver(robot, (side,), (*data.chains["torso"], *data.arm_joints(side)), **kwargs)
 
 
 def grasp_candidates(
@@ -378,14 +389,19 @@ def plan_grasp(
                                         grippers=grippers)),
                   (data, WorldClearance(world, handles, ignore=(object_name, TABLE),
                                         grippers=grippers))]
-    for kind in kinds:
-        plan = None
-        for clearance in clearances:
-            plan = plan or plan_candidates(robot, world, by_kind[kind], posture, options,
-                                           clearance)
-        if plan is not None:
-            return plan, f"{kind} grasp with the {plan.candidate.arm} arm"
-    return None, f"no IK along the {len(top)} top and {len(side)} side grasps with {list(arms)}"
+    # the arm alone first (the torso stays still, as the push skill keeps it); the torso
+    # joins only where the arm alone reaches no grasp
+    for with_torso in (False, True):
+        for kind in kinds:
+            plan = None
+            for clearance in clearances:
+                plan = plan or plan_candidates(robot, world, by_kind[kind], posture, options,
+                                               clearance, with_torso)
+            if plan is not None:
+                torso = " and the torso" if with_torso else ""
+                return plan, f"{kind} grasp with the {plan.candidate.arm} arm{torso}"
+    return None, f"no IK along the {len(top)} top and {len(side)} side grasps with " \
+                 f"{list(arms)}, with or without the torso"
 
 
 def fingers_touching(

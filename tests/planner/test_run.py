@@ -133,12 +133,26 @@ def test_default_scenario_end_to_end(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("variant, falls", [("top-down", True), ("no-support", False)])
-def test_coffee_filters_are_lifted_with_the_second_hand_securing(variant, falls):
-    result = run_scenario(load_scenario(SCENARIOS_DIR / f"coffee-filters-{variant}.yaml"))
+@pytest.mark.parametrize("path, falls", [
+    (SCENARIOS_DIR / "coffee-filters-top-down.yaml", True),
+    (SCENARIOS_DIR / "experiments" / "coffee-filters-hidden-mass.yaml", False),
+], ids=["top-down", "hidden-mass"])
+def test_coffee_filters_are_lifted_with_the_second_hand_securing(path, falls):
+    result = run_scenario(load_scenario(path))
     assert result.status is RunStatus.SUCCEEDED, result.reason
     (record,) = result.executions
     assert record.action.name == "lift-secured" and record.action.args[:2] == (
         "coffee_filters", "container")
     assert ("fell into" in record.execution.fall) is falls
     assert "coffee_filters" in result.final_scene.names
+
+
+@pytest.mark.slow
+def test_visibly_supported_container_lets_one_hand_lift_the_filters():
+    """The base box turned by 45° carries the container past its centre: the camera sees
+    it, so the planner lifts with one hand (ARMAR-III needs its torso to reach)."""
+    result = run_scenario(load_scenario(SCENARIOS_DIR / "coffee-filters-no-support.yaml"))
+    assert result.status is RunStatus.SUCCEEDED, result.reason
+    (record,) = result.executions
+    assert record.action.name == "lift" and record.action.args[0] == "coffee_filters"
+    assert "torso" in record.execution.detail

@@ -53,7 +53,7 @@ def test_valid_scenario_places_objects_on_the_table(tmp_path: Path) -> None:
     assert scenario.task is not None and scenario.task.domain_path.name == "push-planning.pddl"
 
 
-@pytest.mark.parametrize("path", sorted(SCENARIOS_DIR.glob("*.yaml")), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", sorted(SCENARIOS_DIR.rglob("*.yaml")), ids=lambda p: p.name)
 def test_every_shipped_scenario_loads(path: Path) -> None:
     scenario = load_scenario(path)
     assert scenario.scene.objects

@@ -17,6 +17,9 @@ DIRECT = {
     "coffee-filters-no-support": {
         ("table", "base_box"), ("base_box", "container"), ("container", "coffee_filters"),
     },
+    "experiments/coffee-filters-hidden-mass": {
+        ("table", "base_box"), ("base_box", "container"), ("container", "coffee_filters"),
+    },
     "cereal-push-top-down": {
         ("table", "cereal_box"), ("cereal_box", "tray"), ("tray", "small_box"),
         ("small_box", "tray"),
@@ -37,7 +40,9 @@ DIRECT = {
 
 
 def test_every_scenario_has_expected_edges() -> None:
-    assert {path.stem for path in SCENARIOS_DIR.glob("*.yaml")} == set(DIRECT)
+    shipped = {path.relative_to(SCENARIOS_DIR).with_suffix("").as_posix()
+               for path in SCENARIOS_DIR.rglob("*.yaml")}
+    assert shipped == set(DIRECT)
 
 
 @pytest.mark.parametrize("name", sorted(DIRECT))

@@ -1,4 +1,5 @@
-"""Algorithm 5 end to end on the two coffee-filters scenarios (thesis Fig. 5.2 / 5.4).
+"""Algorithm 5 end to end on the thesis's two coffee-filters cases (Fig. 5.2 / 5.4): the
+same geometry, the container's mass shifted in the hidden-mass experiment.
 
 ARMAR-III (the robot the scenarios name) lifts the coffee filters with its left hand
 while its right hand secures the container's overhang; the wrist force of the securing
@@ -26,8 +27,12 @@ GRAPH = SupportGraph(
 )
 
 
+FILES = {"top-down": SCENARIOS_DIR / "coffee-filters-top-down.yaml",
+         "hidden-mass": SCENARIOS_DIR / "experiments" / "coffee-filters-hidden-mass.yaml"}
+
+
 def _run(variant: str):
-    scenario = load_scenario(SCENARIOS_DIR / f"coffee-filters-{variant}.yaml")
+    scenario = load_scenario(FILES[variant])
     assert scenario.robot == "armar3"
     world = build_robot_world(scenario.scene, scenario.robot)
     data = new_robot_data(world)
@@ -43,8 +48,8 @@ def top_down():
 
 
 @pytest.fixture(scope="module")
-def no_support():
-    return _run("no-support")
+def hidden_mass():
+    return _run("hidden-mass")
 
 
 def test_choose_hands_acts_with_the_hand_on_the_targets_side() -> None:
@@ -52,7 +57,7 @@ def test_choose_hands_acts_with_the_hand_on_the_targets_side() -> None:
     assert choose_hands(np.array([0.6, 0.05, 1.0])) == ("left", "right")
 
 
-@pytest.mark.parametrize("variant", ["top-down", "no-support"])
+@pytest.mark.parametrize("variant", ["top-down", "hidden-mass"])
 def test_filters_are_lifted_by_the_left_hand_while_the_right_secures(
     variant, request
 ) -> None:
@@ -83,8 +88,8 @@ def test_top_down_support_the_container_falls_into_the_securing_hand(top_down) -
     assert outcome.graph_corrected == GRAPH  # SUPP(filters, container) was real
 
 
-def test_no_support_the_detector_stays_quiet(no_support) -> None:
-    world, data, before, outcome = no_support
+def test_hidden_mass_the_detector_stays_quiet(hidden_mass) -> None:
+    world, data, before, outcome = hidden_mass
     detection = outcome.detection
     assert not detection.fired and detection.peak_n < FALL_DETECTION.force_threshold_n, \
         outcome.reason
