@@ -34,24 +34,18 @@ refinement, and the planner's timeout is bounded by it.
 
 import dataclasses
 import time
-import warnings
-from dataclasses import dataclass, field
-from enum import Enum
-from pathlib import Path
 
 import numpy as np
 
-from perception.errors import InputError, StacktampError
-from perception.parameters import SUPPORT
+from perception.errors import InputError
 from perception.scene import Scene
-from perception.support import ExtractionStrategy, GaussianGeometry, probabilistic_support
 from perception.support_graph import SupportGraph
 from planner.effect_models import effect_model
-from planner.grounding import NOTHING_HIDDEN, EffectCheck, HiddenState, check_effects, ground_scene
+from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
 from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS
+from planner.perceiving import perceive_world
 from planner.push_sampling import FREE_PUSH_ACTIONS
 from planner.refinement import (
-    CandidateEvaluation,
     RefinedAction,
     RefinementConfig,
     RefinementContext,
@@ -62,6 +56,18 @@ from planner.refinement import (
     plan_and_refine,
     refine_plan,
 )
+from planner.run_records import (
+    DEFAULT_OPTIONS,
+    EXECUTORS,
+    ExecutionRecord,
+    PerceptionRecord,
+    PlanningRound,
+    PushExecution,
+    RunOptions,
+    RunResult,
+    RunStatus,
+)
+from planner.run_records import RunStopped as _Stop
 from planner.scenario import Scenario
 from planner.sexpr import goal_atoms, render
 from planner.sim_world import SimWorld
@@ -71,275 +77,9 @@ from planner.symbolic import GroundAction
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
            "RunOptions", "RunResult", "RunStatus", "run_scenario"]
 
-EXECUTORS = ("auto", "robot", "hand")
 REACH_X_M = {"armar6": (0.3, 0.9)}
 """Where the robot's hands reach along x at push height (robot.scene_world's reach note);
 refinement rejects pushes outside it when the robot executes."""
-SUPPORT_STRATEGY = "a10n+spa"
-
-
-class RunStatus(Enum):
-    """How a run ended (STYLE.md: "refinement failed at action k", "execution diverged")."""
-
-    SUCCEEDED = "succeeded"
-    PLANNING_FAILED = "planning failed"
-    REFINEMENT_FAILED = "refinement failed"
-    UNSUPPORTED_ACTION = "unsupported action"
-    EXECUTION_DIVERGED = "execution diverged"
-    PERCEPTION_FAILED = "perception failed"
-    TIME_LIMIT = "time limit"
-
-
-@dataclass(frozen=True)
-class RunOptions:
-    seed: int | None = None
-    """None: the scenario's seed."""
-    effects: str = "simulated"
-    """Effect model for refinement: simulated | learned."""
-    model_path: Path | None = None
-    samples_per_action: int | None = None
-    """None: the scenario's planner.samples_per_action."""
-    executor: str = "auto"
-    """auto: the robot's push skill where it reaches, else the floating hand; robot: the
-    robot only (a push it cannot reach fails the action); hand: the floating hand only."""
-    time_limit_s: float = 600.0
-    follow_tolerance_m: float = 0.02
-    """Pushes refined ahead are kept while every perceived object is this close to the
-    predicted pose (and turned less than `follow_tolerance_rad`)."""
-    follow_tolerance_rad: float = 0.17
-    robot_alternatives: int = 3
-    """Next-best valid candidates tried with the robot when it cannot reach the best."""
-
-    def __post_init__(self) -> None:
-        if self.executor not in EXECUTORS:
-            raise InputError(f"--executor: found {self.executor!r}, expected one of: "
-                             f"{', '.join(EXECUTORS)}")
-        if not self.time_limit_s > 0:
-            raise InputError(f"--time-limit: found {self.time_limit_s}, expected seconds > 0")
-        if self.samples_per_action is not None and self.samples_per_action < 1:
-            raise InputError(f"--samples: found {self.samples_per_action}, expected an "
-                             "integer >= 1")
-        if self.seed is not None and self.seed < 0:
-            raise InputError(f"--seed: found {self.seed}, expected an integer >= 0")
-
-
-GROUND_TRUTH_MODE = "ground_truth"
-
-
-@dataclass(frozen=True)
-class PerceptionRecord:
-    """What the robot saw at one moment."""
-
-    step: int
-    """Number of actions executed before."""
-    mode: str
-    scene: Scene = field(repr=False)
-    """The perceived scene (mean primitives; masses and friction as the scenario's)."""
-    support: SupportGraph = field(repr=False)
-    skipped: tuple[str, ...]
-    warnings: tuple[str, ...]
-    """Warnings of the pipeline, and the looks taken again after an implausible fit."""
-    time_s: float
-
-
-@dataclass(frozen=True)
-class PlanningRound:
-    """One round of planning and refinement, or of refining the rest of a plan again."""
-
-    kind: str
-    """"plan": symbolic planning and refinement (with its own replans); "re-refine": the
-    rest of the plan refined again from the perceived scene after a push."""
-    step: int
-    """Number of actions executed before."""
-    task: TaskRefinement
-
-
-@dataclass(frozen=True)
-class PushExecution:
-    """How one action (a push, a lift, a secured push or lift) was carried out."""
-
-    executor: str
-    """"robot" or "hand"."""
-    detail: str
-    """Arm, hand yaw and tracking, or why the floating hand was used."""
-    candidate: CandidateEvaluation | None
-    """The push executed (the chosen one, or the next-best the robot could do); None for
-    a lift."""
-    success: bool
-    time_s: float
-    dry_run: CandidateEvaluation | None = None
-    """The robot's push simulated in the perceived scene before executing it (robot only)."""
-    rejected: tuple[str, ...] = ()
-    """Candidates the robot could not do, and why."""
-    expected_scene: Scene | None = field(default=None, repr=False)
-    """Lifts: the refined prediction (the scene without the lifted object)."""
-    fall: str | None = None
-    """Secured actions: what the securing hand's force sensor said (Algorithm 5)."""
-
-    @property
-    def expected(self) -> Scene:
-        """Where the objects should end: the dry run's outcome, else the effect model's."""
-        if self.expected_scene is not None:
-            return self.expected_scene
-        return (self.dry_run or self.candidate).predicted
-
-
-@dataclass(frozen=True)
-class ExecutionRecord:
-    """One executed action and what followed."""
-
-    step: int
-    """1-based count of executed actions in the run."""
-    round: int
-    """Index of the planning round (`RunResult.rounds`) the action belongs to."""
-    plan_index: int
-    """Index of the action in its round's plan."""
-    action: GroundAction
-    refined: RefinedAction = field(repr=False)
-    execution: PushExecution
-    before: Scene = field(repr=False)
-    """The simulated (true) scene before the push."""
-    after: Scene = field(repr=False)
-    """The simulated scene after it."""
-    perception: PerceptionRecord = field(repr=False)
-    effects: EffectCheck
-    """The action's effects in the perceived scene after the push."""
-    goal_holds: bool
-    """In the simulated world."""
-    verdict: str
-    """What the executive did next, in plain language."""
-
-
-@dataclass(frozen=True)
-class RunResult:
-    status: RunStatus
-    reason: str
-    scenario: Scenario = field(repr=False)
-    seed: int
-    options: RunOptions
-    effects_model: str
-    samples_per_action: int
-    executor_note: str
-    """Which executor the run could use, and why."""
-    initial_scene: Scene = field(repr=False)
-    """The simulated scene after settling."""
-    final_scene: Scene = field(repr=False)
-    perceptions: tuple[PerceptionRecord, ...]
-    rounds: tuple[PlanningRound, ...]
-    """Planning and refinement rounds, in order."""
-    executions: tuple[ExecutionRecord, ...]
-    replans: int
-    """Replans after execution (refinement's own replans are in each round's task)."""
-    failed_at: int | None
-    """Plan action (0-based) that failed refinement or execution."""
-    time_s: float
-
-    @property
-    def succeeded(self) -> bool:
-        return self.status is RunStatus.SUCCEEDED
-
-
-class _Stop(Exception):
-    def __init__(self, status: RunStatus, reason: str, failed_at: int | None = None) -> None:
-        super().__init__(reason)
-        self.status, self.reason, self.failed_at = status, reason, failed_at
-
-
-def _implausible(scene: Scene, previous: Scene | None) -> list[str]:
-    """Perceived objects that cannot be right: reaching 2 cm into the table, tilted over
-    20°, or of another shape than the last time they were seen."""
-    names = []
-    for obj in scene.objects:
-        tilt = np.arccos(np.clip(abs(obj.pose.rotation[2, 2]), 0.0, 1.0))
-        bad = obj.bottom_z_m < scene.table.top_z_m - 0.02 or \
-            (obj.primitive.shape == "box" and tilt > 0.35)
-        if previous is not None and not bad:
-            seen = {o.name: o.primitive.shape for o in previous.objects}
-            bad = obj.name in seen and seen[obj.name] != obj.primitive.shape
-        if bad:
-            names.append(obj.name)
-    return names
-
-
-def _moved_to(previous, seen):
-    """`previous` (a trusted earlier fit) at the horizontal position and yaw of `seen` (an
-    implausible fit of the same object now)."""
-    from perception.pose import Pose, quat_from_yaw
-
-    position = np.array([*seen.pose.position_m[:2], previous.pose.position_m[2]])
-    if previous.primitive.shape == "box" and seen.primitive.shape == "box":
-        yaw = float(np.arctan2(seen.pose.rotation[1, 0], seen.pose.rotation[0, 0]))
-        return previous.with_pose(Pose(position, quat_from_yaw(yaw)))
-    return previous.with_pose(Pose(position, previous.pose.quat_wxyz))
-
-
-def _perceive_once(world: SimWorld, scenario: Scenario, rng: np.random.Generator):
-    """(perceived scene, geometry distributions, skipped) from one look."""
-    truth = world.visible_scene()
-    if scenario.perception.mode == GROUND_TRUTH_MODE:
-        from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
-
-        distributions = {obj.name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
-                         for obj in truth.objects}
-        return truth, distributions, ()
-    from planner.perception_pipeline import perceive, scenario_view
-
-    world.sync_camera()
-    try:
-        perception = perceive(world.camera_world, world.camera_data, rng,
-                              scenario.perception.noise,
-                              view=scenario_view(world.camera_world, scenario.perception.camera))
-    except (InputError, StacktampError):
-        raise
-    except Exception as error:  # rendering backends fail in many ways
-        raise _Stop(RunStatus.PERCEPTION_FAILED,
-                    f"the depth camera could not render ({type(error).__name__}: {error}); "
-                    "on a machine without a display set MUJOCO_GL=egl") from None
-    return perception.mean_scene(truth), dict(perception.objects), perception.skipped
-
-
-def _perceive(world: SimWorld, scenario: Scenario, rng: np.random.Generator, step: int,
-              previous: Scene | None, looks: int = 3) -> PerceptionRecord:
-    """Perceives the world; looks again (up to `looks` times in all) while a fitted object
-    is implausible (`_implausible`), keeping the look with the fewest such objects; an
-    object still implausible keeps its previous perception (it is probably occluded)."""
-    t0 = time.perf_counter()
-    notes: list[str] = []
-    with warnings.catch_warnings(record=True) as recorded:
-        warnings.simplefilter("always")
-        best = None
-        for look in range(looks):
-            scene, distributions, skipped = _perceive_once(world, scenario, rng)
-            bad = _implausible(scene, previous)
-            if best is None or len(bad) < len(best[3]):
-                best = (scene, distributions, skipped, bad)
-            if not bad:
-                break
-            notes.append(f"look {look + 1}: implausible fit of {', '.join(bad)}"
-                         + ("; looking again" if look + 1 < looks else ""))
-        scene, distributions, skipped, bad = best
-        if bad and previous is not None:
-            # object permanence: an object fitted wrongly in every look is most likely
-            # partly hidden; keep its last shape, size and height, but where the visible
-            # points put it now (it may be the object just pushed)
-            from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
-
-            now = {obj.name: obj for obj in scene.objects}
-            kept = {obj.name: _moved_to(obj, now[obj.name]) for obj in previous.objects
-                    if obj.name in bad and obj.name in now}
-            scene = Scene(scene.table, tuple(kept.get(obj.name, obj) for obj in scene.objects))
-            distributions = dict(distributions) | {
-                name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
-                for name, obj in kept.items()}
-            notes += [f"kept the last perception of {name} (implausible fits: probably "
-                      "occluded)" for name in kept]
-        estimate = probabilistic_support(
-            scene.table, distributions, rng, scenario.perception.support_samples,
-            ExtractionStrategy.from_name(SUPPORT_STRATEGY), SUPPORT,
-        )
-    notes += [str(w.message) for w in recorded]
-    return PerceptionRecord(step, scenario.perception.mode, scene, estimate.graph(),
-                            tuple(skipped), tuple(notes), time.perf_counter() - t0)
 
 
 def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
@@ -413,7 +153,7 @@ class _Run:
         for _ in range(looks):
             self.check_time("perceiving")
             previous = self.perceptions[-1].scene if self.perceptions else None
-            record = _perceive(self.world, self.scenario, self.perception_rng, step, previous)
+            record = perceive_world(self.world, self.scenario, self.perception_rng, step, previous)
             self.perceptions.append(record)
             seen = {obj.name.lower() for obj in record.scene.objects} | gone
             missing = sorted({arg for atom in goal_atoms(self.context.goal) for arg in atom[1:]
@@ -713,7 +453,7 @@ def _fall_note(outcome, secured: str) -> str:
             "suspected top-down support did not exist; the edge is removed")
 
 
-def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunResult:
+def run_scenario(scenario: Scenario, options: RunOptions = DEFAULT_OPTIONS) -> RunResult:
     """Runs the whole pipeline on `scenario` (see the module docstring). Bad input raises
     `InputError`; every other outcome is a `RunResult`."""
     return _Run(scenario, options).run()

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from perception.scene import Scene
-from planner.executive import ExecutionRecord, RunResult
+from planner.run_records import ExecutionRecord, RunResult
 from planner.grounding import DEFAULT_GROUNDING, SIDES, side_region
 from planner.refinement import ActionAttempt, CandidateEvaluation, PlanRefinement
 from planner.scenario import task_text

@@ -118,7 +118,8 @@ def register_run_bench(benches) -> None:
         "are appended to --out one run per line: rerun the same command to resume.",
     )
     parser.add_argument("scenarios", nargs="*", type=Path,
-                        help="scenario files (default: every file in scenarios/)")
+                        help="scenario files (default: every file directly in scenarios/; "
+                             "experiments/ is left out)")
     parser.add_argument("--seeds", type=int, default=10, help="seeds per scenario (default 10)")
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--effects", choices=("simulated", "learned"), default="simulated")

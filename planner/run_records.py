@@ -1,0 +1,192 @@
+"""What a `stacktamp run` records: options, perceptions, planning rounds, executed
+actions and the result (`planner.executive` fills them in; `planner.report` writes them)."""
+
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+
+from perception.errors import InputError
+from perception.scene import Scene
+from perception.support_graph import SupportGraph
+from planner.grounding import EffectCheck
+from planner.refinement import CandidateEvaluation, RefinedAction, TaskRefinement
+from planner.scenario import Scenario
+from planner.symbolic import GroundAction
+
+__all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
+           "RunOptions", "RunResult", "RunStatus", "RunStopped"]
+
+EXECUTORS = ("auto", "robot", "hand")
+
+
+class RunStatus(Enum):
+    """How a run ended (STYLE.md: "refinement failed at action k", "execution diverged")."""
+
+    SUCCEEDED = "succeeded"
+    PLANNING_FAILED = "planning failed"
+    REFINEMENT_FAILED = "refinement failed"
+    UNSUPPORTED_ACTION = "unsupported action"
+    EXECUTION_DIVERGED = "execution diverged"
+    PERCEPTION_FAILED = "perception failed"
+    TIME_LIMIT = "time limit"
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    seed: int | None = None
+    """None: the scenario's seed."""
+    effects: str = "simulated"
+    """Effect model for refinement: simulated | learned."""
+    model_path: Path | None = None
+    samples_per_action: int | None = None
+    """None: the scenario's planner.samples_per_action."""
+    executor: str = "auto"
+    """auto: the robot's push skill where it reaches, else the floating hand; robot: the
+    robot only (a push it cannot reach fails the action); hand: the floating hand only."""
+    time_limit_s: float = 600.0
+    follow_tolerance_m: float = 0.02
+    """Pushes refined ahead are kept while every perceived object is this close to the
+    predicted pose (and turned less than `follow_tolerance_rad`)."""
+    follow_tolerance_rad: float = 0.17
+    robot_alternatives: int = 3
+    """Next-best valid candidates tried with the robot when it cannot reach the best."""
+
+    def __post_init__(self) -> None:
+        if self.executor not in EXECUTORS:
+            raise InputError(f"--executor: found {self.executor!r}, expected one of: "
+                             f"{', '.join(EXECUTORS)}")
+        if not self.time_limit_s > 0:
+            raise InputError(f"--time-limit: found {self.time_limit_s}, expected seconds > 0")
+        if self.samples_per_action is not None and self.samples_per_action < 1:
+            raise InputError(f"--samples: found {self.samples_per_action}, expected an "
+                             "integer >= 1")
+        if self.seed is not None and self.seed < 0:
+            raise InputError(f"--seed: found {self.seed}, expected an integer >= 0")
+
+
+DEFAULT_OPTIONS = RunOptions()
+
+GROUND_TRUTH_MODE = "ground_truth"
+
+
+@dataclass(frozen=True)
+class PerceptionRecord:
+    """What the robot saw at one moment."""
+
+    step: int
+    """Number of actions executed before."""
+    mode: str
+    scene: Scene = field(repr=False)
+    """The perceived scene (mean primitives; masses and friction as the scenario's)."""
+    support: SupportGraph = field(repr=False)
+    skipped: tuple[str, ...]
+    warnings: tuple[str, ...]
+    """Warnings of the pipeline, and the looks taken again after an implausible fit."""
+    time_s: float
+
+
+@dataclass(frozen=True)
+class PlanningRound:
+    """One round of planning and refinement, or of refining the rest of a plan again."""
+
+    kind: str
+    """"plan": symbolic planning and refinement (with its own replans); "re-refine": the
+    rest of the plan refined again from the perceived scene after a push."""
+    step: int
+    """Number of actions executed before."""
+    task: TaskRefinement
+
+
+@dataclass(frozen=True)
+class PushExecution:
+    """How one action (a push, a lift, a secured push or lift) was carried out."""
+
+    executor: str
+    """"robot" or "hand"."""
+    detail: str
+    """Arm, hand yaw and tracking, or why the floating hand was used."""
+    candidate: CandidateEvaluation | None
+    """The push executed (the chosen one, or the next-best the robot could do); None for
+    a lift."""
+    success: bool
+    time_s: float
+    dry_run: CandidateEvaluation | None = None
+    """The robot's push simulated in the perceived scene before executing it (robot only)."""
+    rejected: tuple[str, ...] = ()
+    """Candidates the robot could not do, and why."""
+    expected_scene: Scene | None = field(default=None, repr=False)
+    """Lifts: the refined prediction (the scene without the lifted object)."""
+    fall: str | None = None
+    """Secured actions: what the securing hand's force sensor said (Algorithm 5)."""
+
+    @property
+    def expected(self) -> Scene:
+        """Where the objects should end: the dry run's outcome, else the effect model's."""
+        if self.expected_scene is not None:
+            return self.expected_scene
+        return (self.dry_run or self.candidate).predicted
+
+
+@dataclass(frozen=True)
+class ExecutionRecord:
+    """One executed action and what followed."""
+
+    step: int
+    """1-based count of executed actions in the run."""
+    round: int
+    """Index of the planning round (`RunResult.rounds`) the action belongs to."""
+    plan_index: int
+    """Index of the action in its round's plan."""
+    action: GroundAction
+    refined: RefinedAction = field(repr=False)
+    execution: PushExecution
+    before: Scene = field(repr=False)
+    """The simulated (true) scene before the push."""
+    after: Scene = field(repr=False)
+    """The simulated scene after it."""
+    perception: PerceptionRecord = field(repr=False)
+    effects: EffectCheck
+    """The action's effects in the perceived scene after the push."""
+    goal_holds: bool
+    """In the simulated world."""
+    verdict: str
+    """What the executive did next, in plain language."""
+
+
+@dataclass(frozen=True)
+class RunResult:
+    status: RunStatus
+    reason: str
+    scenario: Scenario = field(repr=False)
+    seed: int
+    options: RunOptions
+    effects_model: str
+    samples_per_action: int
+    executor_note: str
+    """Which executor the run could use, and why."""
+    initial_scene: Scene = field(repr=False)
+    """The simulated scene after settling."""
+    final_scene: Scene = field(repr=False)
+    perceptions: tuple[PerceptionRecord, ...]
+    rounds: tuple[PlanningRound, ...]
+    """Planning and refinement rounds, in order."""
+    executions: tuple[ExecutionRecord, ...]
+    replans: int
+    """Replans after execution (refinement's own replans are in each round's task)."""
+    failed_at: int | None
+    """Plan action (0-based) that failed refinement or execution."""
+    time_s: float
+
+    @property
+    def succeeded(self) -> bool:
+        return self.status is RunStatus.SUCCEEDED
+
+
+
+class RunStopped(Exception):
+    """Ends a run early with a status and a reason (caught by `run_scenario`)."""
+
+    def __init__(self, status: RunStatus, reason: str, failed_at: int | None = None) -> None:
+        super().__init__(reason)
+        self.status, self.reason, self.failed_at = status, reason, failed_at
+
