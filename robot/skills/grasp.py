@@ -476,6 +476,8 @@ def execute_grasp_plan(
     if lift < options.lifted_fraction * options.lift_m or not held:
         return GraspOutcome(False, GraspStatus.DROPPED, side, kind, poses, lift,
                             f"object rose {lift:.3f} m, fingers touching: {held}")
+    arm = load_robot_data(robot).arm_joints(side)
+    torso = " and the torso" if set(plan.joint_names) - set(arm) else ""
     return GraspOutcome(True, GraspStatus.SUCCEEDED, side, kind, poses, lift,
-                        f"{kind} grasp with the {side} arm, lifted {lift:.3f} m and held "
+                        f"{kind} grasp with the {side} arm{torso}, lifted {lift:.3f} m and held "
                         f"{options.hold_s} s (Δq_min {plan.min_limit_distance_rad:.3f} rad)")
