@@ -1,0 +1,271 @@
+"""`report.json` of a `stacktamp run`: every number the HTML report shows, and the
+plain-language account of each decision."""
+
+import numpy as np
+
+from perception.scene import Scene
+from planner.refinement import ActionAttempt, PlanRefinement
+from planner.run_records import ExecutionRecord, RunResult
+from planner.scenario import task_text
+
+__all__ = ["REPORT_VERSION", "decisions", "report_json"]
+
+REPORT_VERSION = 1
+
+
+def _r(value: float, digits: int = 4) -> float:
+    return round(float(value), digits) + 0.0
+
+
+def _object_json(obj) -> dict:
+    return {
+        "name": obj.name, "shape": obj.primitive.shape,
+        "size": [_r(s) for s in obj.primitive.to_size_list()],
+        "pos": [_r(v) for v in obj.pose.position_m],
+        "yaw_deg": _r(np.degrees(obj.pose.yaw_rad), 2),
+        "quat": [_r(v) for v in obj.pose.quat_wxyz],
+    }
+
+
+def _scene_json(scene: Scene) -> list[dict]:
+    return [_object_json(obj) for obj in scene.objects]
+
+
+def _poses(scene: Scene) -> dict:
+    return {obj.name: {"pos": [_r(v) for v in obj.pose.position_m],
+                       "yaw_deg": _r(np.degrees(obj.pose.yaw_rad), 2)} for obj in scene.objects}
+
+
+def _position_errors(predicted: Scene, observed: Scene) -> dict:
+    errors = {}
+    for obj in observed.objects:
+        try:
+            expected = predicted.object(obj.name)
+        except KeyError:
+            continue
+        errors[obj.name] = _r(np.linalg.norm(obj.pose.position_m[:2]
+                                             - expected.pose.position_m[:2]))
+    return errors
+
+
+def _attempt_json(attempt: ActionAttempt, with_candidates: bool) -> dict:
+    entry = {
+        "action": str(attempt.action), "index": attempt.index, "moved": attempt.moved,
+        "candidates": len(attempt.evaluations), "valid": attempt.valid_count,
+        "rejections": attempt.rejection_counts(), "blamed": attempt.blamed_counts(),
+        "prediction_time_s": _r(attempt.predict_time_s, 3), "time_s": _r(attempt.time_s, 3),
+    }
+    if with_candidates:
+        entry["sampled"] = [e.to_json() for e in attempt.evaluations]
+    return entry
+
+
+def _refined_json(refined) -> dict:
+    if refined.lift is not None:
+        return refined.lift.to_json()
+    return _attempt_json(refined.attempt, False) | {"chosen": refined.chosen.to_json(),
+                                                     "rank": refined.rank}
+
+
+def _refinement_json(refinement: PlanRefinement | None) -> dict | None:
+    if refinement is None:
+        return None
+    entry = {
+        "status": refinement.status.value, "reason": refinement.reason,
+        "plan": [str(a) for a in refinement.plan], "backtracks": refinement.backtracks,
+        "time_s": _r(refinement.time_s, 3), "events": list(refinement.events),
+        "actions": [_refined_json(a) for a in refinement.actions],
+    }
+    if refinement.failed_at is not None:
+        entry["failed_at"] = refinement.failed_at
+        entry["failing"] = _attempt_json(refinement.failing_attempt, False)
+    return entry
+
+
+def _execution_json(record: ExecutionRecord) -> dict:
+    attempt = record.refined.attempt
+    executed = record.execution.candidate
+    expected = record.execution.expected
+    return {
+        "step": record.step, "round": record.round, "plan_index": record.plan_index,
+        "action": str(record.action), "executor": record.execution.executor,
+        "executor_detail": record.execution.detail, "executor_success": record.execution.success,
+        "execution_time_s": _r(record.execution.time_s, 3),
+        "refinement": None if attempt is None else _attempt_json(attempt, True),
+        "chosen": None if record.refined.chosen is None else record.refined.chosen.to_json(),
+        "executed": None if executed is None else executed.to_json(),
+        "secured": record.execution.fall,
+        "predicted": _poses(expected), "observed": _poses(record.after),
+        "perceived": _poses(record.perception.scene),
+        "prediction_error_m": _position_errors(expected, record.after),
+        "robot_dry_run": None if record.execution.dry_run is None else {
+            "predicted": _poses(record.execution.dry_run.predicted),
+            "error_m": _position_errors(record.execution.dry_run.predicted, record.after)},
+        "robot_could_not": list(record.execution.rejected),
+        "effects_hold": record.effects.adds_hold, "effects": record.effects.describe(),
+        "goal_holds": record.goal_holds, "verdict": record.verdict,
+    }
+
+
+def _rounds_json(result: RunResult) -> list[dict]:
+    rounds = []
+    for planning_round in result.rounds:
+        task = planning_round.task
+        entry = {
+            "kind": planning_round.kind, "step": planning_round.step,
+            "status": task.status.value, "reason": task.reason,
+            "plan": [str(a) for a in task.plan], "time_s": _r(task.time_s, 3),
+            "bans": [ban.to_json() for ban in task.bans],
+        }
+        if planning_round.kind == "plan":
+            entry["replans"] = task.replans
+            entry["episodes"] = [{
+                "planner_status": e.plan_result.status.value,
+                "planner_reason": e.plan_result.reason,
+                "planning_time_s": _r(e.plan_result.planning_time_s, 3),
+                "plan": [str(a) for a in e.plan],
+                "refinement": _refinement_json(e.refinement),
+            } for e in task.episodes]
+        else:
+            entry["refinement"] = _refinement_json(task.refinement)
+        rounds.append(entry)
+    return rounds
+
+
+def _timings(result: RunResult) -> dict:
+    planning = [e.plan_result.planning_time_s for r in result.rounds for e in r.task.episodes]
+    refinement, seen = [], set()
+    for planning_round in result.rounds:
+        refinements = ([e.refinement for e in planning_round.task.episodes] or
+                       [planning_round.task.refinement])
+        for r in refinements:
+            if r is None:
+                continue
+            attempts = [a.attempt for a in r.actions if a.attempt is not None]
+            if r.failing_attempt is not None:
+                attempts.append(r.failing_attempt)
+            # a replanned episode repeats the attempts of the prefix it kept
+            refinement += [a.time_s for a in attempts if id(a) not in seen]
+            seen |= {id(a) for a in attempts}
+    return {
+        "total": _r(result.time_s, 3),
+        "perception": [_r(p.time_s, 3) for p in result.perceptions],
+        "planning": [_r(t, 3) for t in planning],
+        "refinement_per_action": [_r(t, 3) for t in refinement],
+        "execution": [_r(e.execution.time_s, 3) for e in result.executions],
+    }
+
+
+def decisions(result: RunResult) -> list[str]:
+    """The run told in plain language, one sentence per decision."""
+    lines = []
+    scenario = result.scenario
+    lines.append(f"Task: {task_text(scenario)} in scenario {scenario.name!r} (seed {result.seed}); "
+                 f"effects predicted by the {result.effects_model} model; pushes executed by "
+                 f"{result.executor_note}.")
+    for record in result.perceptions[:1]:
+        how = ("the true geometry" if record.mode == "ground_truth" else
+               f"the depth camera ({scenario.perception.noise} noise) and primitive fitting")
+        objects = ", ".join(f"{o.name} at ({o.pose.position_m[0]:.2f}, "
+                            f"{o.pose.position_m[1]:.2f})" for o in record.scene.objects)
+        lines.append(f"Perceived with {how} in {record.time_s:.1f} s: {objects}.")
+        strong = [e for e in record.support.edges if e.probability >= 0.5
+                  and e.supporter != "table"]
+        if strong:
+            lines.append("Support: " + "; ".join(
+                f"{e.supporter} supports {e.supported} (P = {e.probability:.2f}, {e.kind})"
+                for e in strong) + ".")
+        else:
+            lines.append("Support: every object stands on the table (no P(SUPP) between "
+                         "objects reaches 0.5), so each push needs one hand only.")
+    for planning_round in result.rounds:
+        task = planning_round.task
+        if planning_round.kind == "plan":
+            when = "At the start" if planning_round.step == 0 else \
+                f"After push {planning_round.step}"
+            told: tuple[str, ...] = ()
+            for number, episode in enumerate(task.episodes):
+                plan = " ".join(str(a) for a in episode.plan) or "(none)"
+                verb = "planned" if number == 0 else "replanned"
+                lines.append(f"{when}, {verb} with {episode.plan_result.engine} in "
+                             f"{episode.plan_result.planning_time_s:.1f} s: {plan}.")
+                if episode.refinement is None:
+                    lines.append(f"The planner found no plan: {episode.plan_result.reason}.")
+                    continue
+                events = episode.refinement.events
+                # a replanned episode repeats the events of the prefix it kept
+                same = 0
+                while same < min(len(told), len(events)) and told[same] == events[same]:
+                    same += 1
+                lines += [f"Refinement: {e}." for e in events[same:]]
+                told = events
+            earlier = {id(b) for r in result.rounds[:result.rounds.index(planning_round)]
+                       for b in r.task.bans}
+            lines += [f"Forbidden: {b.describe()}." for b in task.bans if id(b) not in earlier]
+        else:
+            lines.append(f"After push {planning_round.step}, the rest of the plan was refined "
+                         f"again from the perceived scene: {task.reason}.")
+            if task.refinement is not None:
+                lines += [f"Refinement: {e}." for e in task.refinement.events]
+        for record in result.executions:
+            if record.round == result.rounds.index(planning_round) and \
+                    record.execution.candidate is None:
+                lines.append(f"Action {record.step}: {record.action} by the robot "
+                             f"({record.execution.detail}). "
+                             + (f"Securing hand: {record.execution.fall}. "
+                                if record.execution.fall else "")
+                             + f"{record.verdict[0].upper()}{record.verdict[1:]}.")
+            elif record.round == result.rounds.index(planning_round):
+                executed = record.execution.candidate
+                moved = executed.candidate.moved
+                predicted = executed.predicted.object(moved).pose.position_m
+                observed = record.after.object(moved).pose.position_m
+                error = np.linalg.norm(observed[:2] - predicted[:2])
+                dry = record.execution.dry_run
+                dry_text = ""
+                if dry is not None:
+                    where = dry.predicted.object(moved).pose.position_m
+                    dry_text = (f", by the robot's dry run at ({where[0]:.2f}, "
+                                f"{where[1]:.2f})")
+                lines.append(
+                    f"Push {record.step}: {record.action} by the {record.execution.executor} "
+                    f"({record.execution.detail}); {moved} predicted at ({predicted[0]:.2f}, "
+                    f"{predicted[1]:.2f}){dry_text}, ended at ({observed[0]:.2f}, "
+                    f"{observed[1]:.2f}) ({100 * error:.1f} cm from the prediction). "
+                    f"{record.verdict[0].upper()}{record.verdict[1:]}.")
+    lines.append(f"Result: {result.status.value}: {result.reason}.")
+    return lines
+
+
+def report_json(result: RunResult) -> dict:
+    scenario = result.scenario
+    return {
+        "stacktamp_run_report": REPORT_VERSION,
+        "scenario": {"name": scenario.name, "path": str(scenario.source_path),
+                     "robot": scenario.robot, "domain": scenario.task.domain_path.name,
+                     "goal": task_text(scenario), "perception": scenario.perception.mode},
+        "seed": result.seed,
+        "status": result.status.value, "succeeded": result.succeeded, "reason": result.reason,
+        "failed_at": result.failed_at,
+        "options": {"effects": result.effects_model,
+                    "samples_per_action": result.samples_per_action,
+                    "executor": result.options.executor,
+                    "time_limit_s": result.options.time_limit_s},
+        "executor": result.executor_note,
+        "replans": result.replans,
+        "refinement_replans": sum(r.task.replans for r in result.rounds if r.kind == "plan"),
+        "timings_s": _timings(result),
+        "initial_scene": _scene_json(result.initial_scene),
+        "final_scene": _scene_json(result.final_scene),
+        "perceptions": [{
+            "step": p.step, "mode": p.mode, "time_s": _r(p.time_s, 3),
+            "objects": _scene_json(p.scene), "skipped": list(p.skipped),
+            "warnings": list(p.warnings), "support": p.support.to_json(),
+        } for p in result.perceptions],
+        "rounds": _rounds_json(result),
+        "executions": [_execution_json(e) for e in result.executions],
+        "decisions": decisions(result),
+    }
+
+
+# --- pictures -------------------------------------------------------------------------------

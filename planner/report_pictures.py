@@ -1,0 +1,167 @@
+"""The pictures of a `stacktamp run` report: scenes, sampled pushes over a top view,
+the support graph (thesis Figs. 3.5, 5.6, 5.10)."""
+
+from pathlib import Path
+
+import numpy as np
+
+from perception.scene import Scene
+from planner.grounding import DEFAULT_GROUNDING, SIDES, side_region
+from planner.refinement import ActionAttempt, CandidateEvaluation
+from planner.run_records import RunResult
+
+__all__ = ["draw_candidates", "render_pictures"]
+
+
+def _plot_xy(points_xy: np.ndarray) -> np.ndarray:
+    """World (x, y) -> plot (-y, x): the robot looks up the page, its left is left."""
+    points_xy = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+    return np.column_stack([-points_xy[:, 1], points_xy[:, 0]])
+
+
+def _draw_footprint(axes, obj, **style) -> None:
+    from matplotlib.patches import Polygon as Patch
+
+    xy = _plot_xy(np.asarray(obj.footprint().exterior.coords)[:, :2])
+    axes.add_patch(Patch(xy, closed=True, **style))
+
+
+def draw_candidates(
+    attempt: ActionAttempt, path: Path, title: str, chosen: CandidateEvaluation | None = None,
+    observed: Scene | None = None,
+) -> None:
+    """Top view of the sampled pushes: grey rejected, green valid, red the chosen one with
+    the predicted pose of the pushed object; blue dashed where it really ended."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    start = attempt.start
+    figure, axes = plt.subplots(figsize=(7.6, 6.0), dpi=110)
+    reference = attempt.action.args[1] if len(attempt.action.args) > 1 else None
+    names = {obj.name.lower(): obj.name for obj in start.objects}
+    if reference in names and len(attempt.action.args) > 2 and attempt.action.args[2] in SIDES:
+        region = side_region(start.object(names[reference]), attempt.action.args[2],
+                             DEFAULT_GROUNDING)
+        xy = _plot_xy(np.asarray(region.exterior.coords)[:, :2])
+        axes.fill(xy[:, 0], xy[:, 1], color="tab:green", alpha=0.12, lw=0,
+                  label=f"region({reference}, {attempt.action.args[2]})")
+    for obj in start.objects:
+        _draw_footprint(axes, obj, facecolor=obj.rgba[:3], alpha=0.55, edgecolor="black", lw=1)
+        centre = _plot_xy(obj.pose.position_m[:2])[0]
+        axes.text(*centre, obj.name, ha="center", va="center", fontsize=8)
+    for evaluation in attempt.evaluations:
+        c = evaluation.candidate
+        end = np.asarray(c.push.end_m[:2])
+        begin = end - np.asarray(c.push.direction[:2]) * max(c.travel_m, 0.03)
+        (u0, v0), (u1, v1) = _plot_xy(begin)[0], _plot_xy(end)[0]
+        colour, alpha, width = (("tab:green", 0.55, 0.8) if evaluation.valid
+                                else ("gray", 0.25, 0.5))
+        axes.annotate("", xy=(u1, v1), xytext=(u0, v0),
+                      arrowprops={"arrowstyle": "->", "color": colour, "alpha": alpha,
+                                  "lw": width})
+    if chosen is not None:
+        c = chosen.candidate
+        end = np.asarray(c.push.end_m[:2])
+        begin = end - np.asarray(c.push.direction[:2]) * max(c.travel_m, 0.03)
+        (u0, v0), (u1, v1) = _plot_xy(begin)[0], _plot_xy(end)[0]
+        axes.annotate("", xy=(u1, v1), xytext=(u0, v0),
+                      arrowprops={"arrowstyle": "-|>", "color": "red", "lw": 2.4})
+        _draw_footprint(axes, chosen.predicted.object(c.moved), fill=False, edgecolor="red",
+                        lw=2, label=f"{c.moved} predicted")
+        if observed is not None:
+            _draw_footprint(axes, observed.object(c.moved), fill=False, edgecolor="tab:blue",
+                            lw=1.6, linestyle="--", label=f"{c.moved} observed")
+    xs = [p for obj in start.objects for p in np.asarray(obj.footprint().exterior.coords)[:, 0]]
+    ys = [p for obj in start.objects for p in np.asarray(obj.footprint().exterior.coords)[:, 1]]
+    margin = 0.25
+    axes.set_xlim(-max(ys) - margin, -min(ys) + margin)
+    axes.set_ylim(min(xs) - margin, max(xs) + margin)
+    axes.set_aspect("equal")
+    axes.set_xlabel("-y (m): robot's right →")
+    axes.set_ylabel("x (m): away from the robot ↑")
+    axes.plot([], [], color="gray", label="rejected push")
+    axes.plot([], [], color="tab:green", label="valid push")
+    if chosen is not None:
+        axes.plot([], [], color="red", lw=2.4, label="chosen push")
+    axes.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
+    axes.set_title(title, fontsize=9)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, bbox_inches="tight")
+    plt.close(figure)
+
+
+class _Renderer:
+    """Renders scenes of one scenario (the robot-less world) from the overview camera."""
+
+    def __init__(self, result: RunResult) -> None:
+        from robot.world import build_world
+
+        self.world = build_world(result.scenario.scene)
+        self.data = self.world.new_data()
+
+    def save(self, scene: Scene, path: Path, title: str) -> None:
+        import mujoco
+
+        from robot.render import render_world, save_picture
+
+        poses = {obj.name: obj.pose for obj in scene.objects}
+        for index, name in enumerate(self.world.scene.names):
+            if name in poses:
+                address = self.world.qpos_addresses[index]
+                self.data.qpos[address:address + 3] = poses[name].position_m
+                self.data.qpos[address + 3:address + 7] = poses[name].quat_wxyz
+        mujoco.mj_forward(self.world.model, self.data)
+        save_picture(render_world(self.world, self.data, width=720, height=540), path, title)
+
+
+def render_pictures(result: RunResult, out_dir: Path) -> tuple[dict, list[Path], list[str]]:
+    names: dict = {"scenes": {}, "pushes": {}, "failed": {}, "support": None}
+    written: list[Path] = []
+    notes: list[str] = []
+    try:
+        renderer = _Renderer(result)
+        scenes = [(0, result.initial_scene, "before the first push")]
+        scenes += [(e.step, e.after, f"after push {e.step}: {e.action}")
+                   for e in result.executions]
+        for step, scene, title in scenes:
+            path = out_dir / f"scene_{step}.png"
+            renderer.save(scene, path, title)
+            names["scenes"][step] = path.name
+            written.append(path)
+    except Exception as error:  # no OpenGL context on this machine, and the like
+        notes.append(f"scene pictures not rendered ({type(error).__name__}: {error}; on a "
+                     "machine without a display set MUJOCO_GL=egl)")
+    for record in result.executions:
+        path = out_dir / f"push_{record.step}.png"
+        attempt = record.refined.attempt
+        if attempt is None:  # a lift: no sampled pushes to draw
+            continue
+        draw_candidates(attempt, path, f"push {record.step}: {record.action} — "
+                        f"{attempt.valid_count}/{len(attempt.evaluations)} valid",
+                        record.execution.candidate, record.after)
+        names["pushes"][record.step] = path.name
+        written.append(path)
+    for r, planning_round in enumerate(result.rounds):
+        refinements = ([e.refinement for e in planning_round.task.episodes]
+                       or [planning_round.task.refinement])
+        for e, refinement in enumerate(refinements):
+            if refinement is None or refinement.failing_attempt is None:
+                continue
+            attempt = refinement.failing_attempt
+            path = out_dir / f"failed_{r}_{e}.png"
+            draw_candidates(attempt, path, f"no valid push for action {attempt.index + 1} "
+                            f"{attempt.action} (0/{len(attempt.evaluations)})")
+            names["failed"][(r, e)] = path.name
+            written.append(path)
+    if result.perceptions:
+        from planner.support_plot import draw_support_graph
+
+        path = out_dir / "support.png"
+        first = result.perceptions[0]
+        draw_support_graph(first.support, first.scene, path, "perceived support: supporter → "
+                           "supported, P(SUPP)")
+        names["support"] = path.name
+        written.append(path)
+    return names, written, notes
