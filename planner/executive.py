@@ -374,7 +374,18 @@ class _Run:
                                      perception.support)
             self.remember(action, execution, before)
             after = self.world.scene()
-            perception = self.perceive(len(self.executions) + 1)
+            try:
+                perception = self.perceive(len(self.executions) + 1)
+            except _Stop as stop:  # the report still shows what the robot did before
+                if stop.status is RunStatus.PERCEPTION_FAILED:
+                    last = self.perceptions[-1]
+                    check = check_effects(action.action, self.context.domain, last.scene, None,
+                                          self.config.grounding)
+                    self.executions.append(ExecutionRecord(
+                        len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
+                        action, execution, before, after, last, check,
+                        self.true_goal_holds(), f"{stop.reason}: the run stops"))
+                raise
             perceived = perception.scene
             done = self.true_goal_holds()
             check = check_effects(action.action, self.context.domain, perceived, None,

@@ -49,6 +49,28 @@ def test_one_push_scene_reaches_its_goal_with_the_robot(tmp_path):
         assert (tmp_path / name).stat().st_size > 1000
 
 
+def test_a_failed_look_after_a_push_still_records_the_push(monkeypatch):
+    from planner import executive
+
+    looks = []
+    real = executive._Run.perceive
+
+    def perceive_once_then_fail(self, step, looks_allowed=3):
+        looks.append(step)
+        if step == 0:
+            return real(self, step)
+        self.perceptions.append(self.perceptions[-1])
+        raise executive._Stop(RunStatus.PERCEPTION_FAILED, "the camera did not see cup")
+
+    monkeypatch.setattr(executive._Run, "perceive", perceive_once_then_fail)
+    result = run_scenario(load_scenario(ONE_PUSH), RunOptions(executor="hand"))
+    assert result.status is RunStatus.PERCEPTION_FAILED and looks == [0, 1]
+    (record,) = result.executions
+    assert str(record.action) == "(push-to-side cup box right)"
+    assert record.verdict == "the camera did not see cup: the run stops"
+    assert record.goal_holds  # the push did its job; only the look after it failed
+
+
 def test_same_seed_same_report(tmp_path):
     scenario = load_scenario(ONE_PUSH)
     reports = []
