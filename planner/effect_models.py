@@ -21,7 +21,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol, runtime_checkable
 
+import numpy as np
+
 from perception.errors import InputError
+from perception.pose import Pose
 from perception.scene import Scene
 from prediction.push import (
     PUSH_MOTION,
@@ -95,23 +98,38 @@ class LearnedEffects:
 
     name = "learned"
 
-    def __init__(self, predictor=None, model_path: Path | None = None) -> None:
+    def __init__(self, predictor=None, model_path: Path | None = None,
+                 segment_m: float | None = None, motion: PushMotion = PREDICTION_MOTION,
+                 hand: HandGeometry = PADDLE_HAND) -> None:
+        """`segment_m`: contact travel per predicted segment (None: `SEGMENT_M`)."""
         if predictor is None:
             predictor = _load_predictor(model_path)
         self.predictor = predictor
+        self.motion, self.hand = motion, hand
+        if segment_m is None:
+            from prediction.push_rollout import SEGMENT_M as segment_m
+        self.segment_m = segment_m
 
     def predict(self, scene: Scene, pushes: Sequence[PushAction],
                 held: tuple[str, ...] = ()) -> list[Scene]:
-        """`held` is ignored: the graph network was trained without a securing hand (the
-        secured object's motion is not judged, `planner.refinement`)."""
+        """Each push rolled out in segments the model was trained on
+        (`prediction.push_rollout`), the hand meeting objects where the simulated hand
+        does. `held` is ignored: the graph network was trained without a securing hand
+        (the secured object's motion is not judged, `planner.refinement`)."""
         if not pushes:
             return []
-        # PushPredictor takes the thesis's a = (d, e) as pairs
-        predicted = list(self.predictor.predict(scene, [(p.direction, p.end_m) for p in pushes]))
-        if len(predicted) != len(pushes):
-            raise InputError(f"the learned push model returned {len(predicted)} scenes for "
-                             f"{len(pushes)} pushes")
-        return predicted
+        from prediction.push.trajectory import contact_distance_m
+        from prediction.push_rollout import rollout_poses
+
+        contact = np.array([contact_distance_m(scene, push, self.hand, self.motion,
+                                               reach_far=True) or 0.0 for push in pushes])
+        positions, quats = rollout_poses(
+            self.predictor, scene, np.array([p.direction for p in pushes]),
+            np.array([p.end_m for p in pushes]), contact, self.segment_m)
+        names = scene.names
+        return [scene.with_poses({name: Pose(p, q) for name, p, q in
+                                  zip(names, ps, qs, strict=True)})
+                for ps, qs in zip(positions, quats, strict=True)]
 
 
 def _load_predictor(model_path: Path | None):

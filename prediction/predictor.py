@@ -119,19 +119,29 @@ class PushPredictor:
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Object positions (N, K, 3) and quaternions [w, x, y, z] (N, K, 4) after each of
         the N pushes `directions` (N, 3), `ends` (N, 3); inputs are not validated."""
-        n, k = len(directions), len(scene.objects)
+        n = len(directions)
+        positions = np.array([o.pose.position_m for o in scene.objects])
+        quats = np.array([o.pose.quat_wxyz for o in scene.objects])
+        return self.predict_poses_from(
+            np.broadcast_to(positions, (n, *positions.shape)),
+            np.broadcast_to(quats, (n, *quats.shape)),
+            np.array([bounding_size_m(o) for o in scene.objects]), directions, ends)
+
+    def predict_poses_from(self, positions_m: np.ndarray, quats_wxyz: np.ndarray,
+                           sizes_m: np.ndarray, directions: np.ndarray, ends: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray]:
+        """As `predict_poses`, but push i starts from its own object poses: positions
+        (N, K, 3), quaternions (N, K, 4); `sizes_m` (K, 3) are the objects' box extents."""
+        n, k = len(directions), len(sizes_m)
         with torch.inference_mode():
-            position = torch.tensor(np.array([o.pose.position_m for o in scene.objects]),
-                                    dtype=torch.float32)
-            rotation = quat_to_rotation(torch.tensor(
-                np.array([o.pose.quat_wxyz for o in scene.objects]), dtype=torch.float32))
-            size = torch.tensor(np.array([bounding_size_m(o) for o in scene.objects]),
-                                dtype=torch.float32)
+            position = torch.tensor(np.asarray(positions_m), dtype=torch.float32)
+            rotation = quat_to_rotation(torch.tensor(np.asarray(quats_wxyz),
+                                                     dtype=torch.float32))
+            size = torch.tensor(np.asarray(sizes_m), dtype=torch.float32)
             frames = action_frames(torch.tensor(directions, dtype=torch.float32),
                                    torch.tensor(ends, dtype=torch.float32))
             # local: [N, K, 3], [N, K, 3, 3]
-            local_position, local_rotation = to_action_frame(
-                frames, position.expand(n, k, 3), rotation.expand(n, k, 3, 3))
+            local_position, local_rotation = to_action_frame(frames, position, rotation)
             features = node_features(local_position, local_rotation, size.expand(n, k, 3))
             mask = torch.ones(n, k, dtype=torch.bool)
             chunk = self.chunk or n

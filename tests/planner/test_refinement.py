@@ -145,14 +145,17 @@ def test_effect_models_follow_the_protocol():
     assert isinstance(KinematicEffects(), EffectModel)
 
     class Predictor:
-        def predict(self, scene, pushes):
-            assert all(len(p) == 2 for p in pushes)  # (direction, end) pairs
-            return [scene for _ in pushes]
+        """Predicts no motion."""
+
+        def predict_poses_from(self, positions, quats, sizes, directions, ends):
+            assert positions.shape[:2] == (len(directions), len(sizes))
+            return positions, quats
 
     learned = LearnedEffects(Predictor())
     assert isinstance(learned, EffectModel)
     push = PushAction([1, 0, 0], [0.6, -0.13, 0.9])
-    assert len(learned.predict(SPONGE_SCENE, [push, push])) == 2
+    predicted = learned.predict(SPONGE_SCENE, [push, push])
+    assert [scene.names for scene in predicted] == [SPONGE_SCENE.names] * 2
 
 
 def test_learned_effects_without_weights_is_bad_input(tmp_path):

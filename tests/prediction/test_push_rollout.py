@@ -1,0 +1,68 @@
+"""Long pushes rolled out in short segments with the push model (prediction.push_rollout)."""
+
+import numpy as np
+import pytest
+
+from perception.pose import Pose, quat_from_yaw
+from perception.primitives import Box
+from perception.scene import Scene, SceneObject, Table
+from planner.effect_models import LearnedEffects, SimulatedEffects
+from prediction.predictor import PushPredictor
+from prediction.push import PushAction
+from prediction.push_rollout import rollout_poses, segment_counts
+
+TABLE = Table((1.6, 1.6, 0.04), 0.85, (0.75, 0.0))
+
+
+def _box(name: str, x: float, y: float, size=(0.1, 0.1, 0.08), yaw: float = 0.0):
+    return SceneObject(name, Box(size), Pose([x, y, 0.85 + size[2] / 2], quat_from_yaw(yaw)),
+                       mass_kg=0.3)
+
+
+SCENE = Scene(TABLE, (_box("a", 0.6, 0.0), _box("b", 0.6, 0.35, yaw=0.4)))
+
+
+@pytest.fixture(scope="module")
+def shipped() -> PushPredictor:
+    return PushPredictor.load()
+
+
+def test_segment_counts_cover_the_contact_travel_in_short_pieces() -> None:
+    contact = np.array([0.0, 0.01, 0.05, 0.051, 0.30])
+    counts = segment_counts(contact, 0.05)
+    assert counts.tolist() == [1, 1, 1, 2, 6]
+    assert (contact / counts <= 0.05 + 1e-12).all()
+
+
+def test_a_short_push_is_one_ordinary_prediction(shipped: PushPredictor) -> None:
+    directions = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    ends = np.array([[0.57, 0.0, 0.89], [0.6, -0.03, 0.89]])
+    rolled = rollout_poses(shipped, SCENE, directions, ends, np.array([0.02, 0.04]))
+    once = shipped.predict_poses(SCENE, directions, ends)
+    for a, b in zip(rolled, once, strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-6)
+
+
+def test_segments_restart_from_their_own_poses(shipped: PushPredictor) -> None:
+    """Two pushes of different length batched together give what each gives alone."""
+    directions = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    ends = np.array([[0.70, 0.0, 0.89], [0.85, 0.0, 0.89]])
+    contact = np.array([0.15, 0.30])
+    both = rollout_poses(shipped, SCENE, directions, ends, contact)
+    for i in range(2):
+        alone = rollout_poses(shipped, SCENE, directions[i:i + 1], ends[i:i + 1], contact[i:i + 1])
+        np.testing.assert_allclose(both[0][i], alone[0][0], atol=1e-5)
+
+
+def test_rolled_out_long_push_tracks_simulation_better_than_one_shot(shipped) -> None:
+    """A 25 cm push of box a along +x: the one-shot prediction extrapolates beyond the
+    training pushes (e inside the object), the rollout stays near MuJoCo's outcome."""
+    push = PushAction([1.0, 0.0, 0.0], [0.80, 0.0, 0.89])
+    simulated = SimulatedEffects().predict(SCENE, [push])[0].object("a").pose.position_m
+    rolled = LearnedEffects(shipped).predict(SCENE, [push])[0].object("a").pose.position_m
+    once = shipped.predict(SCENE, [(push.direction, push.end_m)])[0].object("a").pose.position_m
+    assert simulated[0] - 0.6 > 0.2  # it really went far
+    assert np.linalg.norm(rolled[:2] - simulated[:2]) < 0.04
+    assert np.linalg.norm(rolled[:2] - simulated[:2]) < np.linalg.norm(once[:2] - simulated[:2])
+    b = LearnedEffects(shipped).predict(SCENE, [push])[0].object("b").pose.position_m
+    np.testing.assert_allclose(b[:2], SCENE.object("b").pose.position_m[:2], atol=0.01)
