@@ -133,6 +133,11 @@ class LearnedEffects:
 
 
 def _load_predictor(model_path: Path | None):
+    import torch
+
+    # one thread: the planner's batches are small, and on a shared CPU two threads stall
+    # whenever another process holds a core (docs/benchmarks.md, push prediction)
+    torch.set_num_threads(1)
     try:
         module = importlib.import_module("prediction.predictor")
     except ModuleNotFoundError:
