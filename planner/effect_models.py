@@ -37,7 +37,7 @@ from prediction.push import (
 from robot.settle import settle
 
 __all__ = ["EFFECT_MODELS", "PADDLE_HAND", "PREDICTION_MOTION", "EffectModel", "LearnedEffects",
-           "ReachingPushSimulator", "SimulatedEffects", "effect_model"]
+           "ReachingPushSimulator", "SimulatedEffects", "effect_model", "resolve_effects"]
 
 PREDICTION_MOTION = dataclasses.replace(PUSH_MOTION, push_speed_m_s=0.25)
 """The hand's path for predictions: as executed, but pushing at 0.25 m/s instead of 0.1."""
@@ -157,11 +157,26 @@ def _load_predictor(model_path: Path | None):
         raise InputError(f"--effects learned: cannot load the push model ({error})") from None
 
 
-EFFECT_MODELS = ("simulated", "learned")
+EFFECT_MODELS = ("auto", "simulated", "learned")
+ON_TABLE_TOLERANCE_M = 0.01
+
+
+def resolve_effects(name: str, scene: Scene) -> tuple[str, str]:
+    """The effect model `name` means for `scene`, and why: `auto` is the learned model
+    where the scene is like its training scenes (every object resting on the table), else
+    MuJoCo (the model never saw a stack, so it cannot foresee one falling)."""
+    if name != "auto":
+        return name, "as asked"
+    stacked = [obj.name for obj in scene.objects
+               if obj.bottom_z_m > scene.table.top_z_m + ON_TABLE_TOLERANCE_M]
+    if stacked:
+        return "simulated", f"auto: {', '.join(stacked)} rest(s) on other objects, which " \
+            "the learned push model was not trained on"
+    return "learned", "auto: every object rests on the table, as in the push model's training"
 
 
 def effect_model(name: str, model_path: Path | None = None) -> EffectModel:
-    """The effect model called `name` (one of `EFFECT_MODELS`)."""
+    """The effect model called `name` (`simulated` or `learned`)."""
     if name == "simulated":
         return SimulatedEffects()
     if name == "learned":

@@ -40,7 +40,7 @@ import numpy as np
 from perception.errors import InputError
 from perception.scene import Scene
 from perception.support_graph import SupportGraph
-from planner.effect_models import effect_model
+from planner.effect_models import SimulatedEffects, effect_model, resolve_effects
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
 from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS
 from planner.perceiving import perceive_world
@@ -118,12 +118,15 @@ class _Run:
         self.perception_rng = np.random.default_rng(perception_seed)
         self.planning_rng = np.random.default_rng(planning_seed)
         samples = options.samples_per_action or scenario.planner.samples_per_action
-        effects = effect_model(options.effects, options.model_path)
+        name, self.effects_reason = resolve_effects(options.effects, scenario.scene)
+        self.effects = effect_model(name, options.model_path)
+        # MuJoCo checks the learned model's best candidates (`RefinementConfig.check_top_k`)
+        self.checker = SimulatedEffects() if name == "learned" and options.check_top_k else None
         self.world = SimWorld(scenario, options.executor)
         reach = REACH_X_M.get(self.world.robot) if self.world.robot else None
         self.config = RefinementConfig(samples_per_action=samples,
-                                       max_replans=scenario.planner.max_replans, reach_x_m=reach)
-        self.effects = effects
+                                       max_replans=scenario.planner.max_replans, reach_x_m=reach,
+                                       check_top_k=options.check_top_k)
         self.context = self.context_for(scenario.task.goal or "(and)")
         self.initial = self.world.scene()
         self.perceptions: list[PerceptionRecord] = []
@@ -135,7 +138,7 @@ class _Run:
 
     def context_for(self, goal: str) -> RefinementContext:
         return RefinementContext.create(self.scenario.task.domain_path, goal, self.effects,
-                                        self.config, self.deadline)
+                                        self.config, self.deadline, self.checker)
 
     # --- steps --------------------------------------------------------------------------
 
@@ -442,6 +445,7 @@ class _Run:
                ) -> RunResult:
         return RunResult(
             status, reason, self.scenario, self.seed, self.options, self.context.effects.name,
+            self.effects_reason,
             self.config.samples_per_action, self.world.note, self.initial, self.world.scene(),
             tuple(self.perceptions), tuple(self.rounds), tuple(self.executions), self.replans,
             failed_at, time.monotonic() - self.t0,

@@ -59,6 +59,7 @@ import numpy as np
 from perception.errors import InputError
 from perception.scene import Scene
 from planner.candidate_judging import judge_candidate
+from planner.effect_models import EffectModel
 from planner.forbid import ForbiddenAction, action_context
 from planner.grounded_problem import GroundedProblem
 from planner.grounding import (
@@ -128,10 +129,48 @@ def evaluate_action(
             extra, extra_s = _predict_and_judge(more, start, action, rest, context, support,
                                                 hidden)
             evaluations, predict_s = evaluations + extra, predict_s + extra_s
-    ranked = tuple(sorted((i for i, e in enumerate(evaluations) if e.valid),
-                          key=lambda i: (evaluations[i].cost, i)))
+    ranked = _ranked(evaluations)
+    checked = 0
+    if context.checker is not None and context.config.check_top_k > 0 and ranked:
+        evaluations, checked, check_s = _check_best(evaluations, ranked, start, action, rest,
+                                                    context, support, hidden)
+        ranked, predict_s = _ranked(evaluations), predict_s + check_s
     return ActionAttempt(first_index + index, action, candidates[0].moved, start, evaluations,
-                         ranked, predict_s, time.perf_counter() - t0)
+                         ranked, predict_s, time.perf_counter() - t0, checked)
+
+
+def _ranked(evaluations: Sequence[CandidateEvaluation]) -> tuple[int, ...]:
+    return tuple(sorted((i for i, e in enumerate(evaluations) if e.valid),
+                        key=lambda i: (evaluations[i].cost, i)))
+
+
+def _check_best(
+    evaluations: tuple[CandidateEvaluation, ...], ranked: tuple[int, ...], start: Scene,
+    action: GroundAction, rest: tuple[GroundAction, ...], context: RefinementContext,
+    support, hidden: HiddenState,
+) -> tuple[tuple[CandidateEvaluation, ...], int, float]:
+    """The valid candidates simulated by the checker, `check_top_k` at a time and cheapest
+    first, until `check_enough` stay valid; the rest of the model's valid ones become
+    UNCHECKED. Also how many were simulated and the time [s]."""
+    config = context.config
+    out = list(evaluations)
+    k, survived, done, time_s = config.check_top_k, 0, 0, 0.0
+    for round_index in range(config.check_rounds):
+        chunk = ranked[round_index * k:(round_index + 1) * k]
+        if not chunk or survived >= config.check_enough:
+            break
+        context.check_time()
+        again, seconds = _predict_and_judge([evaluations[i].candidate for i in chunk], start,
+                                            action, rest, context, support, hidden,
+                                            context.checker)
+        for i, evaluation in zip(chunk, again, strict=True):
+            out[i] = evaluation
+        survived += sum(e.valid for e in again)
+        done, time_s = done + len(chunk), time_s + seconds
+    for i in ranked[done:]:
+        out[i] = dataclasses.replace(out[i], rejection=Rejection.UNCHECKED,
+                                     detail="valid by the effect model, not simulated")
+    return tuple(out), done, time_s
 
 
 def _miss_m(evaluation: CandidateEvaluation) -> float:
@@ -143,20 +182,21 @@ def _miss_m(evaluation: CandidateEvaluation) -> float:
 def _predict_and_judge(
     candidates: list[PushCandidate], start: Scene, action: GroundAction,
     rest: tuple[GroundAction, ...], context: RefinementContext, support,
-    hidden: HiddenState = NOTHING_HIDDEN,
+    hidden: HiddenState = NOTHING_HIDDEN, effects: EffectModel | None = None,
 ) -> tuple[tuple[CandidateEvaluation, ...], float]:
-    """Predicts the candidates' effects in one batch and judges each; also the prediction
-    time [s]."""
+    """Predicts the candidates' effects in one batch (with `effects`, default the
+    context's) and judges each; also the prediction time [s]."""
     t0 = time.perf_counter()
+    effects = effects or context.effects
     pushes = [c.push for c in candidates]
     if action.name in SECURED_ACTIONS:  # the second hand holds the secured object in place
         names = {obj.name.lower(): obj.name for obj in start.objects}
-        predicted = context.effects.predict(start, pushes, held=(names[action.args[1]],))
+        predicted = effects.predict(start, pushes, held=(names[action.args[1]],))
     else:
-        predicted = context.effects.predict(start, pushes)
+        predicted = effects.predict(start, pushes)
     predict_s = time.perf_counter() - t0
     if len(predicted) != len(candidates):
-        raise InputError(f"effect model {context.effects.name} returned {len(predicted)} "
+        raise InputError(f"effect model {effects.name} returned {len(predicted)} "
                          f"scenes for {len(candidates)} pushes")
     evaluations = tuple(
         judge_candidate(c, p, start, action, rest, context, support, hidden)

@@ -54,6 +54,8 @@ class Rejection(Enum):
     DISTURBS = "disturbs"
     EFFECTS = "effects"
     PLAN = "plan"
+    UNCHECKED = "unchecked"
+    """Valid by the learned model but not simulated: the checked better ones sufficed."""
 
 
 @dataclass(frozen=True)
@@ -75,6 +77,13 @@ class RefinementConfig:
     """Cost added when the pushed object ends in the corridor the next push-to-side sweeps
     (the next target's footprint moved straight to its region): a lookahead that keeps the
     rest of the plan's pushes free, which the symbolic check cannot see."""
+    check_top_k: int = 8
+    """With a checking model (`RefinementContext.checker`, MuJoCo behind the learned
+    model): the valid candidates are simulated this many at a time, cheapest first, and
+    only those that stay valid count; 0: the effect model's verdict alone (Algorithm 6)."""
+    check_rounds: int = 4
+    check_enough: int = 2
+    """Checking stops once this many candidates stayed valid (or after `check_rounds`)."""
     reach_x_m: tuple[float, float] | None = None
     """Where the hand may be along x (the robot's reach), at the push's start and end; None:
     anywhere."""
@@ -116,13 +125,16 @@ class RefinementContext:
     config: RefinementConfig = RefinementConfig()
     deadline_s: float | None = None
     """`time.monotonic()` after which refinement stops with TIME_LIMIT."""
+    checker: EffectModel | None = None
+    """Simulates the best candidates the effect model judged valid (`check_top_k`)."""
 
     @classmethod
     def create(cls, domain_path: Path, goal: str, effects: EffectModel,
                config: RefinementConfig = RefinementConfig(),
-               deadline_s: float | None = None) -> "RefinementContext":
+               deadline_s: float | None = None,
+               checker: EffectModel | None = None) -> "RefinementContext":
         return cls(Domain.from_file(domain_path), Path(domain_path), goal,
-                   parse_sexpr(goal), effects, config, deadline_s)
+                   parse_sexpr(goal), effects, config, deadline_s, checker)
 
     def check_time(self) -> None:
         if self.deadline_s is not None and time.monotonic() > self.deadline_s:
@@ -174,6 +186,8 @@ class ActionAttempt:
     """Indices into `evaluations` of the valid candidates, cheapest first."""
     predict_time_s: float
     time_s: float
+    checked: int = 0
+    """Candidates simulated by the context's checker (their verdicts replace the model's)."""
 
     @property
     def valid_count(self) -> int:
@@ -189,8 +203,9 @@ class ActionAttempt:
     def summary(self) -> str:
         rejected = ", ".join(f"{count} {reason}" for reason, count in
                              self.rejection_counts().items()) or "none rejected"
+        checked = f"; {self.checked} checked in simulation" if self.checked else ""
         return (f"{self.valid_count} of {len(self.evaluations)} candidates valid "
-                f"(rejected: {rejected})")
+                f"(rejected: {rejected}{checked})")
 
 
 @dataclass(frozen=True)

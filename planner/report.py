@@ -59,7 +59,8 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
         f"<p style='font-size:1.2em;color:{colour}'><b>{e(result.status.value)}</b>: "
         f"{e(result.reason)}</p>",
         f"<p>Goal <code>{e(task_text(result.scenario))}</code> · seed {result.seed} · effect "
-        f"model <b>{e(result.effects_model)}</b> · executor: {e(result.executor_note)} · "
+        f"model <b>{e(result.effects_model)}</b> ({e(result.effects_reason)}) · "
+        f"executor: {e(result.executor_note)} · "
         f"{len(result.executions)} pushes · {data['refinement_replans']} replans in "
         f"refinement, {result.replans} after execution · {result.time_s:.1f} s</p>",
         "<h2>What happened</h2><ol>",

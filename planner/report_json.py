@@ -248,6 +248,9 @@ def report_json(result: RunResult) -> dict:
         "status": result.status.value, "succeeded": result.succeeded, "reason": result.reason,
         "failed_at": result.failed_at,
         "options": {"effects": result.effects_model,
+                    "effects_reason": result.effects_reason,
+                    "check_top_k": result.options.check_top_k if result.effects_model ==
+                    "learned" else 0,
                     "samples_per_action": result.samples_per_action,
                     "executor": result.options.executor,
                     "time_limit_s": result.options.time_limit_s},

@@ -35,8 +35,12 @@ class RunStatus(Enum):
 class RunOptions:
     seed: int | None = None
     """None: the scenario's seed."""
-    effects: str = "simulated"
-    """Effect model for refinement: simulated | learned."""
+    effects: str = "auto"
+    """Effect model for refinement: auto | simulated | learned
+    (`planner.effect_models.resolve_effects`)."""
+    check_top_k: int = 8
+    """With learned effects: the best valid candidates simulated this many at a time
+    (`RefinementConfig.check_top_k`); 0: the learned model's verdict alone."""
     model_path: Path | None = None
     samples_per_action: int | None = None
     """None: the scenario's planner.samples_per_action."""
@@ -52,6 +56,8 @@ class RunOptions:
     """Next-best valid candidates tried with the robot when it cannot reach the best."""
 
     def __post_init__(self) -> None:
+        if self.check_top_k < 0:
+            raise InputError(f"--check: found {self.check_top_k}, expected an integer >= 0")
         if self.executor not in EXECUTORS:
             raise InputError(f"--executor: found {self.executor!r}, expected one of: "
                              f"{', '.join(EXECUTORS)}")
@@ -161,6 +167,8 @@ class RunResult:
     seed: int
     options: RunOptions
     effects_model: str
+    effects_reason: str
+    """Why that effect model (`resolve_effects`)."""
     samples_per_action: int
     executor_note: str
     """Which executor the run could use, and why."""

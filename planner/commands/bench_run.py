@@ -13,6 +13,7 @@ import statistics
 from pathlib import Path
 
 from perception.errors import InputError
+from planner.commands.run import add_effects_arguments
 from planner.scenario import SCENARIOS_DIR, load_scenario
 
 DEFAULT_OUT = Path("out/bench-run.jsonl")
@@ -91,7 +92,8 @@ def run_bench(args: argparse.Namespace) -> int:
             if (path.stem, seed) in done:
                 continue
             result = run_scenario(scenario, RunOptions(seed=seed, effects=args.effects,
-                                                       time_limit_s=args.time_limit))
+                                                       time_limit_s=args.time_limit,
+                                                       check_top_k=args.check))
             entry = {"scenario_file": path.stem} | _record(result)
             _append(args.out, entry)
             if not args.json:
@@ -122,7 +124,7 @@ def register_run_bench(benches) -> None:
                              "experiments/ is left out)")
     parser.add_argument("--seeds", type=int, default=10, help="seeds per scenario (default 10)")
     parser.add_argument("--first-seed", type=int, default=0)
-    parser.add_argument("--effects", choices=("simulated", "learned"), default="simulated")
+    add_effects_arguments(parser)
     parser.add_argument("--time-limit", type=float, default=600.0,
                         help="wall-clock limit per run, s")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
@@ -137,7 +139,7 @@ def run_refine_bench(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from planner.effect_models import effect_model
+    from planner.effect_models import SimulatedEffects, effect_model
     from planner.refinement import RefinementConfig, RefinementContext, evaluate_action
     from planner.symbolic import GroundAction
     from robot.settle import settle
@@ -158,12 +160,14 @@ def run_refine_bench(args: argparse.Namespace) -> int:
     scene = world.current_scene(data)
     name, *arguments = args.action.strip("() ").split()
     action = GroundAction(name, tuple(arguments))
-    config = RefinementConfig(samples_per_action=args.samples, second_round=False)
+    config = RefinementConfig(samples_per_action=args.samples, second_round=False,
+                              check_top_k=args.check)
+    checker = SimulatedEffects() if args.effects == "learned" and args.check else None
     context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
-                                       effect_model(args.effects), config)
+                                       effect_model(args.effects), config, checker=checker)
     rest = [GroundAction(n, tuple(a)) for n, *a in
             (step.strip("() ").split() for step in args.then)]
-    times, predict, valid = [], [], []
+    times, predict, valid, checked = [], [], [], []
     for repeat in range(args.repeats + 1):  # the first call warms up (weights, allocations)
         rng = np.random.default_rng(repeat)
         t0 = time.perf_counter()
@@ -172,8 +176,10 @@ def run_refine_bench(args: argparse.Namespace) -> int:
             times.append(time.perf_counter() - t0)
             predict.append(attempt.predict_time_s)
             valid.append(attempt.valid_count)
+            checked.append(attempt.checked)
     result = {"scenario": scenario.name, "action": str(action), "effects": args.effects,
-              "samples": args.samples, "repeats": args.repeats,
+              "check_top_k": args.check if checker else 0, "checked_median":
+              statistics.median(checked), "samples": args.samples, "repeats": args.repeats,
               "median_s": round(statistics.median(times), 3),
               "median_prediction_s": round(statistics.median(predict), 3),
               "valid_median": statistics.median(valid)}
@@ -196,6 +202,9 @@ def register_refine_bench(benches) -> None:
     parser.add_argument("--then", nargs="*", default=["(push-to-side large_box small_box right)"],
                         help="the rest of the plan (checked by symbolic progression)")
     parser.add_argument("--effects", choices=("simulated", "learned"), default="learned")
+    parser.add_argument("--check", type=int, default=8, metavar="K",
+                        help="with learned effects, MuJoCo checks the best valid candidates K "
+                        "at a time (as stacktamp run; 0: off)")
     parser.add_argument("--samples", type=int, default=256)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, default=None, help="torch threads")

@@ -6,11 +6,34 @@ from pathlib import Path
 
 from perception.errors import InputError, StacktampError
 from planner.commands.common import add_scenario_argument, console, load
-from planner.effect_models import EFFECT_MODELS
+from planner.effect_models import EFFECT_MODELS, resolve_effects
 from planner.scenario import task_text
 
 EXIT_SUCCESS = 0
 EXIT_FAILURE = 1
+
+
+def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
+    """--effects and --check, shared by `run` and `bench run`."""
+    parser.add_argument("--effects", choices=EFFECT_MODELS, default="auto",
+                        help="effect model for refinement: the learned push predictor "
+                        "(learned), MuJoCo physics (simulated), or auto (default): learned "
+                        "when every object rests on the table, as in its training scenes, "
+                        "else simulated")
+    parser.add_argument("--check", type=_count, default=8, metavar="K",
+                        help="with learned effects, simulate the best valid candidates K at "
+                        "a time in MuJoCo and keep only those that stay valid (default 8; 0: "
+                        "trust the learned model alone, as thesis Algorithm 6)")
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
+    return value
 
 
 def run(args: argparse.Namespace) -> int:
@@ -19,12 +42,14 @@ def run(args: argparse.Namespace) -> int:
 
     options = RunOptions(seed=args.seed, effects=args.effects, model_path=args.model,
                          samples_per_action=args.samples, executor=args.executor,
-                         time_limit_s=args.time_limit)
+                         time_limit_s=args.time_limit, check_top_k=args.check)
     scenario = load(args)
     out = console()
+    effects, why = resolve_effects(args.effects, scenario.scene)
     out.print(f"[bold]{scenario.name}[/bold]: {task_text(scenario)} "
               f"({scenario.source_path.name}, seed "
-              f"{scenario.seed if args.seed is None else args.seed}, effects {args.effects})")
+              f"{scenario.seed if args.seed is None else args.seed}, effects {effects}"
+              f"{'' if why == 'as asked' else ' (' + why + ')'})")
     try:
         result = run_scenario(scenario, options)
     except (InputError, StacktampError, KeyboardInterrupt):
@@ -88,9 +113,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="random seed (default: the scenario's seed)")
     parser.add_argument("--out", type=Path, default=None,
                         help="folder for report.json, report.html and the pictures")
-    parser.add_argument("--effects", choices=EFFECT_MODELS, default="simulated",
-                        help="effect model for refinement: MuJoCo physics (simulated, "
-                        "default) or the learned push predictor (learned)")
+    add_effects_arguments(parser)
     parser.add_argument("--model", type=Path, default=None,
                         help="weights for --effects learned (default: the shipped ones)")
     parser.add_argument("--samples", type=_samples, default=None,
