@@ -43,6 +43,12 @@ empty parameter when none is valid):
   object action k-1 moved (it is hit or in the way), action k-1 takes its next-best
   candidate that leaves that object at least `diversity_m` from where the tried ones
   did, and action k is refined again; at most `max_backtracks` times per plan.
+- **Physics behind the learned model.** With a checker (`RefinementContext.checker`,
+  MuJoCo when the effects are learned), the model's valid candidates are simulated
+  `check_top_k` at a time, cheapest first, and only those that stay valid count; when
+  none does, or the model finds none valid, MuJoCo judges all candidates. The learned
+  model's errors near other objects (it was trained on single pushes that end inside the
+  pushed object) then cost time, not the plan.
 - **Replanning.** When that fails, the failing grounded action is forbidden in the
   situation it failed in (`planner.forbid`) and the symbolic planner is asked again from
   the predicted scene before it, keeping the actions refined so far (from the start
@@ -114,27 +120,37 @@ def evaluate_action(
     n = context.config.samples_per_action
     candidates = sample_candidates(action, start, scene_names, rng, n,
                                    context.config.grounding, context.config.sampling)
-    evaluations, predict_s = _predict_and_judge(candidates, start, action, rest, context,
-                                                support, hidden)
-    if context.config.second_round and not any(e.valid for e in evaluations):
-        # near misses: the action's effect was not reached, nothing else went wrong
-        misses = sorted((e for e in evaluations if e.rejection is Rejection.EFFECTS),
-                        key=lambda e: _miss_m(e))[:context.config.second_round_seeds]
-        seeds = [(e.candidate, e.predicted.object(e.candidate.moved).pose.position_m[:2])
-                 for e in misses]
-        more = resample_around(action, start, scene_names, rng, n, seeds, len(candidates),
-                               context.config.sampling)
-        if more:
+
+    def judged(effects: EffectModel):
+        evaluations, predict_s = _predict_and_judge(candidates, start, action, rest, context,
+                                                    support, hidden, effects)
+        if context.config.second_round and not any(e.valid for e in evaluations):
+            # near misses: the action's effect was not reached, nothing else went wrong
+            misses = sorted((e for e in evaluations if e.rejection is Rejection.EFFECTS),
+                            key=lambda e: _miss_m(e))[:context.config.second_round_seeds]
+            seeds = [(e.candidate, e.predicted.object(e.candidate.moved).pose.position_m[:2])
+                     for e in misses]
+            more = resample_around(action, start, scene_names, rng, n, seeds, len(candidates),
+                                   context.config.sampling)
+            if more:
+                context.check_time()
+                extra, extra_s = _predict_and_judge(more, start, action, rest, context,
+                                                    support, hidden, effects)
+                evaluations, predict_s = evaluations + extra, predict_s + extra_s
+        return evaluations, predict_s
+
+    evaluations, predict_s = judged(context.effects)
+    ranked, checked = _ranked(evaluations), 0
+    if context.checker is not None and context.config.check_top_k > 0:
+        if ranked:
+            evaluations, checked, check_s = _check_best(evaluations, ranked, start, action,
+                                                        rest, context, support, hidden)
+            ranked, predict_s = _ranked(evaluations), predict_s + check_s
+        if not ranked:  # the model found nothing physics agrees with: physics decides
             context.check_time()
-            extra, extra_s = _predict_and_judge(more, start, action, rest, context, support,
-                                                hidden)
-            evaluations, predict_s = evaluations + extra, predict_s + extra_s
-    ranked = _ranked(evaluations)
-    checked = 0
-    if context.checker is not None and context.config.check_top_k > 0 and ranked:
-        evaluations, checked, check_s = _check_best(evaluations, ranked, start, action, rest,
-                                                    context, support, hidden)
-        ranked, predict_s = _ranked(evaluations), predict_s + check_s
+            evaluations, check_s = judged(context.checker)
+            ranked, checked, predict_s = _ranked(evaluations), len(evaluations), \
+                predict_s + check_s
     return ActionAttempt(first_index + index, action, candidates[0].moved, start, evaluations,
                          ranked, predict_s, time.perf_counter() - t0, checked)
 

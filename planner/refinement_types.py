@@ -80,7 +80,8 @@ class RefinementConfig:
     check_top_k: int = 8
     """With a checking model (`RefinementContext.checker`, MuJoCo behind the learned
     model): the valid candidates are simulated this many at a time, cheapest first, and
-    only those that stay valid count; 0: the effect model's verdict alone (Algorithm 6)."""
+    only those that stay valid count; when none does (or the model found none valid), all
+    candidates are judged by the checker. 0: the effect model's verdict alone (Algorithm 6)."""
     check_rounds: int = 4
     check_enough: int = 2
     """Checking stops once this many candidates stayed valid (or after `check_rounds`)."""

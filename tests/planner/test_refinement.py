@@ -140,6 +140,52 @@ def test_refinement_chooses_a_valid_push_with_physics():
     assert again.actions[0].chosen.candidate.index == refined.chosen.candidate.index
 
 
+class _StuckBehind(KinematicEffects):
+    """Kinematic, except that pushes towards -y (away from small_box, the cheapest) leave the
+    sponge where it is: a checker that disagrees with the model on the best candidates."""
+
+    name = "stuck"
+
+    def predict(self, scene, pushes, held=()):
+        return [scene if push.direction[1] < -0.5 else self._one(scene, push)
+                for push in pushes]
+
+
+def test_checker_verdicts_replace_the_models_on_the_best_candidates():
+    goal = "(free small_box right)"
+    plain = context(KinematicEffects(), goal, samples_per_action=32)
+    checked = dataclasses.replace(plain, checker=_StuckBehind(),
+                                  config=dataclasses.replace(plain.config, check_top_k=4))
+    from planner.refinement import evaluate_action
+
+    model_only = evaluate_action(0, [MSF], SPONGE_SCENE, plain, np.random.default_rng(0))
+    attempt = evaluate_action(0, [MSF], SPONGE_SCENE, checked, np.random.default_rng(0))
+    assert model_only.checked == 0 and model_only.valid_count > 4
+    assert 4 <= attempt.checked <= 16 and attempt.checked % 4 == 0
+    valid = [attempt.evaluations[i] for i in attempt.ranked]
+    assert valid and len(valid) <= attempt.checked
+    assert all(e.candidate.push.direction[1] >= -0.5 for e in valid)  # the checker's verdict
+    unchecked = [e for e in attempt.evaluations if e.rejection is Rejection.UNCHECKED]
+    assert len(unchecked) == model_only.valid_count - attempt.checked
+    assert "checked in simulation" in attempt.summary()
+
+
+def test_when_the_model_finds_nothing_the_checker_judges_every_candidate():
+    class NoMotion:
+        name = "no-motion"
+
+        def predict(self, scene, pushes, held=()):
+            return [scene for _ in pushes]
+
+    plain = context(NoMotion(), "(free small_box right)", samples_per_action=16)
+    checked = dataclasses.replace(plain, checker=KinematicEffects())
+    from planner.refinement import evaluate_action
+
+    assert evaluate_action(0, [MSF], SPONGE_SCENE, plain, np.random.default_rng(0)).ranked == ()
+    attempt = evaluate_action(0, [MSF], SPONGE_SCENE, checked, np.random.default_rng(0))
+    assert attempt.ranked and attempt.checked == len(attempt.evaluations) == 16
+
+
 def test_effect_models_follow_the_protocol():
     assert isinstance(SimulatedEffects(), EffectModel)
     assert isinstance(KinematicEffects(), EffectModel)
@@ -360,3 +406,14 @@ def test_a_push_ending_in_the_next_pushes_corridor_costs_more():
     assert _in_next_corridor(push, in_the_way, [PTS_RIGHT], config)
     assert not _in_next_corridor(push, aside, [PTS_RIGHT], config)
     assert not _in_next_corridor(push, in_the_way, [], config)  # nothing follows
+
+
+def test_auto_effects_are_learned_only_for_scenes_on_the_table():
+    from planner.effect_models import resolve_effects
+    from planner.scenario import SCENARIOS_DIR, load_scenario
+
+    assert resolve_effects("auto", SPONGE_SCENE)[0] == "learned"
+    cereal = load_scenario(SCENARIOS_DIR / "cereal-push-top-down.yaml").scene
+    name, why = resolve_effects("auto", cereal)
+    assert name == "simulated" and "tray" in why and "small_box" in why
+    assert resolve_effects("simulated", SPONGE_SCENE) == ("simulated", "as asked")
