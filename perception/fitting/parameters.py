@@ -65,6 +65,9 @@ class FitParameters:
     the spread of minimal-sample hypotheses that §3.2 turns into uncertainty."""
     min_size_m: float = 0.001
     """Sampled radii, heights and extents are clipped to at least this."""
+    one_face_boxes: bool = True
+    """Where no two-face box hypothesis is valid (one face seen), box hypotheses from that
+    face (`fitting.box_one_face`); False: the box type drops out there (ablation)."""
 
     def __post_init__(self) -> None:
         checks = {

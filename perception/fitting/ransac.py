@@ -16,6 +16,7 @@ import numpy as np
 from perception.errors import InputError
 from perception.fitting.base import Cloud, HypothesisSet, PrimitiveModel, weighted_mean_covariance
 from perception.fitting.box import BoxModel
+from perception.fitting.box_one_face import one_face_boxes
 from perception.fitting.cylinder import CylinderModel
 from perception.fitting.normals import pca_normals_at
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS, FitParameters
@@ -136,6 +137,9 @@ def fit_primitive(
         indices, ok = model.sample(cloud, parameters.iterations, rng, parameters)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             hypotheses = model.propose(cloud, indices, ok, parameters)
+            if (model.shape == "box" and parameters.one_face_boxes
+                    and not hypotheses.valid.any()):
+                hypotheses = one_face_boxes(cloud, parameters.iterations, rng, parameters)
         valid = hypotheses.valid
         errors = np.full(len(valid), np.inf)
         inliers = np.zeros(len(valid), dtype=np.int64)

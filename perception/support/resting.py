@@ -20,6 +20,13 @@ the camera saw free space beside the lower fit's sides in that height range. Wit
 supporter set of Algorithm 2 (support polygon analysis) misses the hidden support, so the
 floating object gets r_s = 0 and a false top-down edge from everything on it.
 
+`rest_hidden_bottoms` runs the completions of single-view fits in this order: primitive types
+the camera contradicts are dropped (`type_consistency`); the hidden horizontal sides of box
+fits with another fit on them are extended under it (`hidden_sides`: a one-sided prior on
+the fit's own extents, before the scene-level priors, so that a lower fit shrunk by the
+occlusion under an upper one is not rested through); hidden bottoms are rested; hidden tops
+are raised.
+
 The state Gaussian N(μ, Σ) is mapped by the affine map that keeps the top and sets the bottom
 (c_z' = (top + z_s) / 2, e' = top - z_s, with top = c_z + e / 2), or keeps the bottom and sets
 the top, plus a small variance of the completed face's height: the result is again a Gaussian
@@ -34,11 +41,13 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from perception.errors import InputError
 from perception.fitting import ProbabilisticObject, StateGaussian
 from perception.pose import Pose
 from perception.primitives import Primitive
 from perception.scene import Table
+from perception.support.depth_view import DepthView
+from perception.support.hidden_sides import extend_hidden_sides
+from perception.support.type_consistency import FreeSpaceTest, consistent_types
 
 
 @dataclass(frozen=True)
@@ -58,49 +67,19 @@ class RestingParameters:
     """Extend only when at most this fraction of the extension's visible surface is free."""
     bottom_std_m: float = 0.002
     """Standard deviation of the completed face's height (bottom, or a raised top)."""
+    check_types: bool = True
+    """First drop the primitive types whose mean primitive the camera contradicts
+    (`perception.support.type_consistency`); False: P(t | o) as fitted (ablation)."""
     raise_hidden_tops: bool = True
     """Extend the fit under a still-floating fit up to it (the supporter's top hidden by the
     object on it); False: bottoms only, as before (ablation)."""
+    extend_hidden_sides: bool = True
+    """Before resting, extend the hidden horizontal sides of box fits with a fit on them
+    under it, into space the camera did not see as free (`perception.support.hidden_sides`);
+    False: as fitted (ablation)."""
 
 
 RESTING = RestingParameters()
-
-
-@dataclass(frozen=True)
-class DepthView:
-    """A depth image and its pinhole camera, in the camera convention of MuJoCo (looking along
-    the camera's -z, x right, y up; principal point at the image centre)."""
-
-    depth_m: np.ndarray
-    """(H, W) depth along the optical axis; NaN where nothing was measured."""
-    focal_px: float
-    position_m: np.ndarray
-    """(3,) camera position in the world."""
-    rotation: np.ndarray
-    """(3, 3) camera-to-world rotation."""
-
-    def __post_init__(self) -> None:
-        for name, shape in (("depth_m", None), ("position_m", (3,)), ("rotation", (3, 3))):
-            array = np.array(getattr(self, name), dtype=float)
-            if (shape is not None and array.shape != shape) or (shape is None and array.ndim != 2):
-                raise InputError(f"DepthView.{name}: expected shape {shape or '(H, W)'}, got "
-                                 f"{array.shape}")
-            array.setflags(write=False)
-            object.__setattr__(self, name, array)
-
-    def observed_and_predicted(self, points_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Observed depth at each point's pixel and the point's own depth, (N,) each; NaN
-        observed depth for points outside the image or behind the camera."""
-        local = (np.asarray(points_m) - self.position_m) @ self.rotation
-        depth = -local[:, 2]
-        height, width = self.depth_m.shape
-        with np.errstate(divide="ignore", invalid="ignore"):
-            column = np.floor(width / 2 + self.focal_px * local[:, 0] / depth)
-            row = np.floor(height / 2 - self.focal_px * local[:, 1] / depth)
-        inside = (depth > 0) & (column >= 0) & (column < width) & (row >= 0) & (row < height)
-        observed = np.full(len(depth), np.nan)
-        observed[inside] = self.depth_m[row[inside].astype(int), column[inside].astype(int)]
-        return observed, depth
 
 
 def _vertical_index(gaussian: StateGaussian, parameters: RestingParameters) -> int | None:
@@ -292,16 +271,44 @@ def _raise_hidden_tops(objects: dict[str, ProbabilisticObject], table: Table, vi
     return result
 
 
+def _covering(objects: Mapping[str, ProbabilisticObject],
+              parameters: RestingParameters) -> dict[str, list[Polygon]]:
+    """Fit name → footprints of the fits on it: each fit is on the highest fit whose top is
+    below its bottom (or within `min_gap_m` above it) and whose footprint overlaps its own by
+    `min_overlap_fraction` of the smaller of the two (the lower one may be shrunk by the
+    occlusion under the upper one)."""
+    extents = _extents(objects)
+    covering: dict[str, list[Polygon]] = {}
+    for name, (bottom, _, footprint) in extents.items():
+        under = [(other_top, other) for other, (_, other_top, other_footprint) in extents.items()
+                 if other != name and other_top < bottom + parameters.min_gap_m
+                 and shapely.intersection(footprint, other_footprint).area
+                 >= parameters.min_overlap_fraction * min(footprint.area, other_footprint.area)]
+        if under:
+            covering.setdefault(max(under)[1], []).append(footprint)
+    return covering
+
+
 def rest_hidden_bottoms(
     objects: Mapping[str, ProbabilisticObject],
     table: Table,
     view: DepthView,
     parameters: RestingParameters = RESTING,
 ) -> dict[str, ProbabilisticObject]:
-    """The fits (name → ProbabilisticObject, same order) with every hidden bottom rested on
-    the surface below and, where a fit still floats, the hidden top of the fit below raised
-    to it (see the module docstring); each primitive type's Gaussian is treated on its own,
-    the type probabilities are kept."""
+    """The fits (name → ProbabilisticObject, same order) with contradicted types dropped,
+    hidden sides under other fits extended, every hidden bottom rested on the surface below
+    and, where a fit still floats, the hidden top of the fit below raised to it (see the
+    module docstring; each step can be turned off in `parameters`); each primitive type's
+    Gaussian is treated on its own."""
+    if parameters.check_types:
+        test = FreeSpaceTest(parameters.free_space_depth_m, parameters.max_free_fraction)
+        objects = {name: consistent_types(fitted, table, view, test)
+                   for name, fitted in objects.items()}
+    if parameters.extend_hidden_sides:
+        objects = extend_hidden_sides(
+            objects, _covering(objects, parameters), table, view,
+            lambda gaussian: _vertical_index(gaussian, parameters),
+            parameters.free_space_depth_m, parameters.max_free_fraction, parameters.min_gap_m)
     tops = {name: (top, footprint) for name, (_, top, footprint) in _extents(objects).items()}
     result: dict[str, ProbabilisticObject] = {}
     for name, fitted in objects.items():

@@ -141,6 +141,9 @@ def report_json(results: list[SceneResult], options: EvalOptions, source: str,
         "geometry": "perceived" if options.perceive or kit_sr else "ground-truth",
         "noise": options.noise, "resting": options.resting,
         "raise_hidden_tops": options.raise_hidden_tops,
+        "extend_hidden_sides": options.extend_hidden_sides,
+        "check_types": options.check_types,
+        "one_face_boxes": options.one_face_boxes,
         "centre_of_mass_margin_m": options.centre_of_mass_margin_m, "samples": options.samples,
         "convention": CONVENTION,
         "scenes": len(results), "objects": sum(r.objects for r in results),
@@ -167,6 +170,9 @@ def run(args: argparse.Namespace) -> int:
                           samples=args.samples, ground_truth_noise=GROUND_TRUTH_NOISE,
                           resting=not args.no_resting,
                           raise_hidden_tops=not args.no_raise_tops,
+                          extend_hidden_sides=not args.no_hidden_sides,
+                          check_types=not args.no_type_check,
+                          one_face_boxes=not args.no_one_face_boxes,
                           centre_of_mass_margin_m=None if args.spa_as_printed else
                           args.com_margin,
                           table_label=args.table_label, unit=args.unit)
@@ -252,6 +258,15 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-raise-tops", action="store_true",
                         help="ablation: rest hidden bottoms only, do not raise the hidden top "
                         "of a fit under a still-floating fit")
+    parser.add_argument("--no-hidden-sides", action="store_true",
+                        help="ablation: keep the horizontal extents of box fits as fitted, "
+                        "do not extend hidden sides into space the camera did not see as free")
+    parser.add_argument("--no-type-check", action="store_true",
+                        help="ablation: keep every fitted primitive type, also those whose "
+                        "mean primitive fills space the camera saw as free or the table")
+    parser.add_argument("--no-one-face-boxes", action="store_true",
+                        help="ablation: no box hypotheses from a single visible face where "
+                        "the two-face construction finds none (the box type drops out there)")
     parser.add_argument("--com-margin", type=_margin, default=SUPPORT.centre_of_mass_margin_m,
                         metavar="M", help="SPA: drop a top-down edge when the supported "
                         "object's centre lies this deep (metres) inside its support polygon; "

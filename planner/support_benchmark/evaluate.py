@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from perception.errors import InputError
+from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
 from perception.parameters import SUPPORT, SupportParameters
 from perception.scene import Scene, SceneObject, Table
 from perception.support import (
@@ -57,6 +58,13 @@ class EvalOptions:
     """Perception rests fits with hidden bottoms on the surface below (False: ablation)."""
     raise_hidden_tops: bool = True
     """With resting, a fit under a still-floating fit is raised to it (False: ablation)."""
+    extend_hidden_sides: bool = True
+    """With resting, hidden sides of box fits under other fits are extended (False:
+    ablation)."""
+    check_types: bool = True
+    """With resting, primitive types the camera contradicts are dropped (False: ablation)."""
+    one_face_boxes: bool = True
+    """Fitting: one-face box hypotheses where no two-face box is found (False: ablation)."""
     centre_of_mass_margin_m: float | None = SUPPORT.centre_of_mass_margin_m
     """SPA's centre-of-mass check (`SupportParameters`); None: Algorithm 2 as printed."""
     table_label: int | None = None
@@ -131,8 +139,12 @@ def evaluate_generated_scene(folder: Path, options: EvalOptions) -> SceneResult:
             warnings.simplefilter("ignore", PerceptionWarning)
             perception = perceive(world, data, np.random.default_rng(scenario.seed),
                                   options.noise or scenario.perception.noise, head_camera(world),
-                                  resting=replace(RESTING,
-                                                  raise_hidden_tops=options.raise_hidden_tops)
+                                  replace(DEFAULT_FIT_PARAMETERS,
+                                          one_face_boxes=options.one_face_boxes),
+                                  resting=replace(
+                                      RESTING, raise_hidden_tops=options.raise_hidden_tops,
+                                      extend_hidden_sides=options.extend_hidden_sides,
+                                      check_types=options.check_types)
                                   if options.resting else None)
         mean_scene = perception.mean_scene(scene)
         distributions: Mapping[str, GeometryDistribution] = dict(perception.objects)

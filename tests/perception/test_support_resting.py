@@ -79,10 +79,14 @@ def test_hidden_top_of_the_supporter_is_raised_to_the_floating_object() -> None:
     assert _extent(raised["support"]) == pytest.approx((0.85, 0.94))
     assert raised["plank"].gaussians["box"] is fits["plank"].gaussians["box"]
     # Without the raise the plank stays floating: under it the camera saw the table.
-    bottoms_only = replace(RESTING, raise_hidden_tops=False)
+    bottoms_only = replace(RESTING, raise_hidden_tops=False, extend_hidden_sides=False)
     kept = rest_hidden_bottoms(fits, TABLE, _rendered([TRUE_SUPPORT, PLANK]), bottoms_only)
     assert kept["support"].gaussians["box"] is fits["support"].gaussians["box"]
     assert kept["plank"].gaussians["box"] is fits["plank"].gaussians["box"]
+
+
+RAISE_ONLY = replace(RESTING, extend_hidden_sides=False)
+"""The raise in isolation (hidden sides: `test_support_hidden_sides.py`)."""
 
 
 def test_seen_free_space_keeps_the_fit() -> None:
@@ -91,16 +95,17 @@ def test_seen_free_space_keeps_the_fit() -> None:
             "plank": _box_fit(0.8, (0.30, 0.16), 0.94, 0.98)}
     low_support = (TRUE_SUPPORT[0], np.array([0.75, 0.05, 0.90]))  # a real gap over it
     far_plank = (np.array([0.65, -0.08, 0.94]), np.array([0.95, 0.08, 0.98]))
-    hanging = rest_hidden_bottoms(fits, TABLE, _rendered([low_support, far_plank]))
+    hanging = rest_hidden_bottoms(fits, TABLE, _rendered([low_support, far_plank]), RAISE_ONLY)
     assert hanging["support"].gaussians["box"] is fits["support"].gaussians["box"]
-    touching = rest_hidden_bottoms(fits, TABLE, _rendered([TRUE_SUPPORT, far_plank]))
+    touching = rest_hidden_bottoms(fits, TABLE, _rendered([TRUE_SUPPORT, far_plank]),
+                                   RAISE_ONLY)
     assert _extent(touching["support"]) == pytest.approx((0.85, 0.94))
 
 
 def test_a_resting_object_raises_nothing() -> None:
     fits = {"support": _box_fit(0.7, (0.10, 0.10), 0.85, 0.90),
             "plank": _box_fit(0.7, (0.30, 0.16), 0.902, 0.94)}
-    result = rest_hidden_bottoms(fits, TABLE, _view(0.3))
+    result = rest_hidden_bottoms(fits, TABLE, _view(0.3), RAISE_ONLY)
     assert result["support"].gaussians["box"] is fits["support"].gaussians["box"]
 
 

@@ -216,7 +216,14 @@ def test_eval_spa_variant_flags(tmp_path: Path, capsys: pytest.CaptureFixture) -
         report = json.loads(capsys.readouterr().out)
         assert report["centre_of_mass_margin_m"] == margin
         assert report["raise_hidden_tops"] is False
+        assert report["extend_hidden_sides"] and report["check_types"]
+        assert report["one_face_boxes"]
         assert report["parts"]["KIT-SR"]["a10n+spa"]["f1"] == 1.0
+    assert main(["eval", "support", "--kit-sr", str(tmp_path / "kit"), "--strategies", "a10n",
+                 "--no-hidden-sides", "--no-type-check", "--no-one-face-boxes", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert not (report["extend_hidden_sides"] or report["check_types"]
+                or report["one_face_boxes"])
     assert main(["eval", "support", "--kit-sr", str(tmp_path / "kit"), "--com-margin",
                  "-0.01"]) == 2
     assert "--com-margin" in capsys.readouterr().err
