@@ -40,7 +40,8 @@ empty parameter when none is valid):
   sampled around the best near misses (those that only missed the effect), each aimed
   past where its predicted push fell short (`push_sampling.resample_around`).
 - **Backtracking.** When action k has no valid candidate and the failures involve the
-  object action k-1 moved (it is hit or in the way), action k-1 takes its next-best
+  object action k-1 moved (it is hit or in the way, or action k pushes it on from where
+  action k-1 left it), action k-1 takes its next-best
   candidate that leaves that object at least `diversity_m` from where the tried ones
   did, and action k is refined again; at most `max_backtracks` times per plan.
 - **Physics behind the learned model.** With a checker (`RefinementContext.checker`,
@@ -329,6 +330,10 @@ def refine_plan(
             if previous is None or isinstance(previous, _LiftFrame):
                 return finish(RefinementStatus.REFINEMENT_FAILED, local, attempt, failure)
             involved = attempt.blamed_counts().get(previous.attempt.moved, 0)
+            if attempt.moved == previous.attempt.moved:
+                # action k pushes the object from where action k-1 left it: every failure
+                # of k may be k-1's choice
+                involved = len(attempt.evaluations)
             if not involved:
                 events.append(f"no backtracking: no rejected candidate of action {number} "
                               f"involves {previous.attempt.moved}, which action {number - 1} "
@@ -341,10 +346,12 @@ def refine_plan(
                               f"candidate that leaves {previous.attempt.moved} elsewhere")
             else:
                 backtracks += 1
-                events.append(
-                    f"backtracking: {involved} candidates of action {number} hit or were "
-                    f"blocked by {previous.attempt.moved}; action {number - 1} takes its "
-                    "next-best candidate")
+                why = (f"pushes {attempt.moved} from where action {number - 1} left it"
+                       if attempt.moved == previous.attempt.moved else
+                       f"had {involved} candidates that hit or were blocked by "
+                       f"{previous.attempt.moved}")
+                events.append(f"backtracking: action {number} {why}; action {number - 1} "
+                              "takes its next-best candidate")
                 events.append(_describe_choice(previous))
                 continue
             return finish(RefinementStatus.REFINEMENT_FAILED, local, attempt, failure)
