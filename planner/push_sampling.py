@@ -252,3 +252,38 @@ def resample_around(
                                         _push(obj, yaw, travel, lateral, config), travel,
                                         (float(goal[0]), float(goal[1]))))
     return candidates
+
+
+def resample_free_around(
+    scene: Scene,
+    moved: str,
+    rng: np.random.Generator,
+    n: int,
+    seeds: list[PushCandidate],
+    first_index: int,
+    min_travel_m: float,
+    config: SamplingConfig = SAMPLING,
+) -> list[PushCandidate]:
+    """push / push-secured: `n` candidates near `seeds` (pushes that moved something else
+    too much), each along its seed's direction with a little noise and shorter, between
+    `min_travel_m` and the seed's travel: a narrow set of safe pushes is found by looking
+    where the least harmful ones pointed."""
+    if not seeds:
+        return []
+    obj = scene.object(moved)
+    centre = obj.pose.position_m[:2]
+    candidates = []
+    for k in range(n):
+        seed = seeds[k % len(seeds)]
+        d0 = np.asarray(seed.push.direction[:2])
+        yaw = float(np.arctan2(d0[1], d0[0]) + rng.normal(0.0, config.resample_yaw_rad))
+        travel = float(rng.uniform(min_travel_m, max(min_travel_m, seed.travel_m)))
+        d = np.array([np.cos(yaw), np.sin(yaw)])
+        width = _width_m(obj, np.array([-d[1], d[0]]))
+        lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
+        goal = centre + d * travel
+        candidates.append(PushCandidate(first_index + k, moved,
+                                        _push(obj, yaw, travel, lateral, config), travel,
+                                        (float(goal[0]), float(goal[1]))))
+    return candidates
+

@@ -76,10 +76,12 @@ from planner.grounding import (
 )
 from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS, LiftChoice, refine_lift
 from planner.push_sampling import (
+    FREE_PUSH_ACTIONS,
     PushCandidate,
     UnsupportedAction,
     moved_object,
     resample_around,
+    resample_free_around,
     sample_candidates,
 )
 from planner.refinement_types import (
@@ -126,13 +128,7 @@ def evaluate_action(
         evaluations, predict_s = _predict_and_judge(candidates, start, action, rest, context,
                                                     support, hidden, effects)
         if context.config.second_round and not any(e.valid for e in evaluations):
-            # near misses: the action's effect was not reached, nothing else went wrong
-            misses = sorted((e for e in evaluations if e.rejection is Rejection.EFFECTS),
-                            key=lambda e: _miss_m(e))[:context.config.second_round_seeds]
-            seeds = [(e.candidate, e.predicted.object(e.candidate.moved).pose.position_m[:2])
-                     for e in misses]
-            more = resample_around(action, start, scene_names, rng, n, seeds, len(candidates),
-                                   context.config.sampling)
+            more = _second_round(action, start, scene_names, rng, evaluations, context)
             if more:
                 context.check_time()
                 extra, extra_s = _predict_and_judge(more, start, action, rest, context,
@@ -154,6 +150,29 @@ def evaluate_action(
                 predict_s + check_s
     return ActionAttempt(first_index + index, action, candidates[0].moved, start, evaluations,
                          ranked, predict_s, time.perf_counter() - t0, checked)
+
+
+def _second_round(action: GroundAction, start: Scene, scene_names: dict[str, str],
+                  rng: np.random.Generator, evaluations: Sequence[CandidateEvaluation],
+                  context: RefinementContext) -> list[PushCandidate]:
+    """Candidates around the first batch's best failures: for push-to-side and
+    make-side-free the near misses (the effect not reached, nothing else wrong), aimed
+    past where they fell short; for push / push-secured the least disturbing pushes,
+    shorter."""
+    config, n = context.config, context.config.samples_per_action
+    if action.name in FREE_PUSH_ACTIONS:
+        harmful = sorted((e for e in evaluations if e.rejection is Rejection.DISTURBS),
+                         key=lambda e: e.disturbance_m)[:config.second_round_seeds]
+        return resample_free_around(start, evaluations[0].candidate.moved, rng, n,
+                                    [e.candidate for e in harmful], len(evaluations),
+                                    config.pushed_min_m + config.effect_margin_m,
+                                    config.sampling)
+    misses = sorted((e for e in evaluations if e.rejection is Rejection.EFFECTS),
+                    key=lambda e: _miss_m(e))[:config.second_round_seeds]
+    seeds = [(e.candidate, e.predicted.object(e.candidate.moved).pose.position_m[:2])
+             for e in misses]
+    return resample_around(action, start, scene_names, rng, n, seeds, len(evaluations),
+                           config.sampling)
 
 
 def _ranked(evaluations: Sequence[CandidateEvaluation]) -> tuple[int, ...]:
