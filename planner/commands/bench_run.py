@@ -13,7 +13,7 @@ import statistics
 from pathlib import Path
 
 from perception.errors import InputError
-from planner.commands.run import add_effects_arguments
+from planner.commands.run import add_effects_arguments, integer_at_least
 from planner.scenario import SCENARIOS_DIR, load_scenario
 
 DEFAULT_OUT = Path("out/bench-run.jsonl")
@@ -202,7 +202,7 @@ def register_refine_bench(benches) -> None:
     parser.add_argument("--then", nargs="*", default=["(push-to-side large_box small_box right)"],
                         help="the rest of the plan (checked by symbolic progression)")
     parser.add_argument("--effects", choices=("simulated", "learned"), default="learned")
-    parser.add_argument("--check", type=int, default=8, metavar="K",
+    parser.add_argument("--check", type=integer_at_least(0), default=8, metavar="K",
                         help="with learned effects, MuJoCo checks the best valid candidates K "
                         "at a time (as stacktamp run; 0: off)")
     parser.add_argument("--samples", type=int, default=256)

@@ -26,14 +26,22 @@ def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
                         "trust the learned model alone, as thesis Algorithm 6)")
 
 
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
-    return value
+def integer_at_least(minimum: int):
+    """An argparse type: an integer >= `minimum`."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, found "
+                                             f"{text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, found {value}")
+        return value
+    return parse
+
+
+_count = integer_at_least(0)
+_samples = integer_at_least(1)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -79,16 +87,6 @@ def _summary(result) -> list[str]:
     lines.append(f"[{colour}]{result.status.value}[/{colour}]: {result.reason} "
                  f"({result.time_s:.1f} s, {result.replans} replans after execution)")
     return lines
-
-
-def _samples(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, found {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, found {value}")
-    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
