@@ -160,9 +160,12 @@ def decisions(result: RunResult) -> list[str]:
     """The run told in plain language, one sentence per decision."""
     lines = []
     scenario = result.scenario
+    checked = (f", its best candidates checked in MuJoCo {result.options.check_top_k} at a "
+               "time" if result.effects_model == "learned" and result.options.check_top_k
+               else "")
     lines.append(f"Task: {task_text(scenario)} in scenario {scenario.name!r} (seed {result.seed}); "
-                 f"effects predicted by the {result.effects_model} model; pushes executed by "
-                 f"{result.executor_note}.")
+                 f"effects predicted by the {result.effects_model} model{checked} "
+                 f"({result.effects_reason}); pushes executed by {result.executor_note}.")
     for record in result.perceptions[:1]:
         how = ("the true geometry" if record.mode == "ground_truth" else
                f"the depth camera ({scenario.perception.noise} noise) and primitive fitting")
