@@ -1,0 +1,166 @@
+"""One action's candidates: sampled, their effects predicted in one batch, judged, the
+best checked by a second model, and a second round around the best failures
+(`planner.refinement` uses it for every push of a plan; its docstring says when a
+candidate is valid)."""
+
+import dataclasses
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from perception.errors import InputError
+from perception.scene import Scene
+from planner.candidate_judging import judge_candidate
+from planner.effect_models import EffectModel
+from planner.grounding import NOTHING_HIDDEN, HiddenState
+from planner.lift_refinement import SECURED_ACTIONS
+from planner.push_sampling import (
+    FREE_PUSH_ACTIONS,
+    PushCandidate,
+    resample_around,
+    resample_free_around,
+    sample_candidates,
+)
+from planner.refinement_types import (
+    ActionAttempt,
+    CandidateEvaluation,
+    RefinementContext,
+    Rejection,
+)
+from planner.symbolic import GroundAction
+
+__all__ = ["evaluate_action"]
+
+
+def evaluate_action(
+    index: int, plan: Sequence[GroundAction], start: Scene, context: RefinementContext,
+    rng: np.random.Generator, support=None, first_index: int = 0,
+    hidden: HiddenState = NOTHING_HIDDEN,
+) -> ActionAttempt:
+    """Samples, predicts in one batch and judges the candidates of `plan[index]` (whose
+    position in the whole plan is `first_index + index`)."""
+    context.check_time()
+    t0 = time.perf_counter()
+    action = plan[index]
+    rest = tuple(plan[index + 1:])
+    scene_names = {obj.name.lower(): obj.name for obj in start.objects}
+    n = context.config.samples_per_action
+    candidates = sample_candidates(action, start, scene_names, rng, n,
+                                   context.config.grounding, context.config.sampling)
+
+    def judged(effects: EffectModel):
+        evaluations, predict_s = _predict_and_judge(candidates, start, action, rest, context,
+                                                    support, hidden, effects)
+        if context.config.second_round and not any(e.valid for e in evaluations):
+            more = _second_round(action, start, scene_names, rng, evaluations, context)
+            if more:
+                context.check_time()
+                extra, extra_s = _predict_and_judge(more, start, action, rest, context,
+                                                    support, hidden, effects)
+                evaluations, predict_s = evaluations + extra, predict_s + extra_s
+        return evaluations, predict_s
+
+    evaluations, predict_s = judged(context.effects)
+    ranked, checked = _ranked(evaluations), 0
+    if context.checker is not None and context.config.check_top_k > 0:
+        if ranked:
+            evaluations, checked, check_s = _check_best(evaluations, ranked, start, action,
+                                                        rest, context, support, hidden)
+            ranked, predict_s = _ranked(evaluations), predict_s + check_s
+        if not ranked:  # the model found nothing physics agrees with: physics decides
+            context.check_time()
+            evaluations, check_s = judged(context.checker)
+            ranked, checked, predict_s = _ranked(evaluations), len(evaluations), \
+                predict_s + check_s
+    return ActionAttempt(first_index + index, action, candidates[0].moved, start, evaluations,
+                         ranked, predict_s, time.perf_counter() - t0, checked)
+
+
+def _second_round(action: GroundAction, start: Scene, scene_names: dict[str, str],
+                  rng: np.random.Generator, evaluations: Sequence[CandidateEvaluation],
+                  context: RefinementContext) -> list[PushCandidate]:
+    """Candidates around the first batch's best failures: for push-to-side and
+    make-side-free the near misses (the effect not reached, nothing else wrong), aimed
+    past where they fell short; for push / push-secured the least disturbing pushes,
+    shorter."""
+    config, n = context.config, context.config.samples_per_action
+    if action.name in FREE_PUSH_ACTIONS:
+        harmful = sorted((e for e in evaluations if e.rejection is Rejection.DISTURBS),
+                         key=lambda e: e.disturbance_m)[:config.second_round_seeds]
+        return resample_free_around(start, evaluations[0].candidate.moved, rng, n,
+                                    [e.candidate for e in harmful], len(evaluations),
+                                    config.pushed_min_m + config.effect_margin_m,
+                                    config.sampling)
+    misses = sorted((e for e in evaluations if e.rejection is Rejection.EFFECTS),
+                    key=lambda e: _miss_m(e))[:config.second_round_seeds]
+    seeds = [(e.candidate, e.predicted.object(e.candidate.moved).pose.position_m[:2])
+             for e in misses]
+    return resample_around(action, start, scene_names, rng, n, seeds, len(evaluations),
+                           config.sampling)
+
+
+def _ranked(evaluations: Sequence[CandidateEvaluation]) -> tuple[int, ...]:
+    return tuple(sorted((i for i, e in enumerate(evaluations) if e.valid),
+                        key=lambda i: (evaluations[i].cost, i)))
+
+
+def _check_best(
+    evaluations: tuple[CandidateEvaluation, ...], ranked: tuple[int, ...], start: Scene,
+    action: GroundAction, rest: tuple[GroundAction, ...], context: RefinementContext,
+    support, hidden: HiddenState,
+) -> tuple[tuple[CandidateEvaluation, ...], int, float]:
+    """The valid candidates simulated by the checker, `check_top_k` at a time and cheapest
+    first, until `check_enough` stay valid; the rest of the model's valid ones become
+    UNCHECKED. Also how many were simulated and the time [s]."""
+    config = context.config
+    out = list(evaluations)
+    k, survived, done, time_s = config.check_top_k, 0, 0, 0.0
+    for round_index in range(config.check_rounds):
+        chunk = ranked[round_index * k:(round_index + 1) * k]
+        if not chunk or survived >= config.check_enough:
+            break
+        context.check_time()
+        again, seconds = _predict_and_judge([evaluations[i].candidate for i in chunk], start,
+                                            action, rest, context, support, hidden,
+                                            context.checker)
+        for i, evaluation in zip(chunk, again, strict=True):
+            out[i] = evaluation
+        survived += sum(e.valid for e in again)
+        done, time_s = done + len(chunk), time_s + seconds
+    for i in ranked[done:]:
+        out[i] = dataclasses.replace(out[i], rejection=Rejection.UNCHECKED,
+                                     detail="valid by the effect model, not simulated")
+    return tuple(out), done, time_s
+
+
+def _miss_m(evaluation: CandidateEvaluation) -> float:
+    """How far the pushed object ended from where the candidate aimed it."""
+    where = evaluation.predicted.object(evaluation.candidate.moved).pose.position_m[:2]
+    return float(np.linalg.norm(where - np.asarray(evaluation.candidate.goal_xy_m)))
+
+
+def _predict_and_judge(
+    candidates: list[PushCandidate], start: Scene, action: GroundAction,
+    rest: tuple[GroundAction, ...], context: RefinementContext, support,
+    hidden: HiddenState = NOTHING_HIDDEN, effects: EffectModel | None = None,
+) -> tuple[tuple[CandidateEvaluation, ...], float]:
+    """Predicts the candidates' effects in one batch (with `effects`, default the
+    context's) and judges each; also the prediction time [s]."""
+    t0 = time.perf_counter()
+    effects = effects or context.effects
+    pushes = [c.push for c in candidates]
+    if action.name in SECURED_ACTIONS:  # the second hand holds the secured object in place
+        names = {obj.name.lower(): obj.name for obj in start.objects}
+        predicted = effects.predict(start, pushes, held=(names[action.args[1]],))
+    else:
+        predicted = effects.predict(start, pushes)
+    predict_s = time.perf_counter() - t0
+    if len(predicted) != len(candidates):
+        raise InputError(f"effect model {effects.name} returned {len(predicted)} "
+                         f"scenes for {len(candidates)} pushes")
+    evaluations = tuple(
+        judge_candidate(c, p, start, action, rest, context, support, hidden)
+        for c, p in zip(candidates, predicted, strict=True)
+    )
+    return evaluations, predict_s
