@@ -278,7 +278,7 @@ class _Run:
         ranked = [attempt.evaluations[i] for i in attempt.ranked]
         start = ranked.index(refined.chosen)
         misses = []
-        for evaluation in ranked[start:start + 1 + self.options.robot_alternatives]:
+        for evaluation in ranked[start:start + 1 + self.options.secured_alternatives]:
             outcome = world.push_secured(evaluation.candidate, perceived, secured, support)
             if outcome.detection is None:  # nothing moved: try the next candidate
                 misses.append(f"#{evaluation.candidate.index}: {outcome.reason}")

@@ -54,6 +54,9 @@ class RunOptions:
     follow_tolerance_rad: float = 0.17
     robot_alternatives: int = 3
     """Next-best valid candidates tried with the robot when it cannot reach the best."""
+    secured_alternatives: int = 12
+    """The same for secured pushes, where trying costs only planning (nothing has moved
+    when the arms find no push or secure pose, or the move to the push would hit the pile)."""
 
     def __post_init__(self) -> None:
         if self.check_top_k < 0:

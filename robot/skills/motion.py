@@ -319,6 +319,15 @@ class WorldClearance:
                    for name in self.handles.joint_names}
         return not self.contacts(data, posture, margin_m)
 
+    def joint_move_clear(self, data: mujoco.MjData, names: Sequence[str], q_from: np.ndarray,
+                         q_to: np.ndarray, steps: int, margin_m: float = 0.0) -> bool:
+        """Whether a straight move of the joints `names` from `q_from` to `q_to` (`steps`
+        configurations along it, and its end) keeps the robot `margin_m` off the world."""
+        q_from, q_to = np.asarray(q_from, float), np.asarray(q_to, float)
+        return not any(self.contacts(data, dict(zip(names, q_from + (q_to - q_from) * t,
+                                                   strict=True)), margin_m)
+                       for t in np.linspace(0.0, 1.0, steps + 2)[1:])
+
     def move_clear(self, data: mujoco.MjData, solver: IkSolver, posture: dict[str, float],
                    q_to: np.ndarray, steps: int) -> bool:
         """Whether a straight joint-space move from `posture` to the solver's full q `q_to`

@@ -26,7 +26,7 @@ from robot.skills.bimanual import (
     SecuringHandWatch,
     choose_hands,
 )
-from robot.skills.motion import MOTION, hold, hold_on_target
+from robot.skills.motion import MOTION, WorldClearance, hold, hold_on_target
 from robot.skills.push import PUSH, PushOptions, execute_push_plan, plan_push
 from robot.skills.secure import SECURE, SecureOptions, execute_secure_plan, plan_secure
 from robot.world import World
@@ -43,6 +43,10 @@ class SecuredPushOptions:
     """Secure pose held (its sag corrected) before the push and the recording."""
     record_after_s: float = 1.0
     """Recording continues this long after the push."""
+    move_check_steps: int = 100
+    """Configurations checked along the arm's joint-space move to the push start (the hand
+    sweeps tens of cm; a coarse check missed a 6 cm box)."""
+    move_margin_m: float = 0.005
 
 
 SECURED_PUSH = SecuredPushOptions()
@@ -51,6 +55,17 @@ SECURED_PUSH = SecuredPushOptions()
 def _hand_orders(target_position_m: np.ndarray) -> list[tuple[Side, Side]]:
     first = choose_hands(target_position_m)
     return [first, (first[1], first[0])]
+
+
+def _move_clear(world: World, data: mujoco.MjData, handles: RobotHandles, push,
+                options: SecuredPushOptions) -> bool:
+    """The joint-space move from the arm's posture to the push's first waypoint keeps the
+    arm `options.move_margin_m` off the world."""
+    index = {n: i for i, n in enumerate(handles.joint_names)}
+    q_now = handles.q(data)[[index[n] for n in push.joint_names]]
+    return WorldClearance(world, handles).joint_move_clear(
+        data, push.joint_names, q_now, push.joint_waypoints[0], options.move_check_steps,
+        options.move_margin_m)
 
 
 def execute_secured_push(
@@ -74,6 +89,11 @@ def execute_secured_push(
                          handles.posture(data), options.push, arms=(action_hand,))
         if push is None:
             misses.append(f"the {action_hand} arm reaches no push trajectory")
+            continue
+        if not _move_clear(world, data, handles, push, options):
+            # no dry run precedes a secured push: a move that sweeps the arm through the
+            # pile flings objects off the table
+            misses.append(f"the {action_hand} arm's move to the push start would hit the pile")
             continue
         secure, _status, why = plan_secure(robot, world, data, securing_hand, secured,
                                            options.secure, with_torso=False)

@@ -99,3 +99,39 @@ def test_direction_must_be_horizontal() -> None:
     obj = box("cube", (0.08, 0.08, 0.08), 0.6, 0.0, TABLE_TOP_Z_M)
     with pytest.raises(ValueError):
         push_for_displacement(obj, (0.0, 0.0, 1.0), 0.1)
+
+
+def test_joint_move_clearance_sees_a_box_in_the_arm_s_way() -> None:
+    """The move from the start posture to a push start behind the cube passes clear; the
+    same move with a second box placed on the hand's way does not (sampled finely)."""
+    from robot.skills.motion import WorldClearance
+
+    world, data = _cube_world()
+    handles = RobotHandles.from_model(world.model, "armar6")
+    cube = world.current_scene(data).object("cube")
+    d = np.array([0.0, -1.0, 0.0])
+    plan = plan_push("armar6", world, cube, d, push_for_displacement(cube, d, 0.05),
+                     handles.posture(data))
+    assert plan is not None
+    index = {n: i for i, n in enumerate(handles.joint_names)}
+    q_now = handles.q(data)[[index[n] for n in plan.joint_names]]
+    clearance = WorldClearance(world, handles)
+    assert clearance.joint_move_clear(data, plan.joint_names, q_now, plan.joint_waypoints[0], 50)
+    # the hand's position half-way along the move, with a box put there
+    halfway = q_now + 0.5 * (plan.joint_waypoints[0] - q_now)
+    scratch = type(data)(world.model)
+    scratch.qpos[:] = data.qpos
+    for name, value in zip(plan.joint_names, halfway, strict=True):
+        scratch.qpos[world.model.joint(name).qposadr[0]] = value
+    import mujoco
+
+    mujoco.mj_kinematics(world.model, scratch)
+    tcp = scratch.site(f"tcp_{plan.arm}").xpos.copy()
+    address = world.model.joint(world.model.body("cube").jntadr[0]).qposadr[0]
+    blocked = data.qpos.copy()
+    blocked[address:address + 3] = tcp
+    moved = type(data)(world.model)
+    moved.qpos[:] = blocked
+    mujoco.mj_kinematics(world.model, moved)
+    assert not clearance.joint_move_clear(moved, plan.joint_names, q_now,
+                                          plan.joint_waypoints[0], 50)
