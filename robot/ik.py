@@ -251,11 +251,14 @@ def home_posture(robot: RobotName) -> dict[str, float]:
     return dict(PROFILES[robot].home)
 
 
-def arm_solver(robot: RobotName, side: Side, **kwargs) -> IkSolver:
-    """Single-arm solver: the arm's joints move, the rest stays at the posture."""
+def arm_solver(robot: RobotName, side: Side, with_torso: bool = False, **kwargs) -> IkSolver:
+    """Single-arm solver: the arm's joints move (and the torso's, `with_torso`), the rest
+    stays at the posture."""
     if side not in SIDES:
         raise ValueError(f"side must be one of {list(SIDES)}, got {side!r}")
-    return IkSolver(robot, (side,), load_robot_data(robot).arm_joints(side), **kwargs)
+    data = load_robot_data(robot)
+    torso = data.chains["torso"] if with_torso else ()
+    return IkSolver(robot, (side,), (*torso, *data.arm_joints(side)), **kwargs)
 
 
 def bimanual_solver(robot: RobotName, **kwargs) -> IkSolver:

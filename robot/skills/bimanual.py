@@ -36,8 +36,8 @@ from robot.fall_detection import (
     detect_fall,
     wrist_force_along_gravity_n,
 )
-from robot.ik import IkOptions, IkSolver, bimanual_solver
-from robot.models.robot_data import RobotName, Side, load_robot_data
+from robot.ik import IkOptions, arm_solver, bimanual_solver
+from robot.models.robot_data import RobotName, Side
 from robot.scene_world import RobotHandles, ik_spec
 from robot.skills.grasp import (
     GRASP,
@@ -298,8 +298,8 @@ def _reachable(robot: RobotName, spec, posture, ik_options: IkOptions, side: Sid
                candidates: list, limit: int) -> list:
     """The first `limit` candidates whose poses the `side` arm and the torso reach (a cheap
     filter before the bimanual search); `candidates` are (candidate, [4x4 poses])."""
-    joints = (*load_robot_data(robot).chains["torso"], *load_robot_data(robot).arm_joints(side))
-    solver = IkSolver(robot, (side,), joints, posture=posture, spec=spec, options=ik_options)
+    solver = arm_solver(robot, side, with_torso=True, posture=posture, spec=spec,
+                        options=ik_options)
     kept = []
     for candidate, poses in candidates:
         if all(solver.solve({side: p}).success for p in poses):

@@ -34,7 +34,7 @@ import numpy as np
 from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Sphere
 from perception.scene import TABLE, SceneObject
-from robot.ik import IkOptions, IkSolver, arm_solver
+from robot.ik import IkOptions, arm_solver
 from robot.models.hands import HAND_GEOMETRY
 from robot.models.robot_data import SIDES, RobotName, Side, load_robot_data
 from robot.scene_world import (
@@ -316,8 +316,8 @@ def plan_candidates(
     for candidate in candidates:
         side = candidate.arm
         if side not in solvers:
-            solvers[side] = _grasp_solver(robot, side, with_torso, spec=spec, posture=posture,
-                                          options=ik_options)
+            solvers[side] = arm_solver(robot, side, with_torso, spec=spec, posture=posture,
+                                       options=ik_options)
         solver = solvers[side]
         path, grasp_index = grasp_path(candidate, options)
         targets = [{side: pose(p, candidate.rotation)} for p in path]
@@ -331,14 +331,6 @@ def plan_candidates(
         adr = np.array([solver.full_model.joint(j).qposadr[0] for j in joints])
         best = GraspPlan(candidate, joints, found[0][:, adr], path, grasp_index, found[1])
     return best
-
-
-def _grasp_solver(robot: RobotName, side: Side, with_torso: bool, **kwargs) -> IkSolver:
-    """The `side` arm's solver, with the torso's joints too when `with_torso`."""
-    if not with_torso:
-        return arm_solver(robot, side, **kwargs)
-    data = load_robot_data(robot)
-    return IkSolver(robot, (side,), (*data.chains["torso"], *data.arm_joints(side)), **kwargs)
 
 
 def grasp_candidates(

@@ -33,9 +33,9 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import unary_union
 
 from perception.scene import Scene, SceneObject
-from robot.ik import IkOptions, IkSolver
+from robot.ik import IkOptions, arm_solver
 from robot.models.mjcf_builder import PROFILES
-from robot.models.robot_data import RobotName, Side, load_robot_data
+from robot.models.robot_data import RobotName, Side
 from robot.scene_world import (
     RobotHandles,
     finger_points_m,
@@ -348,13 +348,10 @@ def plan_secure(
     candidates = secure_pose_candidates(robot, side, scene, name, options)
     if not candidates:
         return None, SecureStatus.NO_POSE, f"no {side} hand pose fits under {name}'s overhang"
-    robot_data = load_robot_data(robot)
-    joints = (*robot_data.chains["torso"], *robot_data.arm_joints(side)) if with_torso \
-        else robot_data.arm_joints(side)
-    solver = IkSolver(robot, (side,), joints, posture=handles.posture(data),
-                      spec=ik_spec(scene, robot),
-                      options=IkOptions(max_attempts=options.ik_attempts,
-                                        limit_margin_rad=options.ik_limit_margin_rad))
+    solver = arm_solver(robot, side, with_torso, posture=handles.posture(data),
+                        spec=ik_spec(scene, robot),
+                        options=IkOptions(max_attempts=options.ik_attempts,
+                                          limit_margin_rad=options.ik_limit_margin_rad))
     arm = solver.active
     adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
     rng = np.random.default_rng(0)
