@@ -332,9 +332,14 @@ class WorldClearance:
                    q_to: np.ndarray, steps: int) -> bool:
         """Whether a straight joint-space move from `posture` to the solver's full q `q_to`
         (`steps` configurations along it, and its end) keeps the robot off the world."""
-        q_from = full_q(solver, posture)
-        return all(self.clear(data, solver, q_from + (q_to - q_from) * t)
-                   for t in np.linspace(0.0, 1.0, steps + 2)[1:])
+        names = self.handles.joint_names
+        model = solver.full_model
+
+        def robot_q(q_full: np.ndarray) -> np.ndarray:
+            return np.array([q_full[model.joint(name).qposadr[0]] for name in names])
+
+        return self.joint_move_clear(data, names, robot_q(full_q(solver, posture)),
+                                     robot_q(q_to), steps)
 
 
 def full_q(solver: IkSolver, posture: dict[str, float]) -> np.ndarray:
