@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 
 from perception.errors import InputError
 from perception.pose import Pose
-from perception.primitives import Box, Cylinder, Sphere
+from perception.primitives import Primitive
 from perception.scene import Scene
 from prediction.graphs import (
     action_frames,
@@ -46,16 +46,10 @@ DEFAULT_WEIGHTS = Path(__file__).parent / "weights" / "push_gnn.pt"
 
 def bounding_size_m(obj) -> np.ndarray:
     """Extents of an object's bounding box in its own frame, shape (3,)."""
-    primitive = obj.primitive
-    if isinstance(primitive, Box):
-        return np.asarray(primitive.size_m, dtype=float)
-    if isinstance(primitive, Cylinder):
-        d = 2 * primitive.radius_m
-        return np.array([d, d, primitive.height_m])
-    if isinstance(primitive, Sphere):
-        return np.full(3, 2 * primitive.radius_m)
-    raise InputError(f"object {obj.name!r}: unknown shape {type(primitive).__name__}; "
-                     "the push predictor handles box, cylinder, sphere")
+    if not isinstance(obj.primitive, Primitive):
+        raise InputError(f"object {obj.name!r}: unknown shape {type(obj.primitive).__name__}; "
+                         "the push predictor handles box, cylinder, sphere")
+    return np.asarray(obj.primitive.bounding_size_m, dtype=float)
 
 
 def validate_pushes(pushes: Sequence[tuple[ArrayLike, ArrayLike]]) -> tuple[np.ndarray,

@@ -24,6 +24,11 @@ class Primitive(abc.ABC):
     def bounding_radius_m(self) -> float:
         """Radius of the smallest origin-centred sphere holding the shape."""
 
+    @property
+    @abc.abstractmethod
+    def bounding_size_m(self) -> tuple[float, float, float]:
+        """Full extents of the shape's bounding box along its local x, y, z."""
+
     @abc.abstractmethod
     def half_height_m(self, rotation: np.ndarray) -> float:
         """Distance from the centre down to the lowest point when rotated by `rotation`."""

@@ -23,6 +23,10 @@ class Box(Primitive):
     def bounding_radius_m(self) -> float:
         return float(np.linalg.norm(self.size_m) / 2.0)
 
+    @property
+    def bounding_size_m(self) -> tuple[float, float, float]:
+        return tuple(float(s) for s in self.size_m)
+
     def half_height_m(self, rotation: np.ndarray) -> float:
         return float(np.abs(rotation[2]) @ np.asarray(self.size_m) / 2.0)
 

@@ -23,6 +23,10 @@ class Cylinder(Primitive):
     def bounding_radius_m(self) -> float:
         return float(np.hypot(self.radius_m, self.height_m / 2.0))
 
+    @property
+    def bounding_size_m(self) -> tuple[float, float, float]:
+        return (2.0 * self.radius_m, 2.0 * self.radius_m, float(self.height_m))
+
     def half_height_m(self, rotation: np.ndarray) -> float:
         axis_z = abs(float(rotation[2, 2]))
         return self.height_m / 2.0 * axis_z + self.radius_m * np.sqrt(max(0.0, 1.0 - axis_z**2))

@@ -20,6 +20,10 @@ class Sphere(Primitive):
     def bounding_radius_m(self) -> float:
         return self.radius_m
 
+    @property
+    def bounding_size_m(self) -> tuple[float, float, float]:
+        return (2.0 * self.radius_m,) * 3
+
     def half_height_m(self, rotation: np.ndarray) -> float:
         return self.radius_m
 

@@ -18,7 +18,7 @@ import shapely
 
 from perception.fitting import ProbabilisticObject
 from perception.pose import Pose
-from perception.primitives import Box, Cylinder, Primitive, Sphere
+from perception.primitives import Cylinder, Primitive, Sphere
 from perception.scene import Table
 from perception.support.depth_view import DepthView
 
@@ -37,14 +37,7 @@ class FreeSpaceTest:
 def interior_points_m(primitive: Primitive, pose: Pose) -> np.ndarray:
     """World points (N, 3) of a grid inside the posed primitive, 5 % of its extent or more
     away from its surface."""
-    if isinstance(primitive, Box):
-        extent = np.asarray(primitive.size_m, dtype=float)
-    elif isinstance(primitive, Cylinder):
-        extent = np.array([2 * primitive.radius_m, 2 * primitive.radius_m, primitive.height_m])
-    elif isinstance(primitive, Sphere):
-        extent = np.full(3, 2 * primitive.radius_m)
-    else:
-        return np.zeros((0, 3))
+    extent = np.asarray(primitive.bounding_size_m, dtype=float)
     local = np.stack(np.meshgrid(GRID, GRID, GRID, indexing="ij"), axis=-1).reshape(-1, 3)
     if isinstance(primitive, Cylinder):
         local = local[np.hypot(local[:, 0], local[:, 1]) <= 0.45]
