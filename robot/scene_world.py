@@ -29,7 +29,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -125,6 +125,11 @@ class RobotHandles:
     def q(self, data: mujoco.MjData) -> np.ndarray:
         """Robot joint positions, ordered as `joint_names`, shape (J,)."""
         return data.qpos[self.qpos_addresses].copy()
+
+    def q_of(self, data: mujoco.MjData, names: Sequence[str]) -> np.ndarray:
+        """Positions of the robot joints `names`, in that order, shape (len(names),)."""
+        index = {name: i for i, name in enumerate(self.joint_names)}
+        return self.q(data)[[index[name] for name in names]]
 
     def posture(self, data: mujoco.MjData) -> dict[str, float]:
         return dict(zip(self.joint_names, self.q(data).tolist(), strict=True))

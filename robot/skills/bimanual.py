@@ -339,8 +339,7 @@ def execute_bimanual_plan(
     handles = RobotHandles.from_model(model, robot)
     set_gripper(data, handles, plan.action_hand, 0.0)
     set_gripper(data, handles, plan.securing_hand, options.grasp.gripper_closed_m)
-    index = {n: i for i, n in enumerate(handles.joint_names)}
-    q_now = handles.q(data)[[index[n] for n in plan.body_joint_names]]
+    q_now = handles.q_of(data, plan.body_joint_names)
     track(world, data, handles, plan.body_joint_names, q_now, plan.body_waypoints[0],
           options.move_time_s, motion)  # MoveBody
     follow(world, data, handles, plan.body_joint_names, plan.body_waypoints,

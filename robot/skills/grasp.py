@@ -443,8 +443,7 @@ def execute_grasp_plan(
     side, kind = plan.candidate.arm, plan.candidate.kind
     z0 = float(world.object_poses(data)[object_name].position_m[2])
     set_gripper(data, handles, side, 0.0)
-    index = {n: i for i, n in enumerate(handles.joint_names)}
-    q_now = handles.q(data)[[index[n] for n in plan.joint_names]]
+    q_now = handles.q_of(data, plan.joint_names)
     track(world, data, handles, plan.joint_names, q_now, plan.joint_waypoints[0],
           options.move_time_s, motion, on_step)
     g = plan.grasp_index

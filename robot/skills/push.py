@@ -333,8 +333,7 @@ def execute_push_plan(
                            "no arm and hand yaw reach every waypoint")
     motion = motion_options(options)
     set_gripper(data, handles, plan.arm, options.gripper_closed_m)
-    index = {n: i for i, n in enumerate(handles.joint_names)}
-    q_home = handles.q(data)[[index[n] for n in plan.joint_names]]
+    q_home = handles.q_of(data, plan.joint_names)
     track(world, data, handles, plan.joint_names, q_home, plan.joint_waypoints[0],
           options.move_time_s, motion, on_step)
     e = plan.end_index

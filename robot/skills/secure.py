@@ -380,8 +380,7 @@ def execute_secure_plan(
     hold the pose."""
     handles = RobotHandles.from_model(world.model, robot)
     set_gripper(data, handles, plan.pose.arm, options.gripper_closed_m)
-    index = {n: i for i, n in enumerate(handles.joint_names)}
-    q_now = handles.q(data)[[index[n] for n in plan.joint_names]]
+    q_now = handles.q_of(data, plan.joint_names)
     track(world, data, handles, plan.joint_names, q_now, plan.joint_waypoints[0],
           options.move_time_s, options.motion, on_step)
     follow(world, data, handles, plan.joint_names, plan.joint_waypoints, plan.waypoints_m,

@@ -61,8 +61,7 @@ def _move_clear(world: World, data: mujoco.MjData, handles: RobotHandles, push,
                 options: SecuredPushOptions) -> bool:
     """The joint-space move from the arm's posture to the push's first waypoint keeps the
     arm `options.move_margin_m` off the world."""
-    index = {n: i for i, n in enumerate(handles.joint_names)}
-    q_now = handles.q(data)[[index[n] for n in push.joint_names]]
+    q_now = handles.q_of(data, push.joint_names)
     return WorldClearance(world, handles).joint_move_clear(
         data, push.joint_names, q_now, push.joint_waypoints[0], options.move_check_steps,
         options.move_margin_m)

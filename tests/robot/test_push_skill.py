@@ -113,8 +113,7 @@ def test_joint_move_clearance_sees_a_box_in_the_arm_s_way() -> None:
     plan = plan_push("armar6", world, cube, d, push_for_displacement(cube, d, 0.05),
                      handles.posture(data))
     assert plan is not None
-    index = {n: i for i, n in enumerate(handles.joint_names)}
-    q_now = handles.q(data)[[index[n] for n in plan.joint_names]]
+    q_now = handles.q_of(data, plan.joint_names)
     clearance = WorldClearance(world, handles)
     assert clearance.joint_move_clear(data, plan.joint_names, q_now, plan.joint_waypoints[0], 50)
     # the hand's position half-way along the move, with a box put there
