@@ -8,8 +8,14 @@ import numpy as np
 
 from perception.errors import InputError, StacktampError
 from perception.parameters import SUPPORT
+from perception.pose import Pose, quat_from_yaw
 from perception.scene import Scene
-from perception.support import ExtractionStrategy, GaussianGeometry, probabilistic_support
+from perception.support import (
+    SINGLE_VIEW_NOISE,
+    ExtractionStrategy,
+    GaussianGeometry,
+    probabilistic_support,
+)
 from planner.run_records import GROUND_TRUTH_MODE, PerceptionRecord, RunStatus, RunStopped
 from planner.scenario import Scenario
 from planner.sim_world import SimWorld
@@ -38,8 +44,6 @@ def _implausible(scene: Scene, previous: Scene | None) -> list[str]:
 def _moved_to(previous, seen):
     """`previous` (a trusted earlier fit) at the horizontal position and yaw of `seen` (an
     implausible fit of the same object now)."""
-    from perception.pose import Pose, quat_from_yaw
-
     position = np.array([*seen.pose.position_m[:2], previous.pose.position_m[2]])
     if previous.primitive.shape == "box" and seen.primitive.shape == "box":
         yaw = float(np.arctan2(seen.pose.rotation[1, 0], seen.pose.rotation[0, 0]))
@@ -51,9 +55,7 @@ def _perceive_once(world: SimWorld, scenario: Scenario, rng: np.random.Generator
     """(perceived scene, geometry distributions, skipped) from one look."""
     truth = world.visible_scene()
     if scenario.perception.mode == GROUND_TRUTH_MODE:
-        from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
-
-        distributions = {obj.name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
+        distributions = {obj.name: GaussianGeometry.from_object(obj, SINGLE_VIEW_NOISE)
                          for obj in truth.objects}
         return truth, distributions, ()
     from planner.perception_pipeline import perceive, scenario_view
@@ -96,14 +98,12 @@ def perceive_world(world: SimWorld, scenario: Scenario, rng: np.random.Generator
             # object permanence: an object fitted wrongly in every look is most likely
             # partly hidden; keep its last shape, size and height, but where the visible
             # points put it now (it may be the object just pushed)
-            from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
-
             now = {obj.name: obj for obj in scene.objects}
             kept = {obj.name: _moved_to(obj, now[obj.name]) for obj in previous.objects
                     if obj.name in bad and obj.name in now}
             scene = Scene(scene.table, tuple(kept.get(obj.name, obj) for obj in scene.objects))
             distributions = dict(distributions) | {
-                name: GaussianGeometry.from_object(obj, GROUND_TRUTH_NOISE)
+                name: GaussianGeometry.from_object(obj, SINGLE_VIEW_NOISE)
                 for name, obj in kept.items()}
             notes += [f"kept the last perception of {name} (implausible fits: probably "
                       "occluded)" for name in kept]
