@@ -149,6 +149,16 @@ def _push(obj: SceneObject, yaw: float, travel: float, lateral: float,
     return PushAction([d[0], d[1], 0.0], [end_xy[0], end_xy[1], z])
 
 
+def _candidate(index: int, moved: str, obj: SceneObject, yaw: float, travel: float, goal_xy,
+               rng: np.random.Generator, config: SamplingConfig) -> PushCandidate:
+    """The candidate pushing `obj` `travel` along `yaw`, its contact point shifted sideways
+    by a random fraction (`lateral_fraction`) of the object's width across the push."""
+    width = _width_m(obj, np.array([-np.sin(yaw), np.cos(yaw)]))
+    lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
+    return PushCandidate(index, moved, _push(obj, yaw, travel, lateral, config), travel,
+                         (float(goal_xy[0]), float(goal_xy[1])))
+
+
 def sample_candidates(
     action: GroundAction,
     scene: Scene,
@@ -190,10 +200,7 @@ def sample_candidates(
             travel = float(min(exit_m, high) + rng.uniform(*config.clear_extra_m))
             goal = centre + d * travel
         travel = float(np.clip(travel, low, high))
-        width = _width_m(obj, np.array([-np.sin(yaw), np.cos(yaw)]))
-        lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
-        candidates.append(PushCandidate(index, moved, _push(obj, yaw, travel, lateral, config),
-                                        travel, (float(goal[0]), float(goal[1]))))
+        candidates.append(_candidate(index, moved, obj, yaw, travel, goal, rng, config))
     return candidates
 
 
@@ -209,12 +216,8 @@ def _free_candidates(scene: Scene, moved: str, rng: np.random.Generator, n: int,
     for index in range(n):
         yaw = float(rng.uniform(-np.pi, np.pi))
         travel = float(rng.uniform(*config.free_travel_m))
-        d = np.array([np.cos(yaw), np.sin(yaw)])
-        width = _width_m(obj, np.array([-d[1], d[0]]))
-        lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
-        goal = centre + d * travel
-        candidates.append(PushCandidate(index, moved, _push(obj, yaw, travel, lateral, config),
-                                        travel, (float(goal[0]), float(goal[1]))))
+        goal = centre + np.array([np.cos(yaw), np.sin(yaw)]) * travel
+        candidates.append(_candidate(index, moved, obj, yaw, travel, goal, rng, config))
     return candidates
 
 
@@ -246,11 +249,8 @@ def resample_around(
         offset = goal - centre
         yaw = float(np.arctan2(offset[1], offset[0]) + rng.normal(0.0, config.resample_yaw_rad))
         travel = float(np.clip(offset @ [np.cos(yaw), np.sin(yaw)], low, high))
-        width = _width_m(obj, np.array([-np.sin(yaw), np.cos(yaw)]))
-        lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
-        candidates.append(PushCandidate(first_index + k, moved,
-                                        _push(obj, yaw, travel, lateral, config), travel,
-                                        (float(goal[0]), float(goal[1]))))
+        candidates.append(_candidate(first_index + k, moved, obj, yaw, travel, goal, rng,
+                                     config))
     return candidates
 
 
@@ -278,12 +278,8 @@ def resample_free_around(
         d0 = np.asarray(seed.push.direction[:2])
         yaw = float(np.arctan2(d0[1], d0[0]) + rng.normal(0.0, config.resample_yaw_rad))
         travel = float(rng.uniform(min_travel_m, max(min_travel_m, seed.travel_m)))
-        d = np.array([np.cos(yaw), np.sin(yaw)])
-        width = _width_m(obj, np.array([-d[1], d[0]]))
-        lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
-        goal = centre + d * travel
-        candidates.append(PushCandidate(first_index + k, moved,
-                                        _push(obj, yaw, travel, lateral, config), travel,
-                                        (float(goal[0]), float(goal[1]))))
+        goal = centre + np.array([np.cos(yaw), np.sin(yaw)]) * travel
+        candidates.append(_candidate(first_index + k, moved, obj, yaw, travel, goal, rng,
+                                     config))
     return candidates
 
