@@ -37,7 +37,8 @@ from prediction.push import (
 from robot.settle import settle
 
 __all__ = ["EFFECT_MODELS", "PADDLE_HAND", "PREDICTION_MOTION", "EffectModel", "LearnedEffects",
-           "ReachingPushSimulator", "SimulatedEffects", "effect_model", "resolve_effects"]
+           "ReachingPushSimulator", "SimulatedEffects", "checker_for", "effect_model",
+           "resolve_effects"]
 
 PREDICTION_MOTION = dataclasses.replace(PUSH_MOTION, push_speed_m_s=0.25)
 """The hand's path for predictions: as executed, but pushing at 0.25 m/s instead of 0.1."""
@@ -173,6 +174,12 @@ def resolve_effects(name: str, scene: Scene) -> tuple[str, str]:
         return "simulated", f"auto: {', '.join(stacked)} rest(s) on other objects, which " \
             "the learned push model was not trained on"
     return "learned", "auto: every object rests on the table, as in the push model's training"
+
+
+def checker_for(name: str, check_top_k: int) -> EffectModel | None:
+    """The model that checks the best candidates of effect model `name`
+    (`RefinementConfig.check_top_k`): MuJoCo behind the learned model, else none."""
+    return SimulatedEffects() if name == "learned" and check_top_k > 0 else None
 
 
 def effect_model(name: str, model_path: Path | None = None) -> EffectModel:

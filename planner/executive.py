@@ -40,7 +40,7 @@ import numpy as np
 from perception.errors import InputError
 from perception.scene import Scene
 from perception.support_graph import SupportGraph
-from planner.effect_models import SimulatedEffects, effect_model, resolve_effects
+from planner.effect_models import checker_for, effect_model, resolve_effects
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
 from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS
 from planner.perceiving import perceive_world
@@ -120,8 +120,7 @@ class _Run:
         samples = options.samples_per_action or scenario.planner.samples_per_action
         name, self.effects_reason = resolve_effects(options.effects, scenario.scene)
         self.effects = effect_model(name, options.model_path)
-        # MuJoCo checks the learned model's best candidates (`RefinementConfig.check_top_k`)
-        self.checker = SimulatedEffects() if name == "learned" and options.check_top_k else None
+        self.checker = checker_for(name, options.check_top_k)
         self.world = SimWorld(scenario, options.executor)
         reach = REACH_X_M.get(self.world.robot) if self.world.robot else None
         self.config = RefinementConfig(samples_per_action=samples,

@@ -139,7 +139,7 @@ def run_refine_bench(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from planner.effect_models import SimulatedEffects, effect_model
+    from planner.effect_models import checker_for, effect_model
     from planner.refinement import RefinementConfig, RefinementContext, evaluate_action
     from planner.symbolic import GroundAction
     from robot.settle import settle
@@ -162,7 +162,7 @@ def run_refine_bench(args: argparse.Namespace) -> int:
     action = GroundAction(name, tuple(arguments))
     config = RefinementConfig(samples_per_action=args.samples, second_round=False,
                               check_top_k=args.check)
-    checker = SimulatedEffects() if args.effects == "learned" and args.check else None
+    checker = checker_for(args.effects, args.check)
     context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
                                        effect_model(args.effects), config, checker=checker)
     rest = [GroundAction(n, tuple(a)) for n, *a in
