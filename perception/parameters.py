@@ -29,6 +29,16 @@ class SupportParameters:
     with true geometry are packages over a smaller support with their centre inside P_s
     (docs/benchmarks.md). 0 assumes uniform density exactly; a larger margin keeps more
     top-down edges (the safe error: a second hand that was not needed)."""
+    holders_beyond_tipping_line: bool = True
+    """Deviation from Algorithm 2, False restores it. The thesis gives every object B on A
+    the top-down edge (B, A) when A may tip (r_s < r_s,min). With True, only the objects
+    that can keep A from tipping get it: those whose load on A (the centroid of their
+    footprints' overlap) lies beyond the tipping line, the line through the point of P_s
+    nearest to A's centre of mass, normal to the way from there to the centre. A load on the
+    side A tips to only adds to the tipping. When no object qualifies (the perceived
+    geometry cannot be at rest), every object on A keeps the edge (the safe error). Same
+    uniform-density model as `centre_of_mass_margin_m`; applies only where that check
+    finds A's centre outside P_s (with None: wherever r_s < r_s,min)."""
     probability_threshold: float = 0.5
     """P(SUPP) at or above which `supp` holds in the symbolic state (DESIGN §2)."""
     monte_carlo_samples: int = 100

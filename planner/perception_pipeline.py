@@ -65,6 +65,10 @@ class Perception:
     matches: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     """Auto mode, for evaluation only: segment name → the ground-truth object holding most
     of its points, or None (a segment of table or background)."""
+    max_inlier_objects: MappingProxyType | None = None
+    """With `perceive(max_inlier_fits=True)`: the same objects as classic RANSAC fits them
+    (`FitResult.max_inlier_object`), with the same scene priors: the geometry of a
+    deterministic pipeline, which commits to one hypothesis per object."""
 
     def segment_points(self) -> dict[str, np.ndarray]:
         """World points (K, 3) of every segment, fitted or skipped: the object's pixels
@@ -76,11 +80,15 @@ class Perception:
         cloud = self.image.point_cloud(keep_table=False)
         return {name: cloud.of(name) for name in self.image.label_names if name != TABLE}
 
-    def mean_scene(self, scene: Scene) -> Scene:
+    def mean_scene(self, scene: Scene, max_inlier: bool = False) -> Scene:
         """The scene with each perceived object replaced by its mean primitive and pose (most
-        probable type); objects not perceived are left out. Masses etc. stay the scene's.
-        Auto mode uses the evaluation-only `matches` (the largest segment of each object)."""
-        perceived = dict(self.objects)
+        probable type) or, with `max_inlier`, by its classic RANSAC fit (needs
+        `max_inlier_objects`); objects not perceived are left out. Masses etc. stay the
+        scene's. Auto mode uses the evaluation-only `matches` (the largest segment of each
+        object)."""
+        if max_inlier and self.max_inlier_objects is None:
+            raise InputError("no max-inlier fits: perceive with max_inlier_fits=True")
+        perceived = dict(self.max_inlier_objects if max_inlier else self.objects)
         if self.segmentation == "auto":
             perceived = {}
             for name, fitted in self.objects.items():  # largest segments first
@@ -149,6 +157,13 @@ def fit_segments(
     return {name: result.object for name, result in results.items()}, skipped
 
 
+def oracle_segments(image: DepthImage) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Every labelled object's points (name → (K, 3)) and the viewpoint."""
+    cloud = image.point_cloud(keep_table=False)
+    segments = {name: cloud.of(name) for name in image.label_names if name != TABLE}
+    return segments, cloud.viewpoint_m
+
+
 def fit_objects(
     image: DepthImage,
     rng: np.random.Generator,
@@ -157,9 +172,8 @@ def fit_objects(
 ) -> tuple[dict[str, ProbabilisticObject], tuple[str, ...]]:
     """ProbabilisticObject of every labelled object with at least `min_points` points, and
     the names skipped (each with a `PerceptionWarning`)."""
-    cloud = image.point_cloud(keep_table=False)
-    segments = {name: cloud.of(name) for name in image.label_names if name != TABLE}
-    return fit_segments(segments, cloud.viewpoint_m, rng, parameters, min_points)
+    segments, viewpoint_m = oracle_segments(image)
+    return fit_segments(segments, viewpoint_m, rng, parameters, min_points)
 
 
 def auto_segments(
@@ -202,27 +216,34 @@ def perceive(
     segmentation: str = "oracle",
     segmentation_parameters: SegmentationParameters = DEFAULT_SEGMENTATION_PARAMETERS,
     resting: RestingParameters | None = RESTING,
+    max_inlier_fits: bool = False,
 ) -> Perception:
     """Renders the world from `view` (default: the head camera) with the scenario's noise
     mode (`none` | `kinect`), segments it (`oracle` | `auto`) and fits every segment.
     Fits whose bottom the camera could not see rest on the surface below
-    (`perception.support.resting`; `resting=None` keeps the raw fits)."""
+    (`perception.support.resting`; `resting=None` keeps the raw fits). `max_inlier_fits`
+    also keeps classic RANSAC's fits, with the same priors (`Perception.max_inlier_objects`)."""
     if segmentation not in SEGMENTATION_MODES:
         raise InputError(f"unknown segmentation {segmentation!r}; expected one of "
                          f"{list(SEGMENTATION_MODES)}")
     view = head_camera(world) if view is None else view
     image = render_depth(world, data, view, width_px, height_px, noise_model(noise), rng)
+    segments, matches = None, {}
     if segmentation == "oracle":
-        objects, skipped = fit_objects(image, rng, parameters)
-        objects = rest_fits(objects, world, image, resting)
-        return Perception(image, MappingProxyType(objects), skipped)
-    cloud, segments, matches = auto_segments(image, rng, segmentation_parameters)
-    points = {name: cloud.points_m[segments.indices_of(k)]
-              for k, name in enumerate(segments.names)}
-    objects, skipped = fit_segments(points, cloud.viewpoint_m, rng, parameters)
-    objects = rest_fits(objects, world, image, resting)
-    return Perception(image, MappingProxyType(objects), skipped, "auto", segments,
-                      MappingProxyType(matches))
+        points, viewpoint_m = oracle_segments(image)
+    else:
+        cloud, segments, matches = auto_segments(image, rng, segmentation_parameters)
+        points = {name: cloud.points_m[segments.indices_of(k)]
+                  for k, name in enumerate(segments.names)}
+        viewpoint_m = cloud.viewpoint_m
+    results, skipped = fit_segment_results(points, viewpoint_m, rng, parameters)
+    objects = rest_fits({name: r.object for name, r in results.items()}, world, image, resting)
+    max_inlier = None
+    if max_inlier_fits:
+        max_inlier = MappingProxyType(rest_fits(
+            {name: r.max_inlier_object() for name, r in results.items()}, world, image, resting))
+    return Perception(image, MappingProxyType(objects), skipped, segmentation, segments,
+                      MappingProxyType(matches), max_inlier)
 
 
 def scenario_view(world, camera) -> View:

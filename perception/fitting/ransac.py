@@ -43,6 +43,28 @@ class FitResult:
     cloud: Cloud
     """The (subsampled) points and normals that were scored."""
 
+    def max_inlier_object(self) -> ProbabilisticObject:
+        """Classic RANSAC's answer, the hypothesis with the most inliers over all types (ties:
+        the lower error), as a distribution of that type only (P = 1), its Gaussian moved to
+        that hypothesis: the deterministic fit the thesis's modified RANSAC replaces (§3.2,
+        "instead of selecting the primitive parameters which produced the maximum number of
+        inliers, we collect all"). The covariance is kept so the scene priors apply as to
+        the probabilistic fit."""
+        best: tuple[tuple[int, float], str, np.ndarray] | None = None
+        for hypotheses in self.hypotheses:
+            if hypotheses.states is None or not hypotheses.valid.any():
+                continue
+            counts = np.where(hypotheses.valid, hypotheses.inlier_counts, -1)
+            top = np.flatnonzero(counts == counts.max())
+            row = int(top[np.argmin(hypotheses.errors[top])])
+            key = (int(counts[row]), -float(hypotheses.errors[row]))
+            if best is None or key > best[0]:
+                best = (key, hypotheses.shape, hypotheses.states[row])
+        assert best is not None  # fit_primitive raises when no type has a valid hypothesis
+        _, shape, state = best
+        gaussian = replace(self.object.gaussians[shape], mean=state)
+        return ProbabilisticObject(type_probabilities={shape: 1.0}, gaussians={shape: gaussian})
+
     def hypotheses_of(self, shape: str) -> HypothesisSet:
         for hypotheses in self.hypotheses:
             if hypotheses.shape == shape:

@@ -32,7 +32,8 @@ def support_codes(
     kinds = act_support(field, center_z, strategy, params)
     if strategy.support_polygon:
         kinds = add_top_down_support(kinds, samples, params.support_area_ratio_min,
-                                     params.centre_of_mass_margin_m)
+                                     params.centre_of_mass_margin_m,
+                                     params.holders_beyond_tipping_line)
     return kinds
 
 

@@ -23,7 +23,7 @@ variance (d_max² / 12) along the same direction, an exact moment match. A side 
 saw has d_max = 0 and stays as fitted.
 """
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -154,7 +154,7 @@ def _extend_box(gaussian: StateGaussian, vertical_axis: int, table: Table, view:
 
 def extend_hidden_sides(
     objects: Mapping[str, ProbabilisticObject],
-    covering: Mapping[str, Sequence[Polygon]],
+    covering: Mapping[str, Mapping[str, Polygon]],
     table: Table,
     view: DepthView,
     vertical_index: Callable[[StateGaussian], int | None],
@@ -164,10 +164,11 @@ def extend_hidden_sides(
     parameters: HiddenSideParameters = HIDDEN_SIDES,
 ) -> dict[str, ProbabilisticObject]:
     """The fits (same order) with the hidden horizontal sides of every upright box Gaussian
-    that has fits on it (`covering`: name → their footprints) extended under them (module
-    docstring); `vertical_index(gaussian)` gives the state index of its vertical extent or
-    None (not upright). Other fits are obstacles as fitted, less `touching_m` at their
-    bottom and top (an object resting on the box is not beside it)."""
+    that has fits on it (`covering`: name → {their names: footprints}) extended under them
+    (module docstring); `vertical_index(gaussian)` gives the state index of its vertical
+    extent or None (not upright). Other fits are obstacles as fitted, less `touching_m` at
+    their bottom and top; the fits on the box are none (they rest on it, whatever height
+    their hidden bottom was fitted at)."""
     prisms = _prisms(objects, touching_m)
     result: dict[str, ProbabilisticObject] = {}
     for name, fitted in objects.items():
@@ -175,8 +176,9 @@ def extend_hidden_sides(
         box = fitted.gaussians.get("box")
         index = None if box is None else vertical_index(box)
         if box is not None and index is not None and covering.get(name):
-            others = [prism for other, prism in prisms.items() if other != name]
-            cover = shapely.union_all(list(covering[name]))
+            others = [prism for other, prism in prisms.items()
+                      if other != name and other not in covering[name]]
+            cover = shapely.union_all(list(covering[name].values()))
             gaussians["box"] = _extend_box(box, index - 6, table, view, others, cover,
                                            free_space_depth_m, max_free_fraction, parameters)
         result[name] = ProbabilisticObject(fitted.type_probabilities, gaussians)

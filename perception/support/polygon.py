@@ -10,6 +10,7 @@ None keeps Algorithm 2 as printed).
 
 import numpy as np
 import shapely
+import shapely.ops
 from shapely.geometry import Polygon
 
 from perception.support.act import ACT_EDGE, NO_EDGE, TOP_DOWN_EDGE
@@ -37,9 +38,23 @@ def stands_by_itself(support_polygons: np.ndarray, centres_xy_m: np.ndarray,
     return inside & (depth >= margin_m)
 
 
+def holds_from_above(support_polygon, centre_xy_m: np.ndarray, load_xy_m: np.ndarray) -> bool:
+    """Whether a load pressing down at `load_xy_m` keeps an object with its centre of mass
+    at `centre_xy_m` (outside its support polygon) from tipping: the load lies beyond the
+    tipping line, the line through the polygon's point nearest to the centre, normal to the
+    way from that point to the centre. An empty polygon (no supporter) has no tipping line:
+    every load may hold the object."""
+    if support_polygon.is_empty:
+        return True
+    nearest = np.asarray(shapely.ops.nearest_points(support_polygon,
+                                                   shapely.Point(centre_xy_m))[0].coords[0])
+    outward = np.asarray(centre_xy_m) - nearest
+    return float(np.dot(np.asarray(load_xy_m) - nearest, outward)) < 0.0
+
+
 def add_top_down_support(
     kinds: np.ndarray, samples: SceneSamples, area_ratio_min: float,
-    centre_of_mass_margin_m: float | None = None,
+    centre_of_mass_margin_m: float | None = None, holders_beyond_tipping_line: bool = False,
 ) -> np.ndarray:
     """Kinds (m, N, N) with Algorithm 2's top-down edges added; the input is not changed.
     With `centre_of_mass_margin_m`, objects whose centre lies that deep inside their support
@@ -72,6 +87,7 @@ def add_top_down_support(
             group.append(case)
     ratios = np.zeros(len(cases))
     stable = np.zeros(len(cases), dtype=bool)
+    polygons = np.full(len(cases), None, dtype=object)
     if group:
         overlaps = shapely.intersection(
             np.asarray(own, dtype=object), np.asarray(other, dtype=object)
@@ -81,6 +97,7 @@ def add_top_down_support(
         hulls = shapely.convex_hull(collections)
         hull_area = shapely.area(hulls)
         own_area = np.array([footprint(int(k), int(i) + 1).area for k, i in cases[supported_cases]])
+        polygons[supported_cases] = hulls
         ratios[supported_cases] = np.divide(
             hull_area, own_area, out=np.zeros_like(hull_area), where=own_area > 0
         )
@@ -88,9 +105,17 @@ def add_top_down_support(
             centres = np.array([samples.geometry[int(i)][int(k)].pose.position_m[:2]
                                 for k, i in cases[supported_cases]])
             stable[supported_cases] = stands_by_itself(hulls, centres, centre_of_mass_margin_m)
-    for (k, i), ratio, by_itself in zip(cases, ratios, stable, strict=True):
+    for case, ((k, i), ratio, by_itself) in enumerate(zip(cases, ratios, stable, strict=True)):
         if ratio < area_ratio_min and not by_itself:
             actors = np.flatnonzero(kinds[k, i + 1, :] == ACT_EDGE)
             actors = actors[(actors > 0) & (kinds[k, actors, i + 1] == NO_EDGE)]
+            if holders_beyond_tipping_line and polygons[case] is not None and len(actors):
+                centre = samples.geometry[int(i)][int(k)].pose.position_m[:2]
+                loads = [shapely.centroid(footprint(k, i + 1).intersection(footprint(k, int(b))))
+                         for b in actors]
+                holding = np.array([load.is_empty or holds_from_above(
+                    polygons[case], centre, np.asarray(load.coords[0])) for load in loads])
+                if holding.any():  # none holding: geometry is off; keep every candidate
+                    actors = actors[holding]
             kinds[k, actors, i + 1] = TOP_DOWN_EDGE
     return kinds

@@ -272,20 +272,26 @@ def _raise_hidden_tops(objects: dict[str, ProbabilisticObject], table: Table, vi
 
 
 def _covering(objects: Mapping[str, ProbabilisticObject],
-              parameters: RestingParameters) -> dict[str, list[Polygon]]:
-    """Fit name → footprints of the fits on it: each fit is on the highest fit whose top is
-    below its bottom (or within `min_gap_m` above it) and whose footprint overlaps its own by
-    `min_overlap_fraction` of the smaller of the two (the lower one may be shrunk by the
-    occlusion under the upper one)."""
+              parameters: RestingParameters) -> dict[str, dict[str, Polygon]]:
+    """Fit name → {name: footprint} of the fits on it: each fit is on the highest fit under
+    it whose footprint overlaps its own by `min_overlap_fraction` of the smaller of the two
+    (the lower one may be shrunk by the occlusion under the upper one). A fit is under
+    another when its top is below the other's bottom (or within `min_gap_m` above it), or
+    when the two overlap in height by less than half of each: the upper fit's bottom is
+    hidden on the lower one and may be fitted too low."""
     extents = _extents(objects)
-    covering: dict[str, list[Polygon]] = {}
-    for name, (bottom, _, footprint) in extents.items():
-        under = [(other_top, other) for other, (_, other_top, other_footprint) in extents.items()
-                 if other != name and other_top < bottom + parameters.min_gap_m
+    covering: dict[str, dict[str, Polygon]] = {}
+    for name, (bottom, top, footprint) in extents.items():
+        middle = (bottom + top) / 2.0
+        under = [(other_top, other) for other, (other_bottom, other_top, other_footprint)
+                 in extents.items()
+                 if other != name
+                 and (other_top < bottom + parameters.min_gap_m
+                      or (other_top < middle and bottom > (other_bottom + other_top) / 2.0))
                  and shapely.intersection(footprint, other_footprint).area
                  >= parameters.min_overlap_fraction * min(footprint.area, other_footprint.area)]
         if under:
-            covering.setdefault(max(under)[1], []).append(footprint)
+            covering.setdefault(max(under)[1], {})[name] = footprint
     return covering
 
 

@@ -13,7 +13,8 @@ import statistics
 from pathlib import Path
 
 from perception.errors import InputError
-from planner.commands.run import add_effects_arguments, integer_at_least
+from planner.commands.common import integer_at_least
+from planner.commands.run import add_effects_arguments
 from planner.scenario import SCENARIOS_DIR, load_scenario
 
 DEFAULT_OUT = Path("out/bench-run.jsonl")

@@ -74,3 +74,17 @@ def settle_line(result: SettleResult) -> str:
 def console() -> Console:
     # Piped output (CI logs, files) gets 120 columns instead of rich's 80, so tables fit.
     return Console(highlight=False, width=None if sys.stdout.isatty() else 120)
+
+
+def integer_at_least(minimum: int):
+    """An argparse type: an integer >= `minimum`."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, found "
+                                             f"{text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, found {value}")
+        return value
+    return parse

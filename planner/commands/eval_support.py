@@ -13,8 +13,9 @@ from rich.table import Table as RichTable
 from perception.errors import InputError
 from perception.parameters import SUPPORT
 from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
-from planner.commands.common import console
+from planner.commands.common import console, integer_at_least
 from planner.support_benchmark.evaluate import (
+    DETERMINISTIC_FITS,
     STRATEGIES,
     EvalOptions,
     SceneResult,
@@ -144,7 +145,11 @@ def report_json(results: list[SceneResult], options: EvalOptions, source: str,
         "extend_hidden_sides": options.extend_hidden_sides,
         "check_types": options.check_types,
         "one_face_boxes": options.one_face_boxes,
-        "centre_of_mass_margin_m": options.centre_of_mass_margin_m, "samples": options.samples,
+        "centre_of_mass_margin_m": options.centre_of_mass_margin_m,
+        "holders_beyond_tipping_line": options.holders_beyond_tipping_line,
+        "deterministic_fits": options.deterministic_fits if options.perceive or kit_sr
+        else None,
+        "samples": options.samples, "draws": options.draws if options.perceive else 1,
         "convention": CONVENTION,
         "scenes": len(results), "objects": sum(r.objects for r in results),
         "unperceived": sorted(f"{r.group}/{r.scene}/{name}" for r in results
@@ -155,7 +160,7 @@ def report_json(results: list[SceneResult], options: EvalOptions, source: str,
                    for group in _groups(results)},
         "mistakes": [
             {"group": r.group, "scene": r.scene, "strategy": strategy,
-             "supporter": m.supporter, "supported": m.supported,
+             "draw": m.draw, "supporter": m.supporter, "supported": m.supported,
              "p": round(m.probability, 4), "truth": m.truth}
             for r in results for strategy, mistakes in r.mistakes.items() for m in mistakes
         ],
@@ -175,6 +180,9 @@ def run(args: argparse.Namespace) -> int:
                           one_face_boxes=not args.no_one_face_boxes,
                           centre_of_mass_margin_m=None if args.spa_as_printed else
                           args.com_margin,
+                          holders_beyond_tipping_line=not (args.spa_as_printed
+                                                           or args.all_holders),
+                          deterministic_fits=args.deterministic_fits, draws=args.draws,
                           table_label=args.table_label, unit=args.unit)
     kit_sr = args.kit_sr is not None
     source = args.kit_sr if kit_sr else (args.data or DEFAULT_DATA)
@@ -197,12 +205,22 @@ def run(args: argparse.Namespace) -> int:
                 f"{'' if not options.resting or options.raise_hidden_tops else ' (bottoms only)'})"
                 if options.perceive else "ground-truth geometry (prob: with fitting-like noise)")
     unperceived = sum(len(r.unperceived) for r in results)
+    draws = f", {options.draws} perceptions of each scene pooled" if options.draws > 1 else ""
     out.print(f"{source}: {len(results)} scenes, {sum(r.objects for r in results)} objects, "
-              f"{geometry}; {unperceived} objects not perceived")
+              f"{geometry}{draws}; {unperceived} objects not perceived"
+              + (" (summed over the perceptions)" if draws else ""))
     margin = options.centre_of_mass_margin_m
     out.print("SPA: top-down edges where r_s < r_s,min" + (
-        " (Algorithm 2 as printed)" if margin is None else
-        f", except where the centre of mass lies {margin} m or more inside the support polygon"))
+        "" if margin is None else
+        f", except where the centre of mass lies {margin} m or more inside the support polygon")
+        + (", from the objects beyond the tipping line" if options.holders_beyond_tipping_line
+           else ", from every object on it")
+        + (" (Algorithm 2 as printed)" if margin is None
+           and not options.holders_beyond_tipping_line else ""))
+    if options.perceive or kit_sr:
+        out.print("deterministic strategies on " + (
+            "classic RANSAC fits (the most inliers)" if options.deterministic_fits == "max-inlier"
+            else "the mean of the probabilistic fits"))
     out.print(f"convention: {CONVENTION}")
     for name, groups in _parts(results, kit_sr).items():
         selected = [r for r in results if groups is None or r.group in groups]
@@ -272,11 +290,27 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
                         "object's centre lies this deep (metres) inside its support polygon; "
                         "'none': Algorithm 2 as printed in the thesis (default: "
                         f"{SUPPORT.centre_of_mass_margin_m})")
+    parser.add_argument("--all-holders", action="store_true",
+                        help="SPA: every object on a supported object that may tip gets the "
+                        "top-down edge, as Algorithm 2, also those on the side it tips to "
+                        "(default: only those beyond the tipping line)")
     parser.add_argument("--spa-as-printed", action="store_true",
-                        help="SPA exactly as thesis Algorithm 2 (same as --com-margin none)")
+                        help="SPA exactly as thesis Algorithm 2 (--com-margin none and "
+                        "--all-holders)")
+    parser.add_argument("--deterministic-fits", choices=DETERMINISTIC_FITS,
+                        default="max-inlier",
+                        help="--perceive: geometry of the deterministic strategies: "
+                        "max-inlier, classic RANSAC's single best hypothesis per object "
+                        "(the thesis's deterministic pipeline; default), or mean, the mean of "
+                        "the probabilistic fit (a stronger baseline)")
     parser.add_argument("--strategies", nargs="+", choices=STRATEGIES, default=None,
                         metavar="S", help=f"strategies to score (default: all of "
                         f"{', '.join(STRATEGIES)})")
+    parser.add_argument("--draws", type=integer_at_least(1), default=1, metavar="R",
+                        help="--perceive: perceive each scene R times (camera noise, fitting "
+                        "and Monte-Carlo seeds; draw 0 is `stacktamp support --perceive`'s) "
+                        "and pool the pairs, for differences smaller than one draw's noise "
+                        "(default 1)")
     parser.add_argument("--samples", type=int, default=None, metavar="M",
                         help="Monte-Carlo samples for prob (default: the scenario's, 100)")
     parser.add_argument("--workers", type=int, default=1, metavar="W",

@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from perception.errors import InputError, StacktampError
-from planner.commands.common import add_scenario_argument, console, load
+from planner.commands.common import add_scenario_argument, console, integer_at_least, load
 from planner.effect_models import EFFECT_MODELS, resolve_effects
 from planner.scenario import task_text
 
@@ -24,20 +24,6 @@ def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with learned effects, simulate the best valid candidates K at "
                         "a time in MuJoCo and keep only those that stay valid (default 8; 0: "
                         "trust the learned model alone, as thesis Algorithm 6)")
-
-
-def integer_at_least(minimum: int):
-    """An argparse type: an integer >= `minimum`."""
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, found "
-                                             f"{text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, found {value}")
-        return value
-    return parse
 
 
 _count = integer_at_least(0)

@@ -17,12 +17,11 @@ from perception.support import (
 )
 from planner.commands.common import add_scenario_argument, console, load, support_table
 from planner.perception_pipeline import perceive, scenario_view
+from planner.support_benchmark.evaluate import DETERMINISTIC_FITS, STRATEGIES
 from planner.support_plot import draw_support_graph
 from robot.depth_camera import NamedCamera
 from robot.settle import build_and_settle
 from robot.world import OVERVIEW_CAMERA
-
-STRATEGIES = ("a0", "a10n", "a10s", "a0+spa", "a10n+spa", "a10s+spa", "prob")
 
 GROUND_TRUTH_NOISE = SINGLE_VIEW_NOISE
 """Without --perceive, `prob` samples the true geometry with single-view fitting noise."""
@@ -39,7 +38,8 @@ def run(args: argparse.Namespace) -> int:
         view = (NamedCamera(OVERVIEW_CAMERA) if args.camera == "overview"
             else scenario_view(world, scenario.perception.camera))
         perception = perceive(world, data, np.random.default_rng(scenario.seed),
-                              scenario.perception.noise, view)
+                              scenario.perception.noise, view,
+                              max_inlier_fits=args.deterministic_fits == "max-inlier")
     if args.strategy == "prob":
         if perception is not None:
             distributions = dict(perception.objects)
@@ -53,8 +53,9 @@ def run(args: argparse.Namespace) -> int:
         )
         graph = estimate.graph()
     else:
-        graph = extract_support(scene if perception is None else perception.mean_scene(scene),
-                                args.strategy)
+        geometry = scene if perception is None else perception.mean_scene(
+            scene, max_inlier=args.deterministic_fits == "max-inlier")
+        graph = extract_support(geometry, args.strategy)
     if args.output is not None:
         draw_support_graph(graph, scene, args.output,
                            f"{scenario.name}: support ({args.strategy})")
@@ -89,7 +90,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--perceive", action="store_true",
                         help="perceive the settled scene with the simulated depth camera "
                         "(the scenario's perception.noise) and probabilistic primitive "
-                        "fitting; deterministic strategies use each object's mean primitive")
+                        "fitting")
+    parser.add_argument("--deterministic-fits", choices=DETERMINISTIC_FITS,
+                        default="max-inlier",
+                        help="--perceive, deterministic strategies: each object's classic "
+                        "RANSAC fit, the hypothesis with the most inliers (default, the "
+                        "thesis's deterministic pipeline), or the mean of its probabilistic "
+                        "fit")
     parser.add_argument("--camera", choices=("head", "overview"), default="head",
                         help="viewpoint for --perceive: a head pose above the robot base "
                         "looking at the table centre (default), or the overview camera")

@@ -5,8 +5,9 @@ the same seeds, so one scene's numbers can be reproduced with that command: the 
 loaded and settled; without perception the deterministic strategies see the true geometry and
 `prob` samples it with `ground_truth_noise`; with perception (head camera, the scenario's
 depth noise unless overridden, RANSAC fitting) the deterministic strategies see each object's
-mean primitive and `prob` samples the fitted distributions. An object the camera does not
-perceive predicts no support at all (its ground-truth edges count as missed).
+mean primitive or, by default, its classic RANSAC fit (`deterministic_fits`), and `prob`
+samples the fitted distributions. An object the camera does not perceive predicts no support
+at all (its ground-truth edges count as missed).
 """
 
 import multiprocessing
@@ -40,6 +41,10 @@ from robot.depth_camera import head_camera
 from robot.settle import build_and_settle
 
 STRATEGIES = ("a0", "a10n", "a10s", "a0+spa", "a10n+spa", "a10s+spa", "prob")
+DETERMINISTIC_FITS = ("max-inlier", "mean")
+"""Perceived geometry of the deterministic strategies: classic RANSAC's hypothesis with the
+most inliers (the thesis's deterministic pipeline, §3.2/§3.4.2) or the mean of the
+probabilistic fit (a stronger baseline: it already averages over the hypotheses)."""
 PROB_STRATEGY = "a10n+spa"
 """The deterministic extraction inside the Monte-Carlo estimate (as `stacktamp support`)."""
 
@@ -67,14 +72,26 @@ class EvalOptions:
     """Fitting: one-face box hypotheses where no two-face box is found (False: ablation)."""
     centre_of_mass_margin_m: float | None = SUPPORT.centre_of_mass_margin_m
     """SPA's centre-of-mass check (`SupportParameters`); None: Algorithm 2 as printed."""
+    holders_beyond_tipping_line: bool = SUPPORT.holders_beyond_tipping_line
+    """SPA's holding-side check (`SupportParameters`); False: every object on A holds it."""
+    deterministic_fits: str = "max-inlier"
+    """With perception: the geometry the deterministic strategies see (`DETERMINISTIC_FITS`)."""
+    draws: int = 1
+    """With perception: perceptions per scene (camera noise, fitting and Monte-Carlo seeds);
+    their pairs are pooled, so strategy differences smaller than one draw's noise show."""
     table_label: int | None = None
     unit: str = "auto"
 
     def __post_init__(self) -> None:
+        if self.deterministic_fits not in DETERMINISTIC_FITS:
+            raise InputError(f"--deterministic-fits: found {self.deterministic_fits!r}, "
+                             f"expected one of {list(DETERMINISTIC_FITS)}")
         unknown = [s for s in self.strategies if s not in STRATEGIES]
         if unknown or not self.strategies:
             raise InputError(f"unknown strategies {unknown}; valid strategies: "
                              f"{list(STRATEGIES)}")
+        if self.draws < 1:
+            raise InputError(f"--draws: found {self.draws}, expected an integer >= 1")
         if self.samples is not None and self.samples < 1:
             raise InputError(f"--samples: found {self.samples}, expected an integer >= 1")
         if self.unit not in ("auto", "m", "mm"):
@@ -85,7 +102,8 @@ class EvalOptions:
 
     @property
     def support(self) -> SupportParameters:
-        return replace(SUPPORT, centre_of_mass_margin_m=self.centre_of_mass_margin_m)
+        return replace(SUPPORT, centre_of_mass_margin_m=self.centre_of_mass_margin_m,
+                       holders_beyond_tipping_line=self.holders_beyond_tipping_line)
 
 
 @dataclass(frozen=True)
@@ -96,10 +114,13 @@ class SceneResult:
     unperceived: tuple[str, ...]
     counts: dict[str, PairCounts]
     mistakes: dict[str, list[Mistake]] = field(default_factory=dict)
+    draws: int = 1
+    """Perceptions summed in `counts` (`unperceived` lists each draw's)."""
 
 
 def hypotheses(table: Table, mean_scene: Scene,
-               distributions: Mapping[str, GeometryDistribution], seed: int, samples: int,
+               distributions: Mapping[str, GeometryDistribution], seed: int | list[int],
+               samples: int,
                strategies: tuple[str, ...], params: SupportParameters = SUPPORT
                ) -> dict[str, dict[Pair, float]]:
     """P(SUPP) of each pair under each strategy (pairs with p = 0 left out)."""
@@ -119,44 +140,67 @@ def hypotheses(table: Table, mean_scene: Scene,
 
 
 def _scored(group: str, scene: str, objects: tuple[str, ...], unperceived: tuple[str, ...],
-            truth: frozenset[Pair], predicted: dict[str, dict[Pair, float]]) -> SceneResult:
+            truth: frozenset[Pair], predicted: dict[str, dict[Pair, float]], draw: int = 0
+            ) -> SceneResult:
     counts, mistakes = {}, {}
     for strategy, hypothesis in predicted.items():
-        counts[strategy], mistakes[strategy] = score(objects, truth, hypothesis)
+        counts[strategy], mistakes[strategy] = score(objects, truth, hypothesis, draw)
     return SceneResult(group, scene, len(objects), unperceived, counts, mistakes)
 
 
 def evaluate_generated_scene(folder: Path, options: EvalOptions) -> SceneResult:
-    """Scores the strategies on one scene folder of `stacktamp datagen support`."""
+    """Scores the strategies on one scene folder of `stacktamp datagen support`, summed over
+    `options.draws` perceptions (draw 0 with the scenario's seed, as `stacktamp support`;
+    draw r with the seed [seed, r]); without perception the true geometry is scored once."""
     scenario = load_scenario(folder / SCENE_FILE)
     truth = frozenset(read_support_csv(folder / TRUTH_CSV))
     world, data, _ = build_and_settle(scenario.scene)
     scene = world.current_scene(data)
     samples = options.samples or scenario.perception.support_samples
-    unperceived: tuple[str, ...] = ()
-    if options.perceive:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PerceptionWarning)
-            perception = perceive(world, data, np.random.default_rng(scenario.seed),
-                                  options.noise or scenario.perception.noise, head_camera(world),
-                                  replace(DEFAULT_FIT_PARAMETERS,
-                                          one_face_boxes=options.one_face_boxes),
-                                  resting=replace(
-                                      RESTING, raise_hidden_tops=options.raise_hidden_tops,
-                                      extend_hidden_sides=options.extend_hidden_sides,
-                                      check_types=options.check_types)
-                                  if options.resting else None)
-        mean_scene = perception.mean_scene(scene)
-        distributions: Mapping[str, GeometryDistribution] = dict(perception.objects)
-        unperceived = tuple(name for name in scene.names if name not in perception.objects)
-    else:
-        mean_scene = scene
+    if not options.perceive:
         distributions = {obj.name: GaussianGeometry.from_object(obj, options.ground_truth_noise)
                          for obj in scene.objects}
-    predicted = hypotheses(scene.table, mean_scene, distributions, scenario.seed, samples,
-                           options.strategies, options.support)
-    return _scored(folder.parent.name, folder.name, tuple(scene.names), unperceived, truth,
-                   predicted)
+        predicted = hypotheses(scene.table, scene, distributions, scenario.seed, samples,
+                               options.strategies, options.support)
+        return _scored(folder.parent.name, folder.name, tuple(scene.names), (), truth,
+                       predicted)
+    results = []
+    for draw in range(options.draws):
+        seed = scenario.seed if draw == 0 else [scenario.seed, draw]
+        perception = _perceived(world, data, seed, scenario.perception.noise, options)
+        max_inlier = options.deterministic_fits == "max-inlier"
+        predicted = hypotheses(scene.table, perception.mean_scene(scene, max_inlier),
+                               dict(perception.objects), seed, samples, options.strategies,
+                               options.support)
+        unperceived = tuple(name for name in scene.names if name not in perception.objects)
+        results.append(_scored(folder.parent.name, folder.name, tuple(scene.names),
+                               unperceived, truth, predicted, draw))
+    return _summed(results)
+
+
+def _perceived(world, data, seed: int | list[int], noise: str, options: EvalOptions):
+    """`stacktamp support --perceive`'s perception, with the options' ablations."""
+    resting = replace(RESTING, raise_hidden_tops=options.raise_hidden_tops,
+                      extend_hidden_sides=options.extend_hidden_sides,
+                      check_types=options.check_types) if options.resting else None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PerceptionWarning)
+        return perceive(world, data, np.random.default_rng(seed), options.noise or noise,
+                        head_camera(world),
+                        replace(DEFAULT_FIT_PARAMETERS, one_face_boxes=options.one_face_boxes),
+                        resting=resting,
+                        max_inlier_fits=options.deterministic_fits == "max-inlier")
+
+
+def _summed(results: list[SceneResult]) -> SceneResult:
+    """One scene's results of several draws as one: counts summed, mistakes and unperceived
+    objects of every draw."""
+    first = results[0]
+    counts = {s: sum((r.counts[s] for r in results), PairCounts()) for s in first.counts}
+    mistakes = {s: [m for r in results for m in r.mistakes[s]] for s in first.counts}
+    unperceived = tuple(name for r in results for name in r.unperceived)
+    return SceneResult(first.group, first.scene, first.objects, unperceived, counts, mistakes,
+                       len(results))
 
 
 def evaluate_kit_sr_scene(folder: Path, options: EvalOptions, seed: int = 0) -> SceneResult:
@@ -164,7 +208,8 @@ def evaluate_kit_sr_scene(folder: Path, options: EvalOptions, seed: int = 0) -> 
     loaded = load_kit_sr_scene(folder, np.random.default_rng(seed), options.table_label,
                                options.unit)
     mean_objects = []
-    for name, fitted in loaded.fitted.items():
+    max_inlier = options.deterministic_fits == "max-inlier"
+    for name, fitted in (loaded.max_inlier if max_inlier else loaded.fitted).items():
         primitive, pose = fitted.mean_primitive()
         mean_objects.append(SceneObject(name, primitive, pose, 1.0))
     mean_scene = Scene(loaded.table, tuple(mean_objects))

@@ -43,6 +43,8 @@ class KitSrScene:
     """Every object label's name (`label_<L>`), fitted or not; the table excluded."""
     fitted: dict[str, ProbabilisticObject]
     truth: frozenset[tuple[str, str]]
+    max_inlier: dict[str, ProbabilisticObject]
+    """The same objects as classic RANSAC fits them (`FitResult.max_inlier_object`)."""
 
 
 def scene_folders(root: Path) -> list[Path]:
@@ -123,6 +125,7 @@ def load_kit_sr_scene(folder: Path, rng: np.random.Generator, table_label: int |
 
     objects = tuple(name(label) for label in labels if label != table_label)
     fitted: dict[str, ProbabilisticObject] = {}
+    max_inlier: dict[str, ProbabilisticObject] = {}
     for label in labels:
         segment = points[cloud.labels == label]
         if label == table_label or len(segment) < MIN_POINTS:
@@ -131,9 +134,11 @@ def load_kit_sr_scene(folder: Path, rng: np.random.Generator, table_label: int |
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FittingWarning)
             try:
-                fitted[name(label)] = fit_primitive(segment, normals, rng=rng).object
+                result = fit_primitive(segment, normals, rng=rng)
             except InputError:
                 continue
+        fitted[name(label)] = result.object
+        max_inlier[name(label)] = result.max_inlier_object()
     truth = []
     for source, target in read_support_csv(folder / "support.csv"):
         try:
@@ -143,4 +148,4 @@ def load_kit_sr_scene(folder: Path, rng: np.random.Generator, table_label: int |
                              f"{source!r}, {target!r}") from None
     return KitSrScene(folder.name, group_of(folder.name),
                       _table(points[cloud.labels == table_label]), objects, fitted,
-                      frozenset(truth))
+                      frozenset(truth), max_inlier)

@@ -85,10 +85,12 @@ class Mistake:
     supported: str
     probability: float
     truth: bool
+    draw: int = 0
+    """Which perception of the scene (`EvalOptions.draws`)."""
 
 
 def score(objects: Iterable[str], truth: Iterable[Pair],
-          hypothesis: Mapping[Pair, float]) -> tuple[PairCounts, list[Mistake]]:
+          hypothesis: Mapping[Pair, float], draw: int = 0) -> tuple[PairCounts, list[Mistake]]:
     """Counts over the scene's scored pairs, and the pairs that are wrong after binarizing.
 
     `truth` pairs outside the scored pairs (a supported table, a self-loop) are ignored.
@@ -103,5 +105,5 @@ def score(objects: Iterable[str], truth: Iterable[Pair],
         counts += PairCounts(1, int(claimed and actual), int(claimed and not actual),
                              int(actual and not claimed), (p - float(actual)) ** 2)
         if claimed != actual:
-            mistakes.append(Mistake(pair[0], pair[1], p, actual))
+            mistakes.append(Mistake(pair[0], pair[1], p, actual, draw))
     return counts, mistakes

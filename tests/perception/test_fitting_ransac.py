@@ -268,3 +268,21 @@ def test_quaternion_round_trip():
     rotation = exp_so3(np.array([0.3, -1.2, 2.0]))
     quat = quat_wxyz_from_rotation(rotation)
     np.testing.assert_allclose(Pose(np.zeros(3), quat).rotation, rotation, atol=1e-12)
+
+
+@pytest.mark.parametrize("shape", ["box", "cylinder", "sphere"])
+def test_max_inlier_object_is_classic_ransacs_single_best_hypothesis(fits, shape):
+    result = fits[shape, "estimated"]
+    classic = result.max_inlier_object()
+    (chosen,) = classic.type_probabilities
+    assert classic.type_probabilities[chosen] == 1.0 and set(classic.gaussians) == {chosen}
+    most = max(int(np.max(np.where(h.valid, h.inlier_counts, -1))) for h in result.hypotheses)
+    hypotheses = result.hypotheses_of(chosen)
+    rows = np.flatnonzero(hypotheses.valid & (hypotheses.inlier_counts == most))
+    assert any(np.allclose(classic.gaussians[chosen].mean, hypotheses.states[row])
+               for row in rows)
+    np.testing.assert_array_equal(classic.gaussians[chosen].covariance,
+                                  result.object.gaussians[chosen].covariance)
+    true_primitive, true_pose = CASES[shape]
+    _, pose = classic.mean_primitive()
+    assert np.linalg.norm(pose.position_m - true_pose.position_m) < 0.02  # one hypothesis

@@ -8,7 +8,7 @@ from shapely.geometry import LineString, Polygon, box
 from perception.parameters import SupportParameters
 from perception.primitives import Box, Cylinder
 from perception.support import ExtractionStrategy, extract_support
-from perception.support.polygon import stands_by_itself
+from perception.support.polygon import holds_from_above, stands_by_itself
 from tests.perception.test_support_scenes import ALL_SCENES, overhang_scene, placed, scene, top_of
 
 A10N_SPA = ExtractionStrategy.from_name("a10n+spa")
@@ -71,3 +71,43 @@ def test_stands_by_itself_needs_the_margin_and_an_area() -> None:
     np.testing.assert_array_equal(stands_by_itself(polygons, centres, 0.0),
                                   [True, True, False, False, False])
 
+
+
+def _plank_with_two_objects_on_it(second_x_m: float):
+    """A 30 cm plank P overhanging a 10 cm box S by 18 cm towards +x (it tips without help),
+    a can W on its supported end and a second can V at `second_x_m`."""
+    support = placed("S", Box((0.10, 0.10, 0.10)), 0.6, 0.0)
+    plank = placed("P", Box((0.30, 0.10, 0.03)), 0.68, 0.0, top_of(support))
+    weight = placed("W", Cylinder(0.025, 0.06), 0.56, 0.0, top_of(plank))
+    other = placed("V", Cylinder(0.025, 0.06), second_x_m, 0.0, top_of(plank))
+    return scene(support, plank, weight, other)
+
+
+ALL_HOLDERS = SupportParameters(holders_beyond_tipping_line=False)
+
+
+def test_only_loads_beyond_the_tipping_line_hold_from_above() -> None:
+    overhanging = _plank_with_two_objects_on_it(0.77)  # V on the overhang: it only tips P
+    assert _top_down(overhanging, SupportParameters()) == {("W", "P")}
+    assert _top_down(overhanging, ALL_HOLDERS) == {("W", "P"), ("V", "P")}
+    both_held = _plank_with_two_objects_on_it(0.59)  # V over S too
+    assert _top_down(both_held, SupportParameters()) == {("W", "P"), ("V", "P")}
+
+
+def test_when_no_load_can_hold_every_object_on_it_keeps_its_edge() -> None:
+    support = placed("S", Box((0.10, 0.10, 0.10)), 0.6, 0.0)
+    plank = placed("P", Box((0.30, 0.10, 0.03)), 0.68, 0.0, top_of(support))
+    tip = placed("V", Cylinder(0.025, 0.06), 0.77, 0.0, top_of(plank))
+    built = scene(support, plank, tip)  # cannot be at rest: the geometry is off somewhere
+    assert _top_down(built, SupportParameters()) == {("V", "P")}
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_holders_are_those_on_the_far_side_of_the_tipping_line(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    square = box(0.0, 0.0, 0.1, 0.1)
+    centre = np.array([0.1 + rng.uniform(0.01, 0.2), rng.uniform(0.0, 0.1)])  # beyond x = 0.1
+    load = rng.uniform(-0.1, 0.4, 2)
+    assert holds_from_above(square, centre, load) == (load[0] < 0.1)
+    assert holds_from_above(square, centre, rng.uniform(0.0, 0.1, 2))  # over the support
+    assert holds_from_above(Polygon(), centre, load)  # no supporter: no tipping line

@@ -67,3 +67,13 @@ def test_extension_keeps_the_opposite_face_and_adds_uniform_moments(seed: int) -
     assert extended.covariance[6 + axis, 6 + axis] == pytest.approx(
         gaussian.covariance[6 + axis, 6 + axis] + d_max**2 / 12)
     assert np.all(np.linalg.eigvalsh(extended.covariance) > 0)
+
+
+def test_a_cover_whose_hidden_bottom_dips_into_the_supporter_still_covers_it() -> None:
+    # The plank's bottom is hidden on the support and fitted 2.5 cm too low, into the
+    # support's height range: it still rests on the support, and it is no obstacle there.
+    fits = {"support": _box_fit(0.675, (0.05, 0.10), 0.85, 0.94),
+            "plank": _box_fit(0.7, (0.30, 0.16), 0.915, 0.98)}
+    result = rest_hidden_bottoms(fits, TABLE, _rendered([SUPPORT, PLANK]))
+    _, back = _footprint_x(result["support"])
+    assert 0.72 < back <= 0.85  # as fitted: 0.70

@@ -22,6 +22,11 @@ from planner.support_benchmark.dataset import (
     generate,
     scene_dir,
 )
+from planner.support_benchmark.evaluate import (
+    EvalOptions,
+    evaluate_generated_scene,
+    generated_scene_folders,
+)
 from planner.support_benchmark.groups import GROUPS, KIT_SR_GROUPS
 from planner.support_benchmark.kit_sr import read_support_csv
 from planner.support_benchmark.metrics import PairCounts, score, scored_pairs
@@ -251,3 +256,23 @@ def test_missing_folders_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture) -
     assert "no finished scenes" in capsys.readouterr().err
     assert main(["datagen", "support", "--out", str(tmp_path / "x"), "--per-group", "-1",
                  "--quiet"]) == 2
+
+
+def test_draws_pool_perceptions_and_draw_zero_is_the_single_perception(tiny: Path) -> None:
+    folder = generated_scene_folders(tiny)[2]  # two-support: objects on objects
+    single = evaluate_generated_scene(folder, EvalOptions(("a10n", "prob"), perceive=True,
+                                                          samples=20))
+    pooled_two = evaluate_generated_scene(folder, EvalOptions(("a10n", "prob"), perceive=True,
+                                                              samples=20, draws=2))
+    assert pooled_two.draws == 2
+    for strategy in ("a10n", "prob"):
+        assert pooled_two.counts[strategy].pairs == 2 * single.counts[strategy].pairs
+        draw_zero = [m for m in pooled_two.mistakes[strategy] if m.draw == 0]
+        assert draw_zero == single.mistakes[strategy]
+    mean_fits = evaluate_generated_scene(folder, EvalOptions(
+        ("a10n", "prob"), perceive=True, samples=20, deterministic_fits="mean"))
+    assert mean_fits.counts["prob"] == single.counts["prob"]  # prob never sees them
+    with pytest.raises(InputError, match="--draws"):
+        EvalOptions(draws=0)
+    with pytest.raises(InputError, match="--deterministic-fits"):
+        EvalOptions(deterministic_fits="median")
