@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from perception.errors import InputError
 from perception.fitting import ProbabilisticObject
 from planner.cli import main
 from planner.perception_pipeline import PerceptionWarning, fit_objects, perceive
@@ -34,10 +35,23 @@ def test_perceive_finds_the_filters_on_the_container(capsys: pytest.CaptureFixtu
     assert set(document["objects"]) == {"table", "base_box", "container", "coffee_filters"}
 
 
-def test_perceive_with_a_deterministic_strategy(capsys: pytest.CaptureFixture) -> None:
-    document = support_json(capsys, "--strategy", "a10n+spa")
+@pytest.mark.parametrize("fits", ["max-inlier", "mean"])
+def test_perceive_with_a_deterministic_strategy(capsys: pytest.CaptureFixture, fits: str) -> None:
+    document = support_json(capsys, "--strategy", "a10n+spa", "--deterministic-fits", fits)
     edges = {(e["supporter"], e["supported"]) for e in document["support"]}
     assert {("table", "base_box"), ("container", "coffee_filters")} <= edges
+
+
+def test_max_inlier_fits_are_single_hypotheses_of_the_same_objects(settled) -> None:
+    world, data = settled
+    perception = perceive(world, data, np.random.default_rng(0), "kinect", max_inlier_fits=True)
+    assert set(perception.max_inlier_objects) == set(perception.objects)
+    for fitted in perception.max_inlier_objects.values():
+        assert list(fitted.type_probabilities.values()) == [1.0]
+    scene = world.current_scene(data)
+    assert perception.mean_scene(scene, max_inlier=True).names == perception.mean_scene(scene).names
+    with pytest.raises(InputError, match="max_inlier_fits"):
+        perceive(world, data, np.random.default_rng(0), "kinect").mean_scene(scene, True)
 
 
 def test_clean_fits_are_close_to_the_true_boxes(settled) -> None:
