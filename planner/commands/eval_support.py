@@ -4,8 +4,10 @@
 import argparse
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table as RichTable
@@ -14,6 +16,7 @@ from perception.errors import InputError
 from perception.parameters import SUPPORT
 from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
 from planner.commands.common import console, integer_at_least
+from planner.support_benchmark.bootstrap import Difference, paired_bootstrap
 from planner.support_benchmark.evaluate import (
     DETERMINISTIC_FITS,
     STRATEGIES,
@@ -156,6 +159,9 @@ def report_json(results: list[SceneResult], options: EvalOptions, source: str,
                               for name in r.unperceived),
         "parts": {name: {s: c.to_json() for s, c in pooled(results, groups).items()}
                   for name, groups in parts.items()},
+        "differences": {name: {pair: {"f1": f1.to_json(), "brier": brier.to_json()}
+                               for pair, (f1, brier) in _differences(results, groups).items()}
+                        for name, groups in parts.items()},
         "groups": {group: {s: c.to_json() for s, c in pooled(results, (group,)).items()}
                    for group in _groups(results)},
         "mistakes": [
@@ -185,15 +191,20 @@ def run(args: argparse.Namespace) -> int:
                           deterministic_fits=args.deterministic_fits, draws=args.draws,
                           table_label=args.table_label, unit=args.unit)
     kit_sr = args.kit_sr is not None
-    source = args.kit_sr if kit_sr else (args.data or DEFAULT_DATA)
-    folders = scene_folders(source) if kit_sr else generated_scene_folders(source)
+    roots = [args.kit_sr] if kit_sr else (args.data or [DEFAULT_DATA])
+    folders = [folder for root in roots
+               for folder in (scene_folders(root) if kit_sr else generated_scene_folders(root))]
+    source = ", ".join(str(root) for root in roots)
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("scenes"), TimeRemainingColumn())
     with Progress(*columns, console=Console(stderr=True), disable=args.quiet or args.json,
                   transient=True) as progress:
         task = progress.add_task("support evaluation", total=len(folders))
         results = evaluate_scenes(folders, options, kit_sr, args.workers,
-                           on_scene=lambda _result: progress.advance(task))
+                                  on_scene=lambda _result: progress.advance(task))
+    if len(roots) > 1:  # scene names of several sets: <set>/<scene>
+        results = [replace(r, scene=f"{folder.parent.parent.name}/{r.scene}")
+                   for r, folder in zip(results, folders, strict=True)]
     if args.json:
         print(json.dumps(report_json(results, options, str(source), kit_sr)))
         return 0
@@ -236,7 +247,39 @@ def run(args: argparse.Namespace) -> int:
         out.print(group_table(results, with_spa, "with support polygon analysis (cf. thesis "
                               "Table 3.2; change from Table 3.1 in parentheses)", shown))
     out.print(f1_brier_table(results, list(strategies)))
+    for name, groups in _parts(results, kit_sr).items():
+        differences = _differences(results, groups)
+        if differences:
+            out.print(bootstrap_table(name, differences))
     return 0
+
+
+ORDERING = (("prob", "a10n+spa"), ("a10n+spa", "a10n"))
+"""The thesis's ordering (Table 3.4), as the pairs of strategies whose difference is shown."""
+
+
+def _differences(results: list[SceneResult], groups: tuple[str, ...] | None
+                 ) -> dict[str, tuple[Difference, Difference]]:
+    """ΔF1 and ΔBrier of each ordered pair of `ORDERING` that was scored, with a paired
+    bootstrap interval over the scenes of `groups` (2000 resamples, seed 0)."""
+    selected = [r for r in results if groups is None or r.group in groups]
+    return {f"{a} - {b}": paired_bootstrap([r.counts[a] for r in selected],
+                                           [r.counts[b] for r in selected],
+                                           np.random.default_rng(0))
+            for a, b in ORDERING if selected and a in selected[0].counts
+            and b in selected[0].counts}
+
+
+def bootstrap_table(name: str, differences: dict[str, tuple[Difference, Difference]]
+                    ) -> RichTable:
+    table = RichTable(title=f"{name}: differences, 95 % paired bootstrap over scenes "
+                      "(the thesis's ordering wants ΔF1 > 0, ΔBrier < 0)")
+    for column in ("pair", "ΔF1", "interval", "ΔBrier", "interval"):
+        table.add_column(column)
+    for pair, (f1, brier) in differences.items():
+        table.add_row(pair, f"{f1.observed:+.4f}", f"[{f1.low:+.4f}, {f1.high:+.4f}]",
+                      f"{brier.observed:+.4f}", f"[{brier.low:+.4f}, {brier.high:+.4f}]")
+    return table
 
 
 def _margin(text: str) -> float | None:
@@ -259,8 +302,8 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
             "(thesis eq. 3.8, §3.4.2), per complexity group and pooled. " + CONVENTION + "."
         ),
     )
-    parser.add_argument("--data", type=Path, default=None, metavar="DIR",
-                        help=f"generated benchmark folder (default: {DEFAULT_DATA})")
+    parser.add_argument("--data", type=Path, nargs="+", default=None, metavar="DIR",
+                        help=f"generated benchmark folder(s), pooled (default: {DEFAULT_DATA})")
     parser.add_argument("--kit-sr", type=Path, default=None, metavar="DIR",
                         help="a folder in the KIT-SR layout instead: one folder per scene "
                         "(00-59 give the groups) with labeled.pcd (x y z label, ascii or "

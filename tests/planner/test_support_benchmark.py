@@ -276,3 +276,24 @@ def test_draws_pool_perceptions_and_draw_zero_is_the_single_perception(tiny: Pat
         EvalOptions(draws=0)
     with pytest.raises(InputError, match="--deterministic-fits"):
         EvalOptions(deterministic_fits="median")
+
+
+def test_several_sets_pool_and_the_ordering_gets_bootstrap_intervals(
+        tiny: Path, capsys: pytest.CaptureFixture) -> None:
+    args = ["eval", "support", "--strategies", "a10n", "a10n+spa", "prob", "--samples", "10"]
+    assert main([*args, "--data", str(tiny), "--json"]) == 0
+    single = json.loads(capsys.readouterr().out)
+    assert main([*args, "--data", str(tiny), str(tiny), "--json"]) == 0
+    twice = json.loads(capsys.readouterr().out)
+    assert twice["scenes"] == 2 * single["scenes"]
+    part = "KIT-SR-like (six groups)"
+    for strategy in ("a10n", "prob"):
+        pooled_twice, once = twice["parts"][part][strategy], single["parts"][part][strategy]
+        assert pooled_twice["pairs"] == 2 * once["pairs"] and pooled_twice["f1"] == once["f1"]
+    for pair in ("prob - a10n+spa", "a10n+spa - a10n"):
+        f1 = twice["differences"][part][pair]["f1"]
+        assert f1["low"] <= f1["observed"] <= f1["high"]
+        assert f1["observed"] == pytest.approx(single["differences"][part][pair]["f1"]["observed"])
+    assert all(m["scene"].startswith(tiny.name + "/") for m in twice["mistakes"])
+    assert main([*args, "--data", str(tiny), "--quiet"]) == 0
+    assert "paired bootstrap" in capsys.readouterr().out
