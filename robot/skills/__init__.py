@@ -19,16 +19,8 @@ from robot.skills.bimanual import (
     execute_bimanual,
     plan_bimanual,
 )
-from robot.skills.grasp import (
-    GraspCandidate,
-    GraspKind,
-    GraspOptions,
-    GraspOutcome,
-    GraspPlan,
-    GraspStatus,
-    execute_grasp,
-    plan_grasp,
-)
+from robot.skills.grasp import GraspOutcome, GraspPlan, GraspStatus, execute_grasp, plan_grasp
+from robot.skills.grasp_poses import GraspCandidate, GraspKind, GraspOptions
 from robot.skills.push import (
     PushOptions,
     PushOutcome,

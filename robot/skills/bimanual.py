@@ -39,13 +39,11 @@ from robot.fall_detection import (
 from robot.ik import IkOptions, arm_solver, bimanual_solver
 from robot.models.robot_data import RobotName, Side
 from robot.scene_world import RobotHandles, ik_spec
-from robot.skills.grasp import (
+from robot.skills.grasp import GraspOutcome, GraspPlan, execute_grasp_plan
+from robot.skills.grasp_poses import (
     GRASP,
     GraspCandidate,
     GraspOptions,
-    GraspOutcome,
-    GraspPlan,
-    execute_grasp_plan,
     grasp_candidates,
     grasp_path,
 )

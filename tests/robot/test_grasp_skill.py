@@ -9,15 +9,8 @@ from perception.scene import Scene, SceneObject
 from robot.models.hands import HAND_GEOMETRY
 from robot.scene_world import build_robot_world, finger_points_m, new_robot_data, palm_points_m
 from robot.settle import settle
-from robot.skills.grasp import (
-    GRASP,
-    GraspKind,
-    GraspStatus,
-    execute_grasp,
-    fingers_touching,
-    side_grasps,
-    top_grasps,
-)
+from robot.skills.grasp import GraspStatus, execute_grasp, fingers_touching
+from robot.skills.grasp_poses import GRASP, GraspKind, side_grasps, top_grasps
 from tests.robot.scenes import TABLE, TABLE_TOP_Z_M, box
 
 BOX = (0.06, 0.06, 0.08)
