@@ -5,7 +5,7 @@ and the TCP path pre-grasp -> grasp -> lift of each; planning and execution are 
 Grasps (`grasp_candidates`), for boxes and upright cylinders (and spheres) whose width
 across the gripper is 4-10 cm:
 
-- top: the fingers-down hand of `robot.scene_world.fingers_down_rotation` (closing axis
+- top: the fingers-down hand of `robot.hand_frames.fingers_down_rotation` (closing axis
   horizontal) above the object's centre, closing across a box face pair (two headings
   each) or a cylinder (`top_headings` headings). The TCP is as low as the palm (clear of
   the top) and the fingertips (clear of the object's support) allow; the hand comes
@@ -27,8 +27,8 @@ import numpy as np
 
 from perception.primitives import Box, Cylinder, Sphere
 from perception.scene import SceneObject
+from robot.hand_frames import finger_points_m, fingers_down_rotation, hand_rotation, palm_points_m
 from robot.models.robot_data import SIDES, RobotName, Side, load_robot_data
-from robot.scene_world import finger_points_m, fingers_down_rotation, hand_rotation, palm_points_m
 from robot.skills.motion import MotionOptions, frozen_arrays, segment_m
 from robot.world import World
 

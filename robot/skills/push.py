@@ -27,15 +27,10 @@ import numpy as np
 
 from perception.pose import Pose
 from perception.scene import SceneObject
+from robot.hand_frames import finger_points_m, fingers_down_rotation
 from robot.ik import IkOptions, arm_solver
 from robot.models.robot_data import SIDES, RobotName, Side, load_robot_data
-from robot.scene_world import (
-    RobotHandles,
-    finger_points_m,
-    fingers_down_rotation,
-    ik_spec,
-    tcp_pose,
-)
+from robot.scene_world import RobotHandles, ik_spec, tcp_pose
 from robot.settle import RestCriteria, settle
 from robot.skills.motion import (
     MotionOptions,

@@ -33,17 +33,16 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import unary_union
 
 from perception.scene import Scene, SceneObject
-from robot.ik import IkOptions, arm_solver
-from robot.models.mjcf_builder import PROFILES
-from robot.models.robot_data import RobotName, Side
-from robot.scene_world import (
-    RobotHandles,
+from robot.hand_frames import (
     finger_points_m,
     hand_frame_points_m,
-    ik_spec,
     palm_points_m,
     tcp_rotation_from_palm,
 )
+from robot.ik import IkOptions, arm_solver
+from robot.models.mjcf_builder import PROFILES
+from robot.models.robot_data import RobotName, Side
+from robot.scene_world import RobotHandles, ik_spec
 from robot.skills.motion import (
     MotionOptions,
     WorldClearance,

@@ -6,8 +6,9 @@ import pytest
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Cylinder
 from perception.scene import Scene, SceneObject
+from robot.hand_frames import finger_points_m, palm_points_m
 from robot.models.hands import HAND_GEOMETRY
-from robot.scene_world import build_robot_world, finger_points_m, new_robot_data, palm_points_m
+from robot.scene_world import build_robot_world, new_robot_data
 from robot.settle import settle
 from robot.skills.grasp import GraspStatus, execute_grasp, fingers_touching
 from robot.skills.grasp_poses import GRASP, GraspKind, side_grasps, top_grasps

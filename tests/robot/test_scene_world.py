@@ -5,16 +5,14 @@ import numpy as np
 import pytest
 
 from perception.scene import Scene
+from robot.hand_frames import FINGERS_DOWN_AXES, FINGERS_DOWN_TILT_RAD, fingers_down_rotation
 from robot.ik import arm_solver
 from robot.models.hands import HAND_GEOMETRY
 from robot.scene_world import (
-    FINGERS_DOWN_AXES,
-    FINGERS_DOWN_TILT_RAD,
     START_KEY,
     RobotHandles,
     arm_limit_distance_rad,
     build_robot_world,
-    fingers_down_rotation,
     ik_spec,
     new_robot_data,
     reachable_mask,

@@ -7,7 +7,8 @@ from shapely.geometry import Point
 from perception.scene import Scene
 from planner.scenario import SCENARIOS_DIR, load_scenario
 from robot.fall_detection import wrist_force_along_gravity_n
-from robot.scene_world import build_robot_world, new_robot_data, palm_points_m
+from robot.hand_frames import palm_points_m
+from robot.scene_world import build_robot_world, new_robot_data
 from robot.settle import settle
 from robot.skills.motion import hold
 from robot.skills.retreat import RetreatStatus, execute_retreat
