@@ -11,6 +11,7 @@ from rich.table import Table as RichTable
 from perception.scene import Scene
 from perception.support_graph import SupportGraph
 from planner.scenario import DEFAULT_SCENARIO, Scenario, load_scenario
+from planner.support_benchmark.evaluate import DETERMINISTIC_FITS
 from robot.settle import SettleResult
 
 
@@ -88,3 +89,13 @@ def integer_at_least(minimum: int):
             raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, found {value}")
         return value
     return parse
+
+
+def add_deterministic_fits_argument(parser: argparse.ArgumentParser) -> None:
+    """`--deterministic-fits`: what perceived geometry the deterministic strategies see."""
+    parser.add_argument("--deterministic-fits", choices=DETERMINISTIC_FITS,
+                        default=DETERMINISTIC_FITS[0],
+                        help="--perceive, deterministic strategies: max-inlier, each object's "
+                        "classic RANSAC fit, the hypothesis with the most inliers (the "
+                        "thesis's deterministic pipeline; default), or mean, the mean of its "
+                        "probabilistic fit (a stronger baseline)")

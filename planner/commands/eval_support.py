@@ -15,10 +15,9 @@ from rich.table import Table as RichTable
 from perception.errors import InputError
 from perception.parameters import SUPPORT
 from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
-from planner.commands.common import console, integer_at_least
+from planner.commands.common import add_deterministic_fits_argument, console, integer_at_least
 from planner.support_benchmark.bootstrap import Difference, paired_bootstrap
 from planner.support_benchmark.evaluate import (
-    DETERMINISTIC_FITS,
     STRATEGIES,
     EvalOptions,
     SceneResult,
@@ -230,7 +229,7 @@ def run(args: argparse.Namespace) -> int:
            and not options.holders_beyond_tipping_line else ""))
     if options.perceive or kit_sr:
         out.print("deterministic strategies on " + (
-            "classic RANSAC fits (the most inliers)" if options.deterministic_fits == "max-inlier"
+            "classic RANSAC fits (the most inliers)" if options.max_inlier
             else "the mean of the probabilistic fits"))
     out.print(f"convention: {CONVENTION}")
     for name, groups in _parts(results, kit_sr).items():
@@ -340,12 +339,7 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
     parser.add_argument("--spa-as-printed", action="store_true",
                         help="SPA exactly as thesis Algorithm 2 (--com-margin none and "
                         "--all-holders)")
-    parser.add_argument("--deterministic-fits", choices=DETERMINISTIC_FITS,
-                        default="max-inlier",
-                        help="--perceive: geometry of the deterministic strategies: "
-                        "max-inlier, classic RANSAC's single best hypothesis per object "
-                        "(the thesis's deterministic pipeline; default), or mean, the mean of "
-                        "the probabilistic fit (a stronger baseline)")
+    add_deterministic_fits_argument(parser)
     parser.add_argument("--strategies", nargs="+", choices=STRATEGIES, default=None,
                         metavar="S", help=f"strategies to score (default: all of "
                         f"{', '.join(STRATEGIES)})")

@@ -15,9 +15,15 @@ from perception.support import (
     extract_support,
     probabilistic_support,
 )
-from planner.commands.common import add_scenario_argument, console, load, support_table
+from planner.commands.common import (
+    add_deterministic_fits_argument,
+    add_scenario_argument,
+    console,
+    load,
+    support_table,
+)
 from planner.perception_pipeline import perceive, scenario_view
-from planner.support_benchmark.evaluate import DETERMINISTIC_FITS, STRATEGIES
+from planner.support_benchmark.evaluate import STRATEGIES
 from planner.support_plot import draw_support_graph
 from robot.depth_camera import NamedCamera
 from robot.settle import build_and_settle
@@ -34,12 +40,13 @@ def run(args: argparse.Namespace) -> int:
     world, data, _ = build_and_settle(scenario.scene)
     scene = world.current_scene(data)
     perception = None
+    max_inlier = args.deterministic_fits == "max-inlier"
     if args.perceive:
         view = (NamedCamera(OVERVIEW_CAMERA) if args.camera == "overview"
             else scenario_view(world, scenario.perception.camera))
         perception = perceive(world, data, np.random.default_rng(scenario.seed),
                               scenario.perception.noise, view,
-                              max_inlier_fits=args.deterministic_fits == "max-inlier")
+                              max_inlier_fits=max_inlier)
     if args.strategy == "prob":
         if perception is not None:
             distributions = dict(perception.objects)
@@ -53,8 +60,7 @@ def run(args: argparse.Namespace) -> int:
         )
         graph = estimate.graph()
     else:
-        geometry = scene if perception is None else perception.mean_scene(
-            scene, max_inlier=args.deterministic_fits == "max-inlier")
+        geometry = scene if perception is None else perception.mean_scene(scene, max_inlier)
         graph = extract_support(geometry, args.strategy)
     if args.output is not None:
         draw_support_graph(graph, scene, args.output,
@@ -91,12 +97,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="perceive the settled scene with the simulated depth camera "
                         "(the scenario's perception.noise) and probabilistic primitive "
                         "fitting")
-    parser.add_argument("--deterministic-fits", choices=DETERMINISTIC_FITS,
-                        default="max-inlier",
-                        help="--perceive, deterministic strategies: each object's classic "
-                        "RANSAC fit, the hypothesis with the most inliers (default, the "
-                        "thesis's deterministic pipeline), or the mean of its probabilistic "
-                        "fit")
+    add_deterministic_fits_argument(parser)
     parser.add_argument("--camera", choices=("head", "overview"), default="head",
                         help="viewpoint for --perceive: a head pose above the robot base "
                         "looking at the table centre (default), or the overview camera")

@@ -101,6 +101,11 @@ class EvalOptions:
             raise InputError(f"--com-margin: found {margin}, expected a length >= 0 or none")
 
     @property
+    def max_inlier(self) -> bool:
+        """Whether the deterministic strategies see classic RANSAC's fits."""
+        return self.deterministic_fits == "max-inlier"
+
+    @property
     def support(self) -> SupportParameters:
         return replace(SUPPORT, centre_of_mass_margin_m=self.centre_of_mass_margin_m,
                        holders_beyond_tipping_line=self.holders_beyond_tipping_line)
@@ -168,8 +173,7 @@ def evaluate_generated_scene(folder: Path, options: EvalOptions) -> SceneResult:
     for draw in range(options.draws):
         seed = scenario.seed if draw == 0 else [scenario.seed, draw]
         perception = _perceived(world, data, seed, scenario.perception.noise, options)
-        max_inlier = options.deterministic_fits == "max-inlier"
-        predicted = hypotheses(scene.table, perception.mean_scene(scene, max_inlier),
+        predicted = hypotheses(scene.table, perception.mean_scene(scene, options.max_inlier),
                                dict(perception.objects), seed, samples, options.strategies,
                                options.support)
         unperceived = tuple(name for name in scene.names if name not in perception.objects)
@@ -189,7 +193,7 @@ def _perceived(world, data, seed: int | list[int], noise: str, options: EvalOpti
                         head_camera(world),
                         replace(DEFAULT_FIT_PARAMETERS, one_face_boxes=options.one_face_boxes),
                         resting=resting,
-                        max_inlier_fits=options.deterministic_fits == "max-inlier")
+                        max_inlier_fits=options.max_inlier)
 
 
 def _summed(results: list[SceneResult]) -> SceneResult:
@@ -208,8 +212,7 @@ def evaluate_kit_sr_scene(folder: Path, options: EvalOptions, seed: int = 0) -> 
     loaded = load_kit_sr_scene(folder, np.random.default_rng(seed), options.table_label,
                                options.unit)
     mean_objects = []
-    max_inlier = options.deterministic_fits == "max-inlier"
-    for name, fitted in (loaded.max_inlier if max_inlier else loaded.fitted).items():
+    for name, fitted in (loaded.max_inlier if options.max_inlier else loaded.fitted).items():
         primitive, pose = fitted.mean_primitive()
         mean_objects.append(SceneObject(name, primitive, pose, 1.0))
     mean_scene = Scene(loaded.table, tuple(mean_objects))
