@@ -10,12 +10,13 @@
 3. Ground the perceived scene, plan with the symbolic planner and refine the plan into
    pushes with the effect model (`planner.refinement.plan_and_refine`: backtracking,
    replanning with forbidden actions).
-4. Execute each action (`planner.action_execution`). A push: with the robot's push skill (`robot.skills.push`, §5.2.3) when a
-   dry run of it in a world built from the perceived scene (robot, arm and all) reaches
-   the whole trajectory by IK and keeps the candidate valid (the arm may sweep other
-   objects along); else the next-best valid candidates are tried; when none passes, with
-   the floating hand of `planner.effect_models.ReachingPushSimulator`. Each action records
-   which and why. Lifts (robot-actions) go to the robot's grasp skill, the secured actions
+4. Execute each action (`planner.action_execution`). A push: with the robot's push
+   skill (`robot.skills.push`, §5.2.3) when a dry run of it in a world built from the
+   perceived scene (robot, arm and all) reaches the whole trajectory by IK and keeps the
+   candidate valid (the arm may sweep other objects along); else the next-best valid
+   candidates are tried; when none passes, with the floating hand of
+   `planner.effect_models.ReachingPushSimulator`. Each action records which and why.
+   Lifts (robot-actions) go to the robot's grasp skill, the secured actions
    (`lift-secured`, `push-secured`) to Algorithm 5 (`planner.sim_world.SimWorld`), whose
    force-based fall detection is reported; what the camera cannot see afterwards (a held
    object, `(pushed a)`, busy hands) is kept as `HiddenState` once the world shows it.

@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from prediction.graphs import quat_to_rotation, scene_graphs, unflatten
+from prediction.orthogonalize import orthogonalize, orthogonalize_svd
 from prediction.push.shards import DatasetSpec, generate
 from prediction.push_data import PushData, split_by_scene
 from prediction.push_model import (
@@ -15,7 +16,6 @@ from prediction.push_model import (
     PushGNN,
     PushModelConfig,
     fold_batch_norm,
-    orthogonalize,
 )
 from prediction.push_training import TrainConfig, evaluate, load_weights, save_weights, train
 
@@ -165,8 +165,6 @@ def test_split_is_by_scene_and_seeded() -> None:
 
 
 def test_fast_orthogonalization_agrees_with_the_svd() -> None:
-    from prediction.push_model import orthogonalize_svd
-
     near = quat_to_rotation(torch.randn(300, 4)) + 0.05 * torch.randn(300, 3, 3)
     far = torch.randn(300, 3, 3)
     for matrices in (near, far, -near):
