@@ -295,5 +295,11 @@ def test_several_sets_pool_and_the_ordering_gets_bootstrap_intervals(
         assert f1["low"] <= f1["observed"] <= f1["high"]
         assert f1["observed"] == pytest.approx(single["differences"][part][pair]["f1"]["observed"])
     assert all(m["scene"].startswith(tiny.name + "/") for m in twice["mistakes"])
+    counts, added = twice["parts"][part], twice["spa_added"][part]["a10n+spa"]
+    assert added == {"true": counts["a10n+spa"]["tp"] - counts["a10n"]["tp"],
+                     "false": counts["a10n+spa"]["fp"] - counts["a10n"]["fp"]}
+    assert added["true"] >= 0 and added["false"] >= 0  # SPA only adds edges
+    assert added == {k: 2 * v for k, v in single["spa_added"][part]["a10n+spa"].items()}
     assert main([*args, "--data", str(tiny), "--quiet"]) == 0
-    assert "paired bootstrap" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "paired bootstrap" in out and "edges SPA adds: a10n+spa" in out
