@@ -40,7 +40,7 @@ class SupportParameters:
     uniform-density model as `centre_of_mass_margin_m`; applies only where that check
     finds A's centre outside P_s (with None: wherever r_s < r_s,min)."""
     probability_threshold: float = 0.5
-    """P(SUPP) at or above which `supp` holds in the symbolic state (DESIGN §2)."""
+    """P(SUPP) at or above which `supp` holds in the symbolic state (docs/DESIGN.md §2)."""
     monte_carlo_samples: int = 100
     """m: sampled scene geometries for the probabilistic extraction (§3.3.2)."""
     bimanual_joint_probability_min: float = 0.1

@@ -303,7 +303,8 @@ class _Run:
             still = progress(self.context.domain, state.facts, rest, self.context.goal)
             keep = False
             if done:
-                verdict = "the goal holds in the simulated world: done"
+                verdict = (f"the goal {render(self.context.goal)} holds in the simulated "
+                           "world: done")
             elif check.adds_hold and still.valid:
                 keep = position + 1 < len(refined) and _close(execution.expected, perceived,
                                                               self.options)

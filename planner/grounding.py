@@ -1,4 +1,4 @@
-"""The symbolic state of a scene (DESIGN §2), and whether a scene shows an action's effects.
+"""The symbolic state of a scene (docs/DESIGN.md §2), and whether a scene shows an action's effects.
 
     state = ground_scene(scene, domain, support=estimate)
     state.pddl_facts()      # ["(free small_box left)", "(on-side sponge small_box right)", ...]
@@ -53,7 +53,7 @@ SIDES = ("front", "behind", "left", "right")
 
 @dataclass(frozen=True)
 class GroundingConfig:
-    """Parameters of the geometric predicates (DESIGN §2)."""
+    """Parameters of the geometric predicates (docs/DESIGN.md §2)."""
 
     region_depth_m: float = 0.25
     region_margin_m: float = 0.05

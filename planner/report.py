@@ -85,7 +85,7 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
         parts.append(f"<h3>Action {record.step}: <code>{e(str(record.action))}</code></h3>")
         if chosen is None:  # a lift
             secured = f" Securing hand: {e(entry['secured'])}." if entry["secured"] else ""
-            parts.append(f"<p>Executed by the {e(entry['executor'])} "
+            parts.append(f"<p>Executed by {e(record.execution.executor_text)} "
                          f"({e(entry['executor_detail'])}).{secured} {e(record.verdict)}.</p>")
             parts.append(image(pictures["scenes"].get(record.step),
                                f"after action {record.step}"))
@@ -99,7 +99,7 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
             f"{entry['refinement']['prediction_time_s']:.2f} s. Executed: push "
             f"{e(chosen['moved'])} towards {chosen['yaw_deg']:.0f}°, hand stopping at "
             f"({chosen['end_m'][0]:.3f}, {chosen['end_m'][1]:.3f}, {chosen['end_m'][2]:.3f}) m, "
-            f"{100 * chosen['travel_m']:.0f} cm, by the {e(entry['executor'])} "
+            f"{100 * chosen['travel_m']:.0f} cm, by {e(record.execution.executor_text)} "
             f"({e(entry['executor_detail'])}).</p>")
         parts.append("<table><tr><th>object</th><th>predicted x, y</th><th>observed x, y</th>"
                      "<th>error (cm)</th></tr>")

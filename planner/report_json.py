@@ -231,7 +231,7 @@ def decisions(result: RunResult) -> list[str]:
                     dry_text = (f", by the robot's dry run at ({where[0]:.2f}, "
                                 f"{where[1]:.2f})")
                 lines.append(
-                    f"Push {record.step}: {record.action} by the {record.execution.executor} "
+                    f"Push {record.step}: {record.action} by {record.execution.executor_text} "
                     f"({record.execution.detail}); {moved} predicted at ({predicted[0]:.2f}, "
                     f"{predicted[1]:.2f}){dry_text}, ended at ({observed[0]:.2f}, "
                     f"{observed[1]:.2f}) ({100 * error:.1f} cm from the prediction). "

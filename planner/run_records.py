@@ -129,6 +129,11 @@ class PushExecution:
     """Secured actions: what the securing hand's force sensor said (Algorithm 5)."""
 
     @property
+    def executor_text(self) -> str:
+        """Who did it, for people: the floating hand is a stand-in, not the robot's hand."""
+        return "the robot" if self.executor == "robot" else "a floating hand (not the robot)"
+
+    @property
     def expected(self) -> Scene:
         """Where the objects should end: the dry run's outcome, else the effect model's."""
         if self.expected_scene is not None:

@@ -1,4 +1,4 @@
-"""Loading and validating scenario files (DESIGN §3) into a `Scenario`."""
+"""Loading and validating scenario files (docs/DESIGN.md §3) into a `Scenario`."""
 
 from dataclasses import dataclass
 from pathlib import Path
@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 from pydantic import ValidationError
 
+from perception.errors import InputError
 from perception.pose import Pose, quat_from_yaw, rotation_from_quat
 from perception.primitives import primitive_from_size
 from perception.scene import DEFAULT_FRICTION, TABLE, Scene, SceneObject, Table
@@ -279,7 +280,15 @@ def _perception(parsed: ScenarioFile, source: YamlSource) -> PerceptionConfig:
 
 def load_scenario(path: str | Path) -> Scenario:
     """Reads, validates and builds a scenario; every problem is an InputError naming the key."""
-    source = read_yaml(Path(path))
+    path = Path(path)
+    if not path.exists():
+        shipped = [candidate for candidate in (SCENARIOS_DIR / path.name,
+                                               SCENARIOS_DIR / f"{path.name}.yaml")
+                   if candidate.is_file()]
+        if shipped:
+            raise InputError(f"{path}: file not found; the shipped scenario is "
+                             f"{shipped[0].relative_to(REPOSITORY)}")
+    source = read_yaml(path)
     if not isinstance(source.data, dict):
         raise source.error((), f"found {type(source.data).__name__}, expected a mapping with "
                            "keys name, objects, ... (see scenarios/default.yaml)")

@@ -1,4 +1,4 @@
-"""The scenario file's schema (DESIGN §3), as pydantic models: shapes and types only.
+"""The scenario file's schema (docs/DESIGN.md §3), as pydantic models: shapes and types only.
 
 Checks that need more than one field (sizes per shape, overlaps, goals) live in
 `planner.scenario`, where they can name the file, the key path and the fix.

@@ -35,8 +35,11 @@ def load_model(path: Path, format_tag: str, build: Callable[[dict], torch.nn.Mod
         raise InputError(f"{path}: no such model file; train one with `stacktamp train {kind}`")
     try:
         state = torch.load(path, weights_only=True)
-    except Exception as error:  # noqa: BLE001
-        raise InputError(f"{path}: unreadable model file ({error})") from None
+    except Exception:  # noqa: BLE001
+        # torch's own message runs to a page and advises weights_only=False, which would run
+        # code from the file: it is not passed on
+        raise InputError(f"{path}: not a {kind} model file (torch cannot read it as plain "
+                         "weights)") from None
     if not isinstance(state, dict) or state.get("format") != format_tag:
         raise InputError(f"{path}: not a {kind} model file (expected format {format_tag})")
     model = build(state["config"])

@@ -1,7 +1,7 @@
 # The push-to-side scene of thesis §5.2.4 / Fig. 5.9: bring the large brown box to the
 # right of the small red box. The sponge lies on the small box's right side, so the
-# plan must first make that side free (make-side-free), then push the large box behind
-# and to the right of the small box.
+# plan must first make that side free (make-side-free), then push the large box in front
+# of the small box and on to its right.
 name: push-to-side-demo
 robot: armar6
 seed: 0

@@ -18,7 +18,7 @@ class SegmentationParameters:
     plane_threshold_m: float = 0.01
     """A point this close to a plane hypothesis is its inlier (RANSAC scoring)."""
     plane_max_tilt_rad: float = radians(15.0)
-    """The table top is horizontal (DESIGN §2): plane normals further than this from
+    """The table top is horizontal (docs/DESIGN.md §2): plane normals further than this from
     world z are not table candidates."""
     table_band_sigmas: float = 3.0
     """Points less than this many residual standard deviations (robust, of the plane's

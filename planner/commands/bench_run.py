@@ -1,4 +1,4 @@
-"""`stacktamp bench run`: end-to-end success rate of scenarios over seeds (DESIGN §5).
+"""`stacktamp bench run`: end-to-end success rate of scenarios over seeds (docs/DESIGN.md §5).
 
 Each (scenario, seed) run appends one JSON line to `--out` as soon as it ends, so an
 interrupted benchmark resumes where it stopped; the table is printed from the file.
@@ -13,7 +13,7 @@ import statistics
 from pathlib import Path
 
 from perception.errors import InputError
-from planner.commands.common import integer_at_least
+from planner.commands.common import integer_at_least, output_file
 from planner.commands.run import add_effects_arguments
 from planner.scenario import SCENARIOS_DIR, load_scenario
 
@@ -128,7 +128,7 @@ def register_run_bench(benches) -> None:
     add_effects_arguments(parser)
     parser.add_argument("--time-limit", type=float, default=600.0,
                         help="wall-clock limit per run, s")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
+    parser.add_argument("--out", type=output_file, default=DEFAULT_OUT,
                         help=f"JSON lines of the runs (default {DEFAULT_OUT})")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.set_defaults(func=run_bench)

@@ -91,6 +91,38 @@ def integer_at_least(minimum: int):
     return parse
 
 
+def _file_on_the_way(path: Path) -> Path | None:
+    """The first existing non-folder among `path`'s parents (a folder cannot be made there)."""
+    for parent in reversed(path.parents):
+        if parent.exists() and not parent.is_dir():
+            return parent
+    return None
+
+
+def output_folder(text: str) -> Path:
+    """An argparse type: a folder to write into (made if missing); refused up front, before
+    any work, when it or one of its parents is an existing file."""
+    path = Path(text)
+    blocking = path if path.exists() and not path.is_dir() else _file_on_the_way(path)
+    if blocking is not None:
+        raise argparse.ArgumentTypeError(f"{text!r} cannot be a folder: {blocking} is an "
+                                         "existing file")
+    return path
+
+
+def output_file(text: str) -> Path:
+    """An argparse type: a file to write (its folder made if missing); refused up front when
+    it is an existing folder or one of its parents is an existing file."""
+    path = Path(text)
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a folder; expected a file name")
+    blocking = _file_on_the_way(path)
+    if blocking is not None:
+        raise argparse.ArgumentTypeError(f"cannot write {text!r}: {blocking} is an existing "
+                                         "file, not a folder")
+    return path
+
+
 def add_deterministic_fits_argument(parser: argparse.ArgumentParser) -> None:
     """`--deterministic-fits`: what perceived geometry the deterministic strategies see."""
     parser.add_argument("--deterministic-fits", choices=DETERMINISTIC_FITS,

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from planner.commands.common import console, object_count_range
+from planner.commands.common import console, object_count_range, output_folder
 from planner.support_benchmark.dataset import BenchmarkSpec, pending_jobs
 from planner.support_benchmark.dataset import generate as generate_support
 from prediction.push.shards import DatasetSpec, generate, pending_shards
@@ -50,7 +50,8 @@ def _register_push(subparsers: argparse._SubParsersAction) -> None:
             "workers; every node needs stacktamp installed."
         ),
     )
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="data set folder")
+    parser.add_argument("--out", type=output_folder, required=True, metavar="DIR",
+                        help="data set folder")
     parser.add_argument("--scenes", type=int, default=100, metavar="N")
     parser.add_argument("--pushes-per-scene", type=int, default=200, metavar="K")
     parser.add_argument("--scenes-per-shard", type=int, default=10, metavar="S")
@@ -96,7 +97,8 @@ def _register_support(subparsers: argparse._SubParsersAction) -> None:
             "support-truth.json. Files are written atomically: rerun to resume."
         ),
     )
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="data set folder")
+    parser.add_argument("--out", type=output_folder, required=True, metavar="DIR",
+                        help="data set folder")
     parser.add_argument("--per-group", type=int, default=10, metavar="N",
                         help="scenes per KIT-SR complexity group (default 10)")
     parser.add_argument("--osd", type=int, default=20, metavar="N",
@@ -142,7 +144,8 @@ def _register_bag(subparsers: argparse._SubParsersAction) -> None:
             "into DIR/task-NN.h5 per task: rerun the same command to resume."
         ),
     )
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="data set folder")
+    parser.add_argument("--out", type=output_folder, required=True, metavar="DIR",
+                        help="data set folder")
     parser.add_argument("--trajectories", type=int, default=30, metavar="N",
                         help="trajectories per task (default 30; the thesis had 1000)")
     parser.add_argument("--tasks", default="all", metavar="LIST",

@@ -8,6 +8,7 @@ from planner.commands.common import (
     console,
     load,
     objects_table,
+    output_folder,
     settle_line,
     support_table,
 )
@@ -44,6 +45,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "and their support relations (ground truth by removal) and writes OUT/scene.png.",
     )
     add_scenario_argument(parser, optional=True)
-    parser.add_argument("--out", type=Path, default=Path("out/demo"),
+    parser.add_argument("--out", type=output_folder, default=Path("out/demo"),
                         help="folder for the picture (default: out/demo)")
     parser.set_defaults(func=run)

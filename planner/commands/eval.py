@@ -13,7 +13,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         return
     parser = subparsers.add_parser(
         "eval", help="evaluation tables (support, perception, push, ...)",
-        description="Evaluation protocols of DESIGN §5; results go to docs/benchmarks.md.",
+        description="Evaluation protocols of docs/DESIGN.md §5; results go to docs/benchmarks.md.",
     )
     kinds = parser.add_subparsers(title="evaluations", metavar="WHAT", required=True)
     for module_name in EVAL_MODULES:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from rich.table import Table as RichTable
 
-from planner.commands.common import console
+from planner.commands.common import console, output_file
 from prediction.predictor import DEFAULT_WEIGHTS
 
 
@@ -92,7 +92,7 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
     parser.add_argument("--plots", type=Path, default=Path("docs/images"), metavar="DIR",
                         help="where to write bag_single_step.png and bag_long_horizon.png "
                         "(default docs/images)")
-    parser.add_argument("--report", type=Path, default=None, metavar="PATH",
+    parser.add_argument("--report", type=output_file, default=None, metavar="PATH",
                         help="also write every number (per split, stiffness, step) as JSON")
     parser.add_argument("--threads", type=int, default=1, metavar="N",
                         help="torch CPU threads (default 1)")

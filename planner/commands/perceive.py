@@ -16,7 +16,7 @@ from perception.fitting import ProbabilisticObject
 from perception.pcd import write_pcd
 from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Primitive, Sphere
-from planner.commands.common import add_scenario_argument, console, load
+from planner.commands.common import add_scenario_argument, console, load, output_file
 from planner.perception_pipeline import (
     SEGMENTATION_MODES,
     Perception,
@@ -236,7 +236,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=None,
                         help="noise and RANSAC seed (default: the scenario's seed)")
     parser.add_argument("--json", action="store_true", help="print the JSON document")
-    parser.add_argument("-o", "--output", type=Path, default=None,
+    parser.add_argument("-o", "--output", type=output_file, default=None,
                         help="also draw the cloud and fitted primitives to this PNG")
     parser.add_argument("--save-pcd", type=Path, default=None, metavar="FILE",
                         help="also write the measured cloud with segment labels (binary PCD)")

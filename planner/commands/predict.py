@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planner.commands.common import output_file
 from prediction.predictor import DEFAULT_WEIGHTS
 
 
@@ -28,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "predict", help="predict pushes (JSONL) with the push graph network",
         description=(
-            "Same input as `stacktamp simulate` (DESIGN §4: objects and a push {direction, "
+            "Same input as `stacktamp simulate` (docs/DESIGN.md §4: objects and a push {direction, "
             "end} per line) and the same output lines {\"objects\": [{\"name\", \"pos\", "
             "\"quat\"}]}, predicted by the action-centric graph network (thesis §4.1) "
             "instead of simulated. Trained on upright boxes; cylinders and spheres are "
@@ -38,6 +39,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("pushes", type=Path, metavar="PUSHES.jsonl", help="pushes, one per line")
     parser.add_argument("--model", type=Path, default=DEFAULT_WEIGHTS, metavar="PATH",
                         help="weights file (default: the shipped prediction/weights/push_gnn.pt)")
-    parser.add_argument("-o", "--output", type=Path, metavar="OUT.jsonl",
+    parser.add_argument("-o", "--output", type=output_file, metavar="OUT.jsonl",
                         help="write the results here instead of to standard output")
     parser.set_defaults(func=run)

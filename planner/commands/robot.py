@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import mujoco
 
 from perception.errors import InputError
+from planner.commands.common import output_file
 from robot.models.robot_data import ROBOT_NAMES
 
 
@@ -16,7 +16,8 @@ def register(subparsers) -> None:
     actions = parser.add_subparsers(title="robot commands", metavar="ACTION", required=True)
     export = actions.add_parser("export", help="write the robot's standalone MJCF file")
     export.add_argument("robot", help=f"one of {', '.join(ROBOT_NAMES)}")
-    export.add_argument("-o", "--output", required=True, type=Path, help="MJCF file to write")
+    export.add_argument("-o", "--output", required=True, type=output_file,
+                        help="MJCF file to write")
     export.set_defaults(func=run_export)
 
 

@@ -1,11 +1,17 @@
-"""`stacktamp run`: the whole pipeline on a scenario (DESIGN §4), with a report."""
+"""`stacktamp run`: the whole pipeline on a scenario (docs/DESIGN.md §4), with a report."""
 
 import argparse
 import sys
 from pathlib import Path
 
 from perception.errors import InputError, StacktampError
-from planner.commands.common import add_scenario_argument, console, integer_at_least, load
+from planner.commands.common import (
+    add_scenario_argument,
+    console,
+    integer_at_least,
+    load,
+    output_folder,
+)
 from planner.effect_models import EFFECT_MODELS, resolve_effects
 from planner.scenario import task_text
 
@@ -67,11 +73,12 @@ def _summary(result) -> list[str]:
     lines = []
     for record in result.executions:
         secured = f"; {record.execution.fall}" if record.execution.fall else ""
-        lines.append(f"action {record.step}: {record.action} by the "
-                     f"{record.execution.executor}{secured} — {record.verdict}")
+        lines.append(f"action {record.step}: {record.action} by "
+                     f"{record.execution.executor_text}{secured} — {record.verdict}")
     colour = "green" if result.succeeded else "red"
+    replans = f"{result.replans} replan{'' if result.replans == 1 else 's'}"
     lines.append(f"[{colour}]{result.status.value}[/{colour}]: {result.reason} "
-                 f"({result.time_s:.1f} s, {result.replans} replans after execution)")
+                 f"({result.time_s:.1f} s, {replans} after execution)")
     return lines
 
 
@@ -95,7 +102,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_scenario_argument(parser, optional=True)
     parser.add_argument("--seed", type=int, default=None,
                         help="random seed (default: the scenario's seed)")
-    parser.add_argument("--out", type=Path, default=None,
+    parser.add_argument("--out", type=output_folder, default=None,
                         help="folder for report.json, report.html and the pictures")
     add_effects_arguments(parser)
     parser.add_argument("--model", type=Path, default=None,

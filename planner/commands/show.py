@@ -3,7 +3,7 @@
 import argparse
 from pathlib import Path
 
-from planner.commands.common import add_scenario_argument, console, load, settle_line
+from planner.commands.common import add_scenario_argument, console, load, output_file, settle_line
 from robot.render import render_world, save_picture
 from robot.settle import build_and_settle, settle
 from robot.world import OVERVIEW_CAMERA, SIDE_CAMERA
@@ -41,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "centres.",
     )
     add_scenario_argument(parser)
-    parser.add_argument("-o", "--output", type=Path, default=Path("scene.png"),
+    parser.add_argument("-o", "--output", type=output_file, default=Path("scene.png"),
                         help="PNG file to write (default: scene.png)")
     parser.add_argument("--robot", action="store_true",
                         help="put the scenario's robot (armar6 or armar3) in front of the table")

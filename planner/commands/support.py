@@ -2,11 +2,9 @@
 
 import argparse
 import json
-from pathlib import Path
 
 import numpy as np
 
-from perception.errors import InputError
 from perception.parameters import SUPPORT
 from perception.support import (
     SINGLE_VIEW_NOISE,
@@ -19,7 +17,9 @@ from planner.commands.common import (
     add_deterministic_fits_argument,
     add_scenario_argument,
     console,
+    integer_at_least,
     load,
+    output_file,
     support_table,
 )
 from planner.perception_pipeline import perceive, scenario_view
@@ -34,8 +34,6 @@ GROUND_TRUTH_NOISE = SINGLE_VIEW_NOISE
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.samples is not None and args.samples < 1:
-        raise InputError(f"--samples: found {args.samples}, expected an integer >= 1")
     scenario = load(args)
     world, data, _ = build_and_settle(scenario.scene)
     scene = world.current_scene(data)
@@ -90,7 +88,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_scenario_argument(parser)
     parser.add_argument("--strategy", choices=STRATEGIES, default="prob",
                         help="extraction strategy (default: prob)")
-    parser.add_argument("--samples", type=int, default=None,
+    parser.add_argument("--samples", type=integer_at_least(1), default=None,
                         help="Monte-Carlo samples for 'prob' (default: the scenario's "
                         "perception.support_samples)")
     parser.add_argument("--perceive", action="store_true",
@@ -101,7 +99,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--camera", choices=("head", "overview"), default="head",
                         help="viewpoint for --perceive: a head pose above the robot base "
                         "looking at the table centre (default), or the overview camera")
-    parser.add_argument("--json", action="store_true", help="print the DESIGN §4 support JSON")
-    parser.add_argument("-o", "--output", type=Path, default=None,
+    parser.add_argument("--json", action="store_true",
+                        help="print the support JSON of docs/DESIGN.md §4")
+    parser.add_argument("-o", "--output", type=output_file, default=None,
                         help="also draw the graph to this PNG")
     parser.set_defaults(func=run)

@@ -41,5 +41,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         ),
     )
     add_scenario_argument(parser)
-    parser.add_argument("--json", action="store_true", help="print the DESIGN §4 support JSON")
+    parser.add_argument("--json", action="store_true",
+                        help="print the support JSON of docs/DESIGN.md §4")
     parser.set_defaults(func=run)

@@ -8,8 +8,12 @@ from pathlib import Path
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from perception.errors import InputError
-from planner.commands.common import console, object_count_range
+from planner.commands.common import console, object_count_range, output_file, output_folder
 from prediction.predictor import DEFAULT_WEIGHTS
+
+TRAINED_WEIGHTS_DIR = Path("data/models")
+"""Where training writes by default: git-ignored, so a run never replaces shipped weights."""
+TRAINED_PUSH_WEIGHTS = TRAINED_WEIGHTS_DIR / "push_gnn.pt"
 
 
 def run_push(args: argparse.Namespace) -> int:
@@ -110,8 +114,9 @@ def _register_push(kinds: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--data", type=Path, required=True, metavar="DIR",
                         help="a `stacktamp datagen push` folder")
-    parser.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS, metavar="PATH",
-                        help=f"weights file (default {DEFAULT_WEIGHTS.name} in prediction/weights)")
+    parser.add_argument("--out", type=output_file, default=TRAINED_PUSH_WEIGHTS, metavar="PATH",
+                        help=f"weights file (default {TRAINED_PUSH_WEIGHTS}; the shipped "
+                        f"weights, {DEFAULT_WEIGHTS}, are only written when named)")
     parser.add_argument("--config", default="default",
                         help="model configuration (prediction/push_model.py CONFIGS): "
                         "default | thesis | small | small-global-mean | small-mean")
@@ -223,8 +228,9 @@ def _register_bag(kinds: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--data", type=Path, required=True, metavar="DIR",
                         help="a `stacktamp datagen bag` folder")
-    parser.add_argument("--out-dir", type=Path, default=DEFAULT_WEIGHTS.parent, metavar="DIR",
-                        help="weights folder (default prediction/weights)")
+    parser.add_argument("--out-dir", type=output_folder, default=TRAINED_WEIGHTS_DIR,
+                        metavar="DIR", help=f"weights folder (default {TRAINED_WEIGHTS_DIR}; "
+                        f"the shipped ones, {DEFAULT_WEIGHTS.parent}, only when named)")
     parser.add_argument("--kinds", default="apm,ppm", metavar="LIST",
                         help="modules to train: apm, ppm or apm,ppm (default)")
     parser.add_argument("--horizons", type=_int_list, default=(1, 5), metavar="LIST",

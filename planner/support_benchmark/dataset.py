@@ -3,11 +3,11 @@
 Layout of a data set folder:
 
     DIR/dataset.json                      format and seed
-    DIR/<group>/<NN>/scene.yaml           scenario file (DESIGN §3) with the settled poses
+    DIR/<group>/<NN>/scene.yaml           scenario file (docs/DESIGN.md §3) with the settled poses
     DIR/<group>/<NN>/support.csv          KIT-SR style ground truth: header `source,target`,
                                           one row per direct support edge (object names;
                                           `table` supports the objects that touch it)
-    DIR/<group>/<NN>/support-truth.json   the full removal graph (DESIGN §4 JSON, indirect
+    DIR/<group>/<NN>/support-truth.json   the full removal graph (docs/DESIGN.md §4 JSON, indirect
                                           edges marked "direct": false)
 
 A scene is sampled, settled, and kept only if everything came to rest and nothing moved more
@@ -105,7 +105,8 @@ def truth_csv(graph: SupportGraph) -> str:
 
 
 def scenario_document(name: str, seed: int, scene: Scene) -> dict:
-    """A scenario file (DESIGN §3) holding the scene's poses exactly (pos x, y, z and quat)."""
+    """A scenario file (docs/DESIGN.md §3) holding the scene's poses exactly (pos x, y, z and
+    quat)."""
     table = scene.table
     objects = []
     for obj in scene.objects:

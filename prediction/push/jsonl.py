@@ -1,4 +1,4 @@
-"""Push JSONL (DESIGN §4): one push per line in, one line of resulting poses out.
+"""Push JSONL (docs/DESIGN.md §4): one push per line in, one line of resulting poses out.
 
 In:  {"objects": [{"name", "shape", "size", "pos", "quat" | "yaw", "mass",
                    "friction"?, "com_offset"?}], "push": {"direction", "end"},

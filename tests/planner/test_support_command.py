@@ -44,5 +44,7 @@ def test_graph_picture(tmp_path: Path) -> None:
 
 
 def test_bad_samples_exit_2(capsys: pytest.CaptureFixture) -> None:
-    assert main(["support", str(SCENARIOS_DIR / "default.yaml"), "--samples", "0"]) == 2
-    assert "--samples" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stopped:  # argparse: usage and the option's message
+        main(["support", str(SCENARIOS_DIR / "default.yaml"), "--samples", "0"])
+    assert stopped.value.code == 2
+    assert "argument --samples: expected an integer >= 1, found 0" in capsys.readouterr().err

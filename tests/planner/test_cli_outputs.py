@@ -1,0 +1,61 @@
+"""Output paths are checked before any work, and a closed pipe ends a command quietly."""
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from planner.cli import main
+from planner.scenario import SCENARIOS_DIR
+
+DEFAULT = str(SCENARIOS_DIR / "default.yaml")
+
+
+@pytest.mark.parametrize("command", [
+    ["run", DEFAULT, "--out", "{file}"],
+    ["demo", DEFAULT, "--out", "{file}"],
+    ["datagen", "support", "--out", "{file}/inside"],
+    ["show", DEFAULT, "-o", "{file}/scene.png"],
+    ["support", DEFAULT, "-o", "{folder}"],
+    ["train", "push", "--data", "{folder}", "--out", "{folder}"],
+])
+def test_an_output_path_that_cannot_be_written_is_refused_at_once(
+        command: list[str], tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    existing_file = tmp_path / "a-file"
+    existing_file.write_text("keep me")
+    args = [part.format(file=existing_file, folder=tmp_path) for part in command]
+    start = time.monotonic()
+    with pytest.raises(SystemExit) as stopped:
+        main(args)
+    assert stopped.value.code == 2
+    assert time.monotonic() - start < 5.0  # refused before building or running anything
+    err = capsys.readouterr().err
+    assert ("existing file" in err or "is a folder" in err) and "Traceback" not in err
+    assert existing_file.read_text() == "keep me"
+
+
+def test_a_reader_that_stops_early_gets_no_traceback() -> None:
+    process = subprocess.Popen(
+        [sys.executable, "-c", "import sys; from planner.cli import main; sys.exit(main())",
+         "support-truth", str(SCENARIOS_DIR / "coffee-filters-top-down.yaml"), "--json"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()  # as `| head` does once it has read enough
+    err = process.stderr.read().decode()
+    assert process.wait() == 1
+    assert "Traceback" not in err and "BrokenPipeError" not in err
+
+
+def test_a_bare_scenario_name_points_to_the_shipped_file(capsys: pytest.CaptureFixture) -> None:
+    assert main(["support", "clear-table"]) == 2
+    assert "the shipped scenario is scenarios/clear-table.yaml" in capsys.readouterr().err
+
+
+def test_a_file_that_is_not_weights_gets_a_short_safe_message(
+        tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    pushes = tmp_path / "pushes.jsonl"
+    pushes.write_text("")
+    assert main(["predict", str(pushes), "--model", DEFAULT]) == 2
+    err = capsys.readouterr().err
+    assert "not a push model file" in err and "weights_only" not in err
