@@ -14,7 +14,7 @@ from pathlib import Path
 
 from rich.table import Table as RichTable
 
-from planner.commands.common import console, output_file
+from planner.commands.common import console, output_file, output_folder
 from prediction.predictor import DEFAULT_WEIGHTS
 
 
@@ -89,14 +89,14 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
                         "(default data/bag)")
     parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS.parent, metavar="DIR",
                         help="folder with bag_{apm,ppm}_h{1,5}.pt (default prediction/weights)")
-    parser.add_argument("--plots", type=Path, default=Path("docs/images"), metavar="DIR",
+    parser.add_argument("--plots", type=output_folder, default=Path("docs/images"), metavar="DIR",
                         help="where to write bag_single_step.png and bag_long_horizon.png "
                         "(default docs/images)")
     parser.add_argument("--report", type=output_file, default=None, metavar="PATH",
                         help="also write every number (per split, stiffness, step) as JSON")
     parser.add_argument("--threads", type=int, default=1, metavar="N",
                         help="torch CPU threads (default 1)")
-    parser.add_argument("--pictures", type=Path, default=None, metavar="DIR",
+    parser.add_argument("--pictures", type=output_folder, default=None, metavar="DIR",
                         help="only render one trajectory of each action (seed 0, as datagen "
                         "makes it) as DIR/bag_<action>.png and exit (needs MUJOCO_GL=egl)")
     parser.add_argument("--json", action="store_true", help="print the summary JSON only")

@@ -138,7 +138,7 @@ def _register_push(kinds: argparse._SubParsersAction) -> None:
     parser.add_argument("--max-minutes", type=float, default=None, metavar="T",
                         help="stop after the epoch that passes T minutes, write the best "
                         "weights so far and keep the checkpoint (rerun to continue)")
-    parser.add_argument("--checkpoint", type=Path, default=None, metavar="PATH",
+    parser.add_argument("--checkpoint", type=output_file, default=None, metavar="PATH",
                         help="checkpoint file (default: OUT.ckpt)")
     parser.add_argument("--keep-checkpoint", action="store_true",
                         help="keep the checkpoint after training finished")

@@ -2,7 +2,6 @@
 
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -26,12 +25,11 @@ def test_an_output_path_that_cannot_be_written_is_refused_at_once(
     existing_file = tmp_path / "a-file"
     existing_file.write_text("keep me")
     args = [part.format(file=existing_file, folder=tmp_path) for part in command]
-    start = time.monotonic()
     with pytest.raises(SystemExit) as stopped:
         main(args)
     assert stopped.value.code == 2
-    assert time.monotonic() - start < 5.0  # refused before building or running anything
     err = capsys.readouterr().err
+    assert "usage: stacktamp" in err  # refused by argparse: before any work is done
     assert ("existing file" in err or "is a folder" in err) and "Traceback" not in err
     assert existing_file.read_text() == "keep me"
 
