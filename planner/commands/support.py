@@ -2,10 +2,13 @@
 
 import argparse
 import json
+import sys
+import warnings
 
 import numpy as np
 
 from perception.parameters import SUPPORT
+from perception.scene import TABLE
 from perception.support import (
     SINGLE_VIEW_NOISE,
     ExtractionStrategy,
@@ -13,6 +16,7 @@ from perception.support import (
     extract_support,
     probabilistic_support,
 )
+from perception.support_graph import SupportGraph, SupportKind
 from planner.commands.common import (
     add_deterministic_fits_argument,
     add_scenario_argument,
@@ -22,7 +26,7 @@ from planner.commands.common import (
     output_file,
     support_table,
 )
-from planner.perception_pipeline import perceive, scenario_view
+from planner.perception_pipeline import PerceptionWarning, perceive, scenario_view
 from planner.support_benchmark.evaluate import STRATEGIES
 from planner.support_plot import draw_support_graph
 from robot.depth_camera import NamedCamera
@@ -39,12 +43,16 @@ def run(args: argparse.Namespace) -> int:
     scene = world.current_scene(data)
     perception = None
     max_inlier = args.deterministic_fits == "max-inlier"
+    notes: list[str] = []
     if args.perceive:
         view = (NamedCamera(OVERVIEW_CAMERA) if args.camera == "overview"
             else scenario_view(world, scenario.perception.camera))
-        perception = perceive(world, data, np.random.default_rng(scenario.seed),
-                              scenario.perception.noise, view,
-                              max_inlier_fits=max_inlier)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", PerceptionWarning)
+            perception = perceive(world, data, np.random.default_rng(scenario.seed),
+                                  scenario.perception.noise, view,
+                                  max_inlier_fits=max_inlier)
+        notes += [str(w.message) for w in caught if issubclass(w.category, PerceptionWarning)]
     if args.strategy == "prob":
         if perception is not None:
             distributions = dict(perception.objects)
@@ -60,9 +68,13 @@ def run(args: argparse.Namespace) -> int:
     else:
         geometry = scene if perception is None else perception.mean_scene(scene, max_inlier)
         graph = extract_support(geometry, args.strategy)
+    if perception is not None:
+        notes += unsupported_notes(graph)
     if args.output is not None:
         draw_support_graph(graph, scene, args.output,
                            f"{scenario.name}: support ({args.strategy})")
+    for note in notes:  # on stderr, so that --json stays one document on stdout
+        print(f"stacktamp: note: {note}", file=sys.stderr)
     if args.json:
         print(json.dumps(graph.to_json()))
         return 0
@@ -72,6 +84,25 @@ def run(args: argparse.Namespace) -> int:
     if args.output is not None:
         out.print(f"wrote {args.output}")
     return 0
+
+
+def unsupported_notes(graph: SupportGraph) -> list[str]:
+    """A note for each perceived object that nothing below supports (no `act` edge into it
+    with P > 0.5): its support is probably hidden from the camera, and top-down edges to it
+    (support polygon analysis finds r_s = 0) may stand for that hidden support."""
+    supported = {edge.supported for edge in graph.edges
+                 if edge.kind is SupportKind.ACT and edge.probability > 0.5}
+    notes = []
+    for name in graph.objects:
+        if name == TABLE or name in supported:
+            continue
+        from_above = sorted(edge.supporter for edge in graph.edges if edge.supported == name
+                            and edge.kind is SupportKind.TOP_DOWN and edge.probability > 0.5)
+        notes.append(f"{name}: nothing perceived below it supports it (its support is "
+                     "probably hidden from the camera)" + (
+                         f"; the top-down support from {', '.join(from_above)} may stand "
+                         "for that" if from_above else ""))
+    return notes
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
