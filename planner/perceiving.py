@@ -15,6 +15,7 @@ from perception.support import (
     ExtractionStrategy,
     GaussianGeometry,
     probabilistic_support,
+    unsupported_notes,
 )
 from planner.run_records import GROUND_TRUTH_MODE, PerceptionRecord, RunStatus, RunStopped
 from planner.scenario import Scenario
@@ -112,6 +113,9 @@ def perceive_world(world: SimWorld, scenario: Scenario, rng: np.random.Generator
             ExtractionStrategy.from_name(SUPPORT_STRATEGY), SUPPORT,
         )
     notes += [str(w.message) for w in recorded]
-    return PerceptionRecord(step, scenario.perception.mode, scene, estimate.graph(),
+    graph = estimate.graph()
+    if scenario.perception.mode != GROUND_TRUTH_MODE:
+        notes += unsupported_notes(graph)
+    return PerceptionRecord(step, scenario.perception.mode, scene, graph,
                             tuple(skipped), tuple(notes), time.perf_counter() - t0)
 

@@ -2,7 +2,14 @@
 Monte-Carlo probabilities, and the decisions made from them."""
 
 from perception.support.bench import benchmark_scene, benchmark_support
-from perception.support.decisions import BimanualNeed, SecuredObject, bimanual_need, safe_order
+from perception.support.decisions import (
+    BimanualNeed,
+    SecuredObject,
+    bimanual_need,
+    safe_order,
+    unsupported_notes,
+    unsupported_objects,
+)
 from perception.support.distribution import (
     SINGLE_VIEW_NOISE,
     GaussianGeometry,
@@ -49,4 +56,6 @@ __all__ = [
     "support_area_ratio",
     "support_codes",
     "support_from_samples",
+    "unsupported_notes",
+    "unsupported_objects",
 ]

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from perception.parameters import SUPPORT, SupportParameters
 from perception.scene import TABLE
 from perception.support.estimate import SupportEstimate
-from perception.support_graph import SupportGraph
+from perception.support_graph import SupportGraph, SupportKind
 
 
 def safe_order(support: SupportEstimate | SupportGraph) -> list[str]:
@@ -56,3 +56,27 @@ def bimanual_need(
     ]
     secure.sort(key=lambda s: -s.probability)  # stable: ties keep scene order
     return BimanualNeed(target, tuple(secure))
+
+
+def unsupported_objects(graph: SupportGraph, params: SupportParameters = SUPPORT
+                        ) -> dict[str, tuple[str, ...]]:
+    """The objects nothing below supports (no `act` edge into them with P above the
+    probability threshold), each with the objects holding it from above (`top-down` edges
+    above the threshold). In a perceived scene such an object's support is most likely
+    hidden from the camera: support polygon analysis finds r_s = 0 and adds the top-down
+    edges, which may stand for that hidden support."""
+    threshold = params.probability_threshold
+    supported = {edge.supported for edge in graph.edges
+                 if edge.kind is SupportKind.ACT and edge.probability >= threshold}
+    return {name: tuple(sorted(edge.supporter for edge in graph.edges
+                               if edge.supported == name and edge.kind is SupportKind.TOP_DOWN
+                               and edge.probability >= threshold))
+            for name in graph.objects if name != TABLE and name not in supported}
+
+
+def unsupported_notes(graph: SupportGraph, params: SupportParameters = SUPPORT) -> list[str]:
+    """`unsupported_objects` in words, one line each."""
+    return [f"{name}: nothing perceived below it supports it (its support is probably hidden "
+            "from the camera)" + (f"; the top-down support from {', '.join(above)} may stand "
+                                  "for that" if above else "")
+            for name, above in unsupported_objects(graph, params).items()]

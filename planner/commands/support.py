@@ -8,15 +8,14 @@ import warnings
 import numpy as np
 
 from perception.parameters import SUPPORT
-from perception.scene import TABLE
 from perception.support import (
     SINGLE_VIEW_NOISE,
     ExtractionStrategy,
     GaussianGeometry,
     extract_support,
     probabilistic_support,
+    unsupported_notes,
 )
-from perception.support_graph import SupportGraph, SupportKind
 from planner.commands.common import (
     add_deterministic_fits_argument,
     add_scenario_argument,
@@ -84,25 +83,6 @@ def run(args: argparse.Namespace) -> int:
     if args.output is not None:
         out.print(f"wrote {args.output}")
     return 0
-
-
-def unsupported_notes(graph: SupportGraph) -> list[str]:
-    """A note for each perceived object that nothing below supports (no `act` edge into it
-    with P > 0.5): its support is probably hidden from the camera, and top-down edges to it
-    (support polygon analysis finds r_s = 0) may stand for that hidden support."""
-    supported = {edge.supported for edge in graph.edges
-                 if edge.kind is SupportKind.ACT and edge.probability > 0.5}
-    notes = []
-    for name in graph.objects:
-        if name == TABLE or name in supported:
-            continue
-        from_above = sorted(edge.supporter for edge in graph.edges if edge.supported == name
-                            and edge.kind is SupportKind.TOP_DOWN and edge.probability > 0.5)
-        notes.append(f"{name}: nothing perceived below it supports it (its support is "
-                     "probably hidden from the camera)" + (
-                         f"; the top-down support from {', '.join(from_above)} may stand "
-                         "for that" if from_above else ""))
-    return notes
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

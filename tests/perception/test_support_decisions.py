@@ -1,4 +1,5 @@
-"""Safe manipulation order (thesis §5.1.1) and the need for a second hand (§5.1.2)."""
+"""Safe manipulation order (thesis §5.1.1), the need for a second hand (§5.1.2), and the
+objects nothing below supports."""
 
 import numpy as np
 
@@ -15,7 +16,9 @@ from perception.support import (
     deterministic_support,
     probabilistic_support,
     safe_order,
+    unsupported_notes,
 )
+from perception.support_graph import SupportEdge, SupportGraph, SupportKind
 from tests.perception.test_support_scenes import (
     overhang_scene,
     placed,
@@ -68,3 +71,20 @@ def test_threshold_is_a_parameter() -> None:
     assert need.secure[0].probability == support.top_down_probability[3, 2] == p
     strict = SupportParameters(bimanual_joint_probability_min=0.95)
     assert not bimanual_need(support, "B", strict).needed
+
+
+def test_objects_nothing_below_supports_get_a_note_naming_the_top_down_edges() -> None:
+
+    act, top_down = SupportKind.ACT, SupportKind.TOP_DOWN
+    graph = SupportGraph(("table", "base", "plank", "weight", "loose"), (
+        SupportEdge("table", "base", 1.0, act),
+        SupportEdge("plank", "weight", 0.96, act),
+        SupportEdge("weight", "plank", 0.93, top_down),
+        SupportEdge("table", "loose", 0.3, act),  # P <= 0.5: not supported either
+    ))
+    notes = unsupported_notes(graph)
+    assert len(notes) == 2
+    assert notes[0].startswith("plank: nothing perceived below it supports it")
+    assert "top-down support from weight" in notes[0]
+    assert notes[1].startswith("loose:") and "top-down" not in notes[1]
+    assert unsupported_notes(SupportGraph(("table", "base"), graph.edges[:1])) == []

@@ -49,21 +49,3 @@ def test_bad_samples_exit_2(capsys: pytest.CaptureFixture) -> None:
     assert stopped.value.code == 2
     assert "argument --samples: expected an integer >= 1, found 0" in capsys.readouterr().err
 
-
-def test_objects_nothing_below_supports_get_a_note_naming_the_top_down_edges() -> None:
-    from perception.support_graph import SupportEdge, SupportGraph, SupportKind
-    from planner.commands.support import unsupported_notes
-
-    act, top_down = SupportKind.ACT, SupportKind.TOP_DOWN
-    graph = SupportGraph(("table", "base", "plank", "weight", "loose"), (
-        SupportEdge("table", "base", 1.0, act),
-        SupportEdge("plank", "weight", 0.96, act),
-        SupportEdge("weight", "plank", 0.93, top_down),
-        SupportEdge("table", "loose", 0.3, act),  # P <= 0.5: not supported either
-    ))
-    notes = unsupported_notes(graph)
-    assert len(notes) == 2
-    assert notes[0].startswith("plank: nothing perceived below it supports it")
-    assert "top-down support from weight" in notes[0]
-    assert notes[1].startswith("loose:") and "top-down" not in notes[1]
-    assert unsupported_notes(SupportGraph(("table", "base"), graph.edges[:1])) == []
