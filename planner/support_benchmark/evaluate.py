@@ -36,7 +36,14 @@ from planner.scenario import load_scenario
 from planner.support_benchmark.dataset import SCENE_FILE, TRUTH_CSV
 from planner.support_benchmark.groups import GROUPS
 from planner.support_benchmark.kit_sr import load_kit_sr_scene, read_support_csv
-from planner.support_benchmark.metrics import Mistake, Pair, PairCounts, score
+from planner.support_benchmark.metrics import (
+    AddedEdges,
+    Mistake,
+    Pair,
+    PairCounts,
+    added_edges,
+    score,
+)
 from robot.depth_camera import head_camera
 from robot.settle import build_and_settle
 
@@ -121,6 +128,8 @@ class SceneResult:
     mistakes: dict[str, list[Mistake]] = field(default_factory=dict)
     draws: int = 1
     """Perceptions summed in `counts` (`unperceived` lists each draw's)."""
+    spa_added: dict[str, AddedEdges] = field(default_factory=dict)
+    """Each scored `X+spa` whose `X` was scored too: the edges SPA adds to X's graph."""
 
 
 def hypotheses(table: Table, mean_scene: Scene,
@@ -150,7 +159,12 @@ def _scored(group: str, scene: str, objects: tuple[str, ...], unperceived: tuple
     counts, mistakes = {}, {}
     for strategy, hypothesis in predicted.items():
         counts[strategy], mistakes[strategy] = score(objects, truth, hypothesis, draw)
-    return SceneResult(group, scene, len(objects), unperceived, counts, mistakes)
+    spa_added = {strategy: added_edges(objects, truth, predicted[strategy.removesuffix("+spa")],
+                                       hypothesis)
+                 for strategy, hypothesis in predicted.items()
+                 if strategy.endswith("+spa") and strategy.removesuffix("+spa") in predicted}
+    return SceneResult(group, scene, len(objects), unperceived, counts, mistakes,
+                       spa_added=spa_added)
 
 
 def evaluate_generated_scene(folder: Path, options: EvalOptions) -> SceneResult:
@@ -203,8 +217,10 @@ def _summed(results: list[SceneResult]) -> SceneResult:
     counts = {s: sum((r.counts[s] for r in results), PairCounts()) for s in first.counts}
     mistakes = {s: [m for r in results for m in r.mistakes[s]] for s in first.counts}
     unperceived = tuple(name for r in results for name in r.unperceived)
+    spa_added = {s: sum((r.spa_added[s] for r in results), AddedEdges())
+                 for s in first.spa_added}
     return SceneResult(first.group, first.scene, first.objects, unperceived, counts, mistakes,
-                       len(results))
+                       len(results), spa_added)
 
 
 def evaluate_kit_sr_scene(folder: Path, options: EvalOptions, seed: int = 0) -> SceneResult:

@@ -107,3 +107,40 @@ def score(objects: Iterable[str], truth: Iterable[Pair],
         if claimed != actual:
             mistakes.append(Mistake(pair[0], pair[1], p, actual, draw))
     return counts, mistakes
+
+
+@dataclass(frozen=True)
+class AddedEdges:
+    """The edges support polygon analysis adds to a strategy's graph (claimed with SPA, not
+    without), by truth, and how many of them go to an object the strategy without SPA gives
+    no supporter at all (it floats in that geometry: its support is hidden, r_s = 0)."""
+
+    true: int = 0
+    false: int = 0
+    true_to_unsupported: int = 0
+    false_to_unsupported: int = 0
+
+    def __add__(self, other: "AddedEdges") -> "AddedEdges":
+        return AddedEdges(self.true + other.true, self.false + other.false,
+                          self.true_to_unsupported + other.true_to_unsupported,
+                          self.false_to_unsupported + other.false_to_unsupported)
+
+    def to_json(self) -> dict:
+        return {"true": self.true, "false": self.false,
+                "true_to_unsupported": self.true_to_unsupported,
+                "false_to_unsupported": self.false_to_unsupported}
+
+
+def added_edges(objects: Iterable[str], truth: Iterable[Pair], without: Mapping[Pair, float],
+                with_spa: Mapping[Pair, float]) -> AddedEdges:
+    """`AddedEdges` of one scene from the two hypotheses (binarized as `score` does)."""
+    true_pairs = set(truth)
+    claimed_without = {pair for pair, p in without.items() if p > THRESHOLD}
+    supported = {b for _, b in claimed_without}
+    counts = AddedEdges()
+    for pair in scored_pairs(objects):
+        if with_spa.get(pair, 0.0) > THRESHOLD and pair not in claimed_without:
+            actual, floating = pair in true_pairs, pair[1] not in supported
+            counts += AddedEdges(int(actual), int(not actual), int(actual and floating),
+                                 int(floating and not actual))
+    return counts

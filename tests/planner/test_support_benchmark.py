@@ -29,7 +29,13 @@ from planner.support_benchmark.evaluate import (
 )
 from planner.support_benchmark.groups import GROUPS, KIT_SR_GROUPS
 from planner.support_benchmark.kit_sr import read_support_csv
-from planner.support_benchmark.metrics import PairCounts, score, scored_pairs
+from planner.support_benchmark.metrics import (
+    AddedEdges,
+    PairCounts,
+    added_edges,
+    score,
+    scored_pairs,
+)
 from planner.support_benchmark.pcd import read_labeled_pcd, write_labeled_pcd
 from robot.settle import build_and_settle
 from robot.support_truth import support_by_removal
@@ -114,6 +120,21 @@ def test_probabilities_binarize_above_one_half_and_pool_by_addition() -> None:
     pooled = counts + counts
     assert pooled.pairs == 8 and pooled.brier == pytest.approx(counts.brier)
     assert np.isnan(PairCounts().precision)  # nothing claimed: undefined, shown as "–"
+
+
+def test_spa_added_edges_split_by_truth_and_by_an_unsupported_target() -> None:
+    objects = ["box", "plank", "weight", "loose", "cap"]
+    truth = {("table", "box"), ("box", "plank"), ("plank", "weight"), ("weight", "plank"),
+             ("table", "loose"), ("loose", "cap")}
+    # without SPA: `loose` is not perceived on the table (given no supporter), `plank` is
+    without = {("table", "box"): 1.0, ("box", "plank"): 1.0, ("plank", "weight"): 1.0,
+               ("loose", "cap"): 1.0}
+    with_spa = without | {("weight", "plank"): 1.0, ("cap", "loose"): 1.0,
+                          ("box", "weight"): 0.4}  # P <= 0.5: not claimed, not added
+    added = added_edges(objects, truth, without, with_spa)
+    assert added == AddedEdges(true=1, false=1, true_to_unsupported=0, false_to_unsupported=1)
+    assert added + added == AddedEdges(2, 2, 0, 2)
+    assert added_edges(objects, truth, without, without) == AddedEdges()
 
 
 @pytest.mark.parametrize("binary", [True, False])
@@ -296,9 +317,11 @@ def test_several_sets_pool_and_the_ordering_gets_bootstrap_intervals(
         assert f1["observed"] == pytest.approx(single["differences"][part][pair]["f1"]["observed"])
     assert all(m["scene"].startswith(tiny.name + "/") for m in twice["mistakes"])
     counts, added = twice["parts"][part], twice["spa_added"][part]["a10n+spa"]
-    assert added == {"true": counts["a10n+spa"]["tp"] - counts["a10n"]["tp"],
-                     "false": counts["a10n+spa"]["fp"] - counts["a10n"]["fp"]}
-    assert added["true"] >= 0 and added["false"] >= 0  # SPA only adds edges
+    # SPA only adds edges: what it adds is the difference of the counts
+    assert added["true"] == counts["a10n+spa"]["tp"] - counts["a10n"]["tp"]
+    assert added["false"] == counts["a10n+spa"]["fp"] - counts["a10n"]["fp"]
+    assert 0 <= added["true_to_unsupported"] <= added["true"]
+    assert 0 <= added["false_to_unsupported"] <= added["false"]
     assert added == {k: 2 * v for k, v in single["spa_added"][part]["a10n+spa"].items()}
     assert main([*args, "--data", str(tiny), "--quiet"]) == 0
     out = capsys.readouterr().out
