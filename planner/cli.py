@@ -51,7 +51,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        status = int(args.func(args))
+        sys.stdout.flush()  # a reader that stopped early fails here, not at interpreter exit
+        return status
     except InputError as error:
         print(f"stacktamp: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -35,6 +35,8 @@ def load_model(path: Path, format_tag: str, build: Callable[[dict], torch.nn.Mod
         raise InputError(f"{path}: no such model file; train one with `stacktamp train {kind}`")
     try:
         state = torch.load(path, weights_only=True)
+    except OSError as error:  # unreadable: say why
+        raise InputError(f"{path}: cannot read the model file ({error})") from None
     except Exception:  # noqa: BLE001
         # torch's own message runs to a page and advises weights_only=False, which would run
         # code from the file: it is not passed on

@@ -128,7 +128,7 @@ def register_run_bench(benches) -> None:
     add_effects_arguments(parser)
     parser.add_argument("--time-limit", type=float, default=600.0,
                         help="wall-clock limit per run, s")
-    parser.add_argument("--out", type=output_file, default=DEFAULT_OUT,
+    parser.add_argument("--out", type=output_file, default=str(DEFAULT_OUT),
                         help=f"JSON lines of the runs (default {DEFAULT_OUT})")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.set_defaults(func=run_bench)

@@ -91,35 +91,47 @@ def integer_at_least(minimum: int):
     return parse
 
 
+def _not_a_folder(path: Path) -> bool:
+    """Whether a folder cannot be made or used at `path`: something that is not a folder is
+    there (a file, or a link to nothing)."""
+    return (path.exists() or path.is_symlink()) and not path.is_dir()
+
+
 def _file_on_the_way(path: Path) -> Path | None:
-    """The first existing non-folder among `path`'s parents (a folder cannot be made there)."""
+    """The first of `path`'s parents where no folder can be (see `_not_a_folder`)."""
     for parent in reversed(path.parents):
-        if parent.exists() and not parent.is_dir():
+        if _not_a_folder(parent):
             return parent
     return None
 
 
 def output_folder(text: str) -> Path:
     """An argparse type: a folder to write into (made if missing); refused up front, before
-    any work, when it or one of its parents is an existing file."""
+    any work, when it or one of its parents is an existing file or a broken link."""
     path = Path(text)
-    blocking = path if path.exists() and not path.is_dir() else _file_on_the_way(path)
+    try:
+        blocking = path if _not_a_folder(path) else _file_on_the_way(path)
+    except OSError as error:  # e.g. a parent that may not be looked into
+        raise argparse.ArgumentTypeError(f"cannot use {text!r}: {error}") from None
     if blocking is not None:
         raise argparse.ArgumentTypeError(f"{text!r} cannot be a folder: {blocking} is an "
-                                         "existing file")
+                                         "existing file or a broken link")
     return path
 
 
 def output_file(text: str) -> Path:
     """An argparse type: a file to write (its folder made if missing); refused up front when
-    it is an existing folder or one of its parents is an existing file."""
+    it is an existing folder or one of its parents is an existing file or a broken link."""
     path = Path(text)
-    if path.is_dir():
+    try:
+        is_folder, blocking = path.is_dir(), _file_on_the_way(path)
+    except OSError as error:
+        raise argparse.ArgumentTypeError(f"cannot write {text!r}: {error}") from None
+    if is_folder:
         raise argparse.ArgumentTypeError(f"{text!r} is a folder; expected a file name")
-    blocking = _file_on_the_way(path)
     if blocking is not None:
         raise argparse.ArgumentTypeError(f"cannot write {text!r}: {blocking} is an existing "
-                                         "file, not a folder")
+                                         "file or a broken link, not a folder")
     return path
 
 

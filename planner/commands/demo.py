@@ -1,7 +1,6 @@
 """`stacktamp demo`: build, settle, summarise and picture a scenario."""
 
 import argparse
-from pathlib import Path
 
 from planner.commands.common import (
     add_scenario_argument,
@@ -45,6 +44,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "and their support relations (ground truth by removal) and writes OUT/scene.png.",
     )
     add_scenario_argument(parser, optional=True)
-    parser.add_argument("--out", type=output_folder, default=Path("out/demo"),
+    parser.add_argument("--out", type=output_folder, default="out/demo",
                         help="folder for the picture (default: out/demo)")
     parser.set_defaults(func=run)

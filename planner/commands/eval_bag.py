@@ -89,7 +89,7 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
                         "(default data/bag)")
     parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS.parent, metavar="DIR",
                         help="folder with bag_{apm,ppm}_h{1,5}.pt (default prediction/weights)")
-    parser.add_argument("--plots", type=output_folder, default=Path("docs/images"), metavar="DIR",
+    parser.add_argument("--plots", type=output_folder, default="docs/images", metavar="DIR",
                         help="where to write bag_single_step.png and bag_long_horizon.png "
                         "(default docs/images)")
     parser.add_argument("--report", type=output_file, default=None, metavar="PATH",

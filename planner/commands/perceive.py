@@ -238,6 +238,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--json", action="store_true", help="print the JSON document")
     parser.add_argument("-o", "--output", type=output_file, default=None,
                         help="also draw the cloud and fitted primitives to this PNG")
-    parser.add_argument("--save-pcd", type=Path, default=None, metavar="FILE",
+    parser.add_argument("--save-pcd", type=output_file, default=None, metavar="FILE",
                         help="also write the measured cloud with segment labels (binary PCD)")
     parser.set_defaults(func=run)

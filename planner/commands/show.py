@@ -1,7 +1,6 @@
 """`stacktamp show`: a picture of the settled scene."""
 
 import argparse
-from pathlib import Path
 
 from planner.commands.common import add_scenario_argument, console, load, output_file, settle_line
 from robot.render import render_world, save_picture
@@ -41,7 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "centres.",
     )
     add_scenario_argument(parser)
-    parser.add_argument("-o", "--output", type=output_file, default=Path("scene.png"),
+    parser.add_argument("-o", "--output", type=output_file, default="scene.png",
                         help="PNG file to write (default: scene.png)")
     parser.add_argument("--robot", action="store_true",
                         help="put the scenario's robot (armar6 or armar3) in front of the table")

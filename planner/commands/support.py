@@ -51,7 +51,12 @@ def run(args: argparse.Namespace) -> int:
             perception = perceive(world, data, np.random.default_rng(scenario.seed),
                                   scenario.perception.noise, view,
                                   max_inlier_fits=max_inlier)
-        notes += [str(w.message) for w in caught if issubclass(w.category, PerceptionWarning)]
+        for warning in caught:  # the pipeline's as notes; any other warning as it was
+            if issubclass(warning.category, PerceptionWarning):
+                notes.append(str(warning.message))
+            else:
+                warnings.warn_explicit(warning.message, warning.category, warning.filename,
+                                       warning.lineno)
     if args.strategy == "prob":
         if perception is not None:
             distributions = dict(perception.objects)

@@ -114,7 +114,8 @@ def _register_push(kinds: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--data", type=Path, required=True, metavar="DIR",
                         help="a `stacktamp datagen push` folder")
-    parser.add_argument("--out", type=output_file, default=TRAINED_PUSH_WEIGHTS, metavar="PATH",
+    parser.add_argument("--out", type=output_file, default=str(TRAINED_PUSH_WEIGHTS),
+                        metavar="PATH",
                         help=f"weights file (default {TRAINED_PUSH_WEIGHTS}; the shipped "
                         f"weights, {DEFAULT_WEIGHTS}, are only written when named)")
     parser.add_argument("--config", default="default",
@@ -228,7 +229,7 @@ def _register_bag(kinds: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--data", type=Path, required=True, metavar="DIR",
                         help="a `stacktamp datagen bag` folder")
-    parser.add_argument("--out-dir", type=output_folder, default=TRAINED_WEIGHTS_DIR,
+    parser.add_argument("--out-dir", type=output_folder, default=str(TRAINED_WEIGHTS_DIR),
                         metavar="DIR", help=f"weights folder (default {TRAINED_WEIGHTS_DIR}; "
                         f"the shipped ones, {DEFAULT_WEIGHTS.parent}, only when named)")
     parser.add_argument("--kinds", default="apm,ppm", metavar="LIST",
