@@ -69,15 +69,27 @@ class SupportGraph:
             )
         return graph
 
-    def safe_order(self, table: str = "table") -> list[str]:
-        """Thesis §5.1.1: repeatedly take the object most likely to support nothing else."""
+    def safe_order(self, table: str = "table", second_hand: bool = False) -> list[str]:
+        """Thesis §5.1.1: repeatedly take the object most likely to support nothing else.
+
+        With `second_hand`, the object the candidate holds from above most probably (its
+        most probable `top-down` edge) does not count against it: the second hand secures
+        that one while the first manipulates the candidate (§5.1.2). On a support cycle the
+        one-hand order can put the bottom object first (every object of the cycle supports
+        another); with a second hand the top object comes first."""
         remaining = [name for name in self.objects if name != table]
         order: list[str] = []
         while remaining:
             def p_safe(candidate: str) -> float:
+                others = [other for other in remaining if other != candidate]
+                secured = None
+                if second_hand:
+                    from_above = [(self.probability(candidate, other), other) for other in others
+                                  if self.kind(candidate, other) is SupportKind.TOP_DOWN]
+                    secured = max(from_above)[1] if from_above else None
                 product = 1.0
-                for other in remaining:
-                    if other != candidate:
+                for other in others:
+                    if other != secured:
                         product *= 1.0 - self.probability(candidate, other)
                 return product
 
@@ -90,6 +102,13 @@ class SupportGraph:
             order.append(best)
             remaining.remove(best)
         return order
+
+    def kind(self, supporter: str, supported: str) -> SupportKind | None:
+        """The kind of the edge (supporter, supported), None when there is none."""
+        for edge in self.edges:
+            if edge.supporter == supporter and edge.supported == supported:
+                return edge.kind
+        return None
 
     def to_json(self, table: str = "table") -> dict:
         return {

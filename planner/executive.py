@@ -27,7 +27,8 @@
    to `planner.max_replans` times ("execution diverged" after that).
 
 `task.clear_table: true` repeats 2-5 with the goal `(lifted X)` for X the first object of
-the safe order (thesis §5.1.1) of what is seen, and hands X over, until the table is empty.
+the safe order (thesis §5.1.1, with the second hand of §5.1.2 securing what X holds from
+above) of what is seen, and hands X over, until the table is empty.
 
 Every run stops: a wall-clock limit (`time_limit_s`) is checked between steps and inside
 refinement, and the planner's timeout is bounded by it.
@@ -246,15 +247,19 @@ class _Run:
             perception = self.perceptions[-1]
 
     def clear_table(self, perception: PerceptionRecord) -> str:
-        """Thesis §5.1.1: lift the first object of the safe order (the planner chooses one
-        hand or a secured lift), hand it over, look again; until the table is empty."""
+        """Thesis §5.1.1: lift the first object of the safe order with a second hand (the
+        planner chooses one hand or a secured lift), hand it over, look again; until the
+        table is empty."""
         taken = []
         while self.world.visible_scene().objects:
             seen = [obj.name for obj in perception.scene.objects]
             if not seen:
                 raise _Stop(RunStatus.PERCEPTION_FAILED, "the camera sees no object but "
                             f"{len(self.world.visible_scene().objects)} are on the table")
-            order = [name for name in perception.support.safe_order() if name in seen]
+            # the robot has two hands: support from above that one can secure is no
+            # reason to take the object below first (thesis §5.1.2)
+            order = [name for name in perception.support.safe_order(second_hand=True)
+                     if name in seen]
             target = order[0]
             self.context = self.context_for(f"(lifted {target.lower()})")
             self.pursue(perception)

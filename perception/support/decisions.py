@@ -9,10 +9,12 @@ from perception.support.estimate import SupportEstimate
 from perception.support_graph import SupportGraph, SupportKind
 
 
-def safe_order(support: SupportEstimate | SupportGraph) -> list[str]:
-    """Objects (not the table) in the order that is most likely to make nothing else move."""
+def safe_order(support: SupportEstimate | SupportGraph, second_hand: bool = False) -> list[str]:
+    """Objects (not the table) in the order that is most likely to make nothing else move;
+    with `second_hand`, support from above that the second hand can secure does not count
+    (`SupportGraph.safe_order`)."""
     graph = support.graph() if isinstance(support, SupportEstimate) else support
-    return graph.safe_order(TABLE)
+    return graph.safe_order(TABLE, second_hand)
 
 
 @dataclass(frozen=True)

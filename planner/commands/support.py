@@ -84,7 +84,11 @@ def run(args: argparse.Namespace) -> int:
         return 0
     out = console()
     out.print(support_table(graph, f"support ({args.strategy}): {scenario.name}"))
-    out.print(f"safe manipulation order: {' -> '.join(graph.safe_order())}")
+    one_hand, two_hands = graph.safe_order(), graph.safe_order(second_hand=True)
+    out.print(f"safe manipulation order: {' -> '.join(one_hand)}")
+    if two_hands != one_hand:
+        out.print(f"with a second hand securing what is held from above (thesis §5.1.2): "
+                  f"{' -> '.join(two_hands)}")
     if args.output is not None:
         out.print(f"wrote {args.output}")
     return 0

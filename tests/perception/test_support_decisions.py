@@ -88,3 +88,35 @@ def test_objects_nothing_below_supports_get_a_note_naming_the_top_down_edges() -
     assert "top-down support from weight" in notes[0]
     assert notes[1].startswith("loose:") and "top-down" not in notes[1]
     assert unsupported_notes(SupportGraph(("table", "base"), graph.edges[:1])) == []
+
+
+def test_with_a_second_hand_support_from_above_does_not_put_the_bottom_first() -> None:
+    act, top_down = SupportKind.ACT, SupportKind.TOP_DOWN
+    cycle = SupportGraph(("table", "base", "container", "filters"), (
+        SupportEdge("table", "base", 1.0, act),
+        SupportEdge("base", "container", 0.92, act),
+        SupportEdge("container", "filters", 0.96, act),
+        SupportEdge("filters", "container", 0.96, top_down),
+    ))
+    assert safe_order(cycle) == ["base", "container", "filters"]  # §5.1.1 as written
+    assert safe_order(cycle, second_hand=True) == ["filters", "container", "base"]
+    plain = SupportGraph(cycle.objects, cycle.edges[:3])  # no support from above
+    assert safe_order(plain, second_hand=True) == safe_order(plain)
+
+
+def test_the_second_hand_secures_only_one_object() -> None:
+    act, top_down = SupportKind.ACT, SupportKind.TOP_DOWN
+    graph = SupportGraph(("table", "left", "right", "bridge"), (
+        SupportEdge("table", "left", 1.0, act),
+        SupportEdge("table", "right", 1.0, act),
+        SupportEdge("left", "bridge", 0.9, act),
+        SupportEdge("right", "bridge", 0.9, act),
+        SupportEdge("bridge", "left", 0.8, top_down),
+        SupportEdge("bridge", "right", 0.6, top_down),
+    ))
+    # one hand: P(SAFE) of left and right 1 - 0.9, of the bridge (1 - 0.8)(1 - 0.6) = 0.08;
+    # two hands: left (0.8) is secured, right still counts: 1 - 0.6 = 0.4 > 0.1
+    assert safe_order(graph)[0] != "bridge"
+    assert safe_order(graph, second_hand=True)[0] == "bridge"
+    only_right = SupportGraph(graph.objects, graph.edges[:4] + graph.edges[5:])
+    assert safe_order(only_right, second_hand=True)[0] == "bridge"  # 1.0: nothing left
