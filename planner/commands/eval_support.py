@@ -24,10 +24,11 @@ from planner.support_benchmark.evaluate import (
     evaluate_scenes,
     generated_scene_folders,
     pooled,
+    pooled_spa_added,
 )
 from planner.support_benchmark.groups import GROUPS, KIT_SR_GROUPS, OSD_GROUP
 from planner.support_benchmark.kit_sr import scene_folders
-from planner.support_benchmark.metrics import AddedEdges, PairCounts
+from planner.support_benchmark.metrics import PairCounts
 
 DEFAULT_DATA = Path("data/support-benchmark")
 CONVENTION = (
@@ -161,7 +162,8 @@ def report_json(results: list[SceneResult], options: EvalOptions, source: str,
         "differences": {name: {pair: {"f1": f1.to_json(), "brier": brier.to_json()}
                                for pair, (f1, brier) in _differences(results, groups).items()}
                         for name, groups in parts.items()},
-        "spa_added": {name: {s: added.to_json() for s, added in spa_added(results, groups).items()}
+        "spa_added": {name: {s: added.to_json()
+                             for s, added in pooled_spa_added(results, groups).items()}
                       for name, groups in parts.items()},
         "groups": {group: {s: c.to_json() for s, c in pooled(results, (group,)).items()}
                    for group in _groups(results)},
@@ -248,7 +250,7 @@ def run(args: argparse.Namespace) -> int:
         out.print(group_table(results, with_spa, "with support polygon analysis (cf. thesis "
                               "Table 3.2; change from Table 3.1 in parentheses)", shown))
         for name, groups in _parts(results, kit_sr).items():
-            added = spa_added(results, groups)
+            added = pooled_spa_added(results, groups)
             if added:
                 out.print(f"{name}, edges SPA adds: " + "; ".join(
                     f"{s} {n.true} true, {n.false} false (to objects given no supporter: "
@@ -260,19 +262,6 @@ def run(args: argparse.Namespace) -> int:
         if differences:
             out.print(bootstrap_table(name, differences))
     return 0
-
-
-def spa_added(results: list[SceneResult], groups: tuple[str, ...] | None
-              ) -> dict[str, AddedEdges]:
-    """The edges support polygon analysis adds to each scored vertical-plane strategy, summed
-    over the scenes of `groups` (thesis §3.4.1: SPA should add recall without costing
-    precision), with those that go to an object the strategy gives no supporter."""
-    total: dict[str, AddedEdges] = {}
-    for result in results:
-        if groups is None or result.group in groups:
-            for strategy, added in result.spa_added.items():
-                total[strategy] = total.get(strategy, AddedEdges()) + added
-    return total
 
 
 ORDERING = (("prob", "a10n+spa"), ("a10n+spa", "a10n"))

@@ -15,6 +15,7 @@ import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -286,10 +287,21 @@ def evaluate_scenes(folders: list[Path], options: EvalOptions, kit_sr: bool = Fa
 def pooled(results: list[SceneResult], groups: tuple[str, ...] | None = None
            ) -> dict[str, PairCounts]:
     """Counts per strategy summed over the scenes of `groups` (None: all scenes)."""
-    total: dict[str, PairCounts] = {}
+    return _summed_per_strategy(results, groups, lambda r: r.counts, PairCounts())
+
+
+def pooled_spa_added(results: list[SceneResult], groups: tuple[str, ...] | None = None
+                     ) -> dict[str, AddedEdges]:
+    """The edges SPA adds (`SceneResult.spa_added`) summed over the scenes of `groups`."""
+    return _summed_per_strategy(results, groups, lambda r: r.spa_added, AddedEdges())
+
+
+def _summed_per_strategy(results: list[SceneResult], groups: tuple[str, ...] | None,
+                         per_scene: Callable[[SceneResult], Mapping[str, Any]], zero: Any
+                         ) -> dict[str, Any]:
+    total: dict[str, Any] = {}
     for result in results:
-        if groups is not None and result.group not in groups:
-            continue
-        for strategy, counts in result.counts.items():
-            total[strategy] = total.get(strategy, PairCounts()) + counts
+        if groups is None or result.group in groups:
+            for strategy, value in per_scene(result).items():
+                total[strategy] = total.get(strategy, zero) + value
     return total
