@@ -1,5 +1,6 @@
 """Support graphs (who supports whom, with probabilities) and the safe manipulation order."""
 
+import functools
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -50,11 +51,18 @@ class SupportGraph:
     """Object names, `table` first."""
     edges: tuple[SupportEdge, ...]
 
-    def probability(self, supporter: str, supported: str) -> float:
+    @functools.cached_property
+    def _by_pair(self) -> dict[tuple[str, str], SupportEdge]:
+        # the order and the planner look pairs up in loops over objects: index them once
+        # (the first edge of a pair, as a scan would find it)
+        by_pair: dict[tuple[str, str], SupportEdge] = {}
         for edge in self.edges:
-            if edge.supporter == supporter and edge.supported == supported:
-                return edge.probability
-        return 0.0
+            by_pair.setdefault((edge.supporter, edge.supported), edge)
+        return by_pair
+
+    def probability(self, supporter: str, supported: str) -> float:
+        edge = self._by_pair.get((supporter, supported))
+        return 0.0 if edge is None else edge.probability
 
     def direct_edges(self) -> tuple[SupportEdge, ...]:
         return tuple(edge for edge in self.edges if edge.direct)
@@ -105,10 +113,8 @@ class SupportGraph:
 
     def kind(self, supporter: str, supported: str) -> SupportKind | None:
         """The kind of the edge (supporter, supported), None when there is none."""
-        for edge in self.edges:
-            if edge.supporter == supporter and edge.supported == supported:
-                return edge.kind
-        return None
+        edge = self._by_pair.get((supporter, supported))
+        return None if edge is None else edge.kind
 
     def to_json(self, table: str = "table") -> dict:
         return {
