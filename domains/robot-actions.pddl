@@ -5,7 +5,8 @@
 ; planner itself chooses between one and two hands.
 ; Predicates and the choices made here are described in domains/README.md.
 (define (domain robot-actions)
-  (:requirements :strips :typing :negative-preconditions :equality)
+  (:requirements :strips :typing :negative-preconditions :equality
+                :disjunctive-preconditions :universal-preconditions)
 
   ; The same types as push-planning.pddl. Hands are entities because a hand
   ; can support an object (after lifting it, or while securing it).
@@ -35,12 +36,16 @@
                        (not (supp ?a ?b)))
     :effect (pushed ?a))
 
-  ; Lift object ?a from object ?b using hand ?h (Listing 1).
+  ; Lift object ?a from object ?b using hand ?h (Listing 1), when nothing rests on
+  ; ?a: Listing 1 only asks (not (supp ?a ?b)), so the bottom of a stack could be
+  ; lifted with its load (section 5.1.2 counts a changed support relation of another
+  ; object as an undesired effect). The loads are taken first.
   (:action lift
     :parameters (?a - movable ?b - item ?h - hand)
     :precondition (and (hand-free ?h)
                        (supp ?b ?a)
-                       (not (supp ?a ?b)))
+                       (not (supp ?a ?b))
+                       (forall (?o - item) (not (supp ?a ?o))))
     :effect (and (not (supp ?b ?a))
                  (supp ?h ?a)
                  (not (hand-free ?h))
@@ -63,14 +68,16 @@
                  (not (hand-free ?hs))))
 
   ; Bimanual lift (section 5.1.2, Algorithm 5): ?a supports ?b from above,
-  ; so the second hand ?hs secures ?b while ?h lifts ?a off ?b.
+  ; so the second hand ?hs secures ?b while ?h lifts ?a off ?b. Nothing but ?b may
+  ; rest on ?a (as for lift).
   (:action lift-secured
     :parameters (?a - movable ?b - item ?h - hand ?hs - hand)
     :precondition (and (not (= ?h ?hs))
                        (hand-free ?h)
                        (hand-free ?hs)
                        (supp ?b ?a)
-                       (supp ?a ?b))
+                       (supp ?a ?b)
+                       (forall (?o - item) (or (= ?o ?b) (not (supp ?a ?o)))))
     :effect (and (not (supp ?b ?a))
                  (not (supp ?a ?b))
                  (supp ?h ?a)

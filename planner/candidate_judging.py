@@ -174,7 +174,7 @@ def judge_candidate(
         return verdict(Rejection.EFFECTS, f"{missing} not achieved")
     state = ground_scene(predicted, context.domain, support, config.grounding,
                          hidden=hidden.after(context.domain, action, config.grounding))
-    outcome = progress(context.domain, state.facts, rest, context.goal)
+    outcome = progress(context.domain, state.facts, rest, context.goal, state.objects)
     if not outcome.valid:
         where = ("the goal" if outcome.failed_at is None
                  else f"{rest[outcome.failed_at]} (next action +{outcome.failed_at + 1})")

@@ -263,12 +263,15 @@ class _Run:
             target = order[0]
             self.context = self.context_for(f"(lifted {target.lower()})")
             self.pursue(perception)
-            self.world.put_away(target)
-            hand = next(h for h in self.config.grounding.hands if
-                        ("supp", h, target.lower()) in self.hidden.facts)
-            self.hidden = self.hidden.without("lifted", target.lower()) \
-                .without("supp", hand, target.lower()).freeing(hand)
-            taken.append(target)
+            # the target, and what the plan lifted off it first (a lift needs its object
+            # to carry nothing), in the order they were lifted
+            for name in list(self.world.held):
+                self.world.put_away(name)
+                hand = next(h for h in self.config.grounding.hands if
+                            ("supp", h, name.lower()) in self.hidden.facts)
+                self.hidden = self.hidden.without("lifted", name.lower()) \
+                    .without("supp", hand, name.lower()).freeing(hand)
+                taken.append(name)
             perception = self.perceive(len(self.executions))
         return f"the table is clear: {', '.join(taken)} taken in the safe order"
 
@@ -305,7 +308,8 @@ class _Run:
             rest = plan[index + 1:]
             state = ground_scene(perceived, self.context.domain, perception.support,
                                  self.config.grounding, hidden=self.hidden)
-            still = progress(self.context.domain, state.facts, rest, self.context.goal)
+            still = progress(self.context.domain, state.facts, rest, self.context.goal,
+                             state.objects)
             keep = False
             if done:
                 verdict = (f"the goal {render(self.context.goal)} holds in the simulated "

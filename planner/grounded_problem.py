@@ -141,8 +141,9 @@ class GroundedProblem:
 
         known = set(names)
         mapping: dict[str, GroundAction] = {}
-        for action in _groundings(domain, {n: t for n, t in objects.items() if n in known}):
-            operator = domain.operator(action)
+        present = {n: t for n, t in objects.items() if n in known}
+        for action in _groundings(domain, present):
+            operator = domain.operator(action, present)
             precondition = simplify(operator.precondition)
             if precondition == _FALSE:
                 continue

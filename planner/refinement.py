@@ -283,7 +283,8 @@ def _new_bans(context: RefinementContext, refinement: PlanRefinement, start: Sce
     initial = ground_scene(start, context.domain, support, context.config.grounding,
                            hidden=hidden)
     expected = dataclasses.replace(
-        initial, facts=progress(context.domain, initial.facts, refinement.plan[:k]).final)
+        initial, facts=progress(context.domain, initial.facts, refinement.plan[:k],
+                                objects=initial.objects).final)
     new = []
     for state in (grounded, expected):
         ban = action_context(context.domain, state, failing, reason)

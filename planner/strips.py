@@ -7,12 +7,15 @@ call, whether a (predicted or observed) state still lets the rest of a plan reac
     operator.applicable(facts), operator.apply(facts)
 
 Facts are atoms, tuples of lower-case names: ``("on-side", "large_box", "small_box", "right")``.
-Preconditions and goals may use ``and``, ``or``, ``not``, ``imply`` and ``=``; effects are
-conjunctions of literals (PDDL's delete-before-add). That covers every shipped domain; a
-domain with quantifiers or conditional effects is rejected with an `InputError` naming it.
+Preconditions and goals may use ``and``, ``or``, ``not``, ``imply`` and ``=``; preconditions
+also ``forall`` and ``exists`` over typed variables, which grounding expands over the
+problem's objects (`Domain.operator` with `objects`). Effects are conjunctions of literals
+(PDDL's delete-before-add). That covers every shipped domain; a domain with conditional or
+quantified effects is rejected with an `InputError` naming it.
 """
 
-from collections.abc import Iterable, Mapping, Sequence
+import itertools
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -22,7 +25,7 @@ from planner.sexpr import SExpr, SExprError, parse_sexpr, render
 from planner.symbolic import GroundAction
 
 __all__ = ["Atom", "ActionSchema", "Domain", "GroundOperator", "Progression", "evaluate",
-           "format_atom", "parse_atom", "progress"]
+           "expand_quantifiers", "format_atom", "parse_atom", "progress"]
 
 Atom = tuple[str, ...]
 """A ground atom: predicate name, then its arguments, all lower case."""
@@ -61,11 +64,42 @@ def evaluate(formula: SExpr, facts: frozenset[Atom] | set[Atom]) -> bool:
         return (not evaluate(formula[1], facts)) or evaluate(formula[2], facts)
     if head == "=":
         return formula[1] == formula[2]
-    if head in ("exists", "forall", "when"):
-        raise InputError(f"{head} is not supported in the executive's formulas: {render(formula)}")
+    if head in ("exists", "forall"):
+        raise InputError(f"{render(formula)}: a quantifier is evaluated only in an action's "
+                         "precondition grounded with the problem's objects")
+    if head == "when":
+        raise InputError(f"when is not supported in the executive's formulas: {render(formula)}")
     if any(not isinstance(part, str) for part in formula):
         raise InputError(f"expected (predicate argument ...), found {render(formula)}")
     return tuple(formula) in facts
+
+
+def _quantified(formula: SExpr) -> bool:
+    if isinstance(formula, str) or not formula:
+        return False
+    return formula[0] in ("forall", "exists") or any(_quantified(p) for p in formula[1:])
+
+
+def _conjuncts(formula: SExpr) -> list[SExpr]:
+    if isinstance(formula, list) and formula and formula[0] == "and":
+        return [part for conjunct in formula[1:] for part in _conjuncts(conjunct)]
+    return [formula]
+
+
+def expand_quantifiers(formula: SExpr, members: Callable[[str], Sequence[str]]) -> SExpr:
+    """`formula` with each ``(forall (?v - t ...) F)`` a conjunction and each ``(exists ...)``
+    a disjunction of F over the objects `members(t)` of the variables' types."""
+    if isinstance(formula, str) or not formula:
+        return formula
+    head = formula[0]
+    if head in ("forall", "exists"):
+        variables = _parameters(formula[1]) if isinstance(formula[1], list) else ()
+        names = [name for name, _ in variables]
+        parts = [expand_quantifiers(_substitute(formula[2], dict(zip(names, choice, strict=True))),
+                                    members)
+                 for choice in itertools.product(*(members(t) for _, t in variables))]
+        return ["and" if head == "forall" else "or", *parts]
+    return [head, *(expand_quantifiers(part, members) for part in formula[1:])]
 
 
 def _effect_literals(effect: SExpr, origin: str) -> tuple[tuple[SExpr, ...], tuple[SExpr, ...]]:
@@ -123,9 +157,10 @@ class GroundOperator:
         return (facts - self.delete) | self.add
 
     def unmet_preconditions(self, facts: frozenset[Atom]) -> tuple[str, ...]:
-        """The top-level conjuncts of the precondition that are false, as PDDL text."""
-        parts = self.precondition[1:] if self.precondition[0] == "and" else [self.precondition]
-        return tuple(render(part) for part in parts if not evaluate(part, facts))
+        """The conjuncts of the precondition that are false, as PDDL text (nested
+        conjunctions, such as an expanded forall, are opened)."""
+        return tuple(render(part) for part in _conjuncts(self.precondition)
+                     if not evaluate(part, facts))
 
 
 @dataclass(frozen=True)
@@ -137,14 +172,24 @@ class ActionSchema:
     add: tuple[SExpr, ...]
     delete: tuple[SExpr, ...]
 
-    def ground(self, args: Sequence[str]) -> GroundOperator:
+    @property
+    def quantified(self) -> bool:
+        """Whether the precondition has forall or exists (grounding then needs the objects)."""
+        return _quantified(self.precondition)
+
+    def ground(self, args: Sequence[str],
+               members: Callable[[str], Sequence[str]] | None = None) -> GroundOperator:
+        """The action on `args`; quantifiers are expanded over `members(type)` when given."""
         if len(args) != len(self.parameters):
             raise InputError(f"action {self.name} takes {len(self.parameters)} arguments "
                              f"({' '.join(v for v, _ in self.parameters)}), got {list(args)}")
         binding = {var: arg.lower() for (var, _), arg in zip(self.parameters, args, strict=True)}
+        precondition = _substitute(self.precondition, binding)
+        if members is not None and self.quantified:
+            precondition = expand_quantifiers(precondition, members)
         return GroundOperator(
             action=GroundAction(self.name, tuple(a.lower() for a in args)),
-            precondition=_substitute(self.precondition, binding),
+            precondition=precondition,
             add=frozenset(tuple(_substitute(atom, binding)) for atom in self.add),
             delete=frozenset(tuple(_substitute(atom, binding)) for atom in self.delete),
         )
@@ -222,13 +267,25 @@ class Domain:
             type_name = self.types.get(type_name, "object")
         return False
 
-    def operator(self, action: GroundAction) -> GroundOperator:
+    def members(self, objects: Mapping[str, str]) -> Callable[[str], tuple[str, ...]]:
+        """The names of a type among the constants and `objects` (name -> type)."""
+        typed = dict(self.constants) | dict(objects)
+
+        def of_type(type_name: str) -> tuple[str, ...]:
+            return tuple(name for name, t in typed.items() if self.is_subtype(t, type_name))
+
+        return of_type
+
+    def operator(self, action: GroundAction,
+                 objects: Mapping[str, str] | None = None) -> GroundOperator:
+        """`action` ground. A precondition with quantifiers is expanded over `objects` (name
+        -> type) and the constants; without them it can give the effects but not be tested."""
         try:
             schema = self.actions[action.name]
         except KeyError:
             raise InputError(f"{self.origin}: no action {action.name!r}; actions: "
                              f"{', '.join(self.actions)}") from None
-        return schema.ground(action.args)
+        return schema.ground(action.args, None if objects is None else self.members(objects))
 
 
 def _action(section: list[SExpr], origin: str) -> ActionSchema:
@@ -254,12 +311,14 @@ class Progression:
 
 
 def progress(
-    domain: Domain, facts: Iterable[Atom], plan: Sequence[GroundAction], goal: SExpr | None = None
+    domain: Domain, facts: Iterable[Atom], plan: Sequence[GroundAction], goal: SExpr | None = None,
+    objects: Mapping[str, str] | None = None,
 ) -> Progression:
-    """Applies `plan` from `facts`; checks each precondition and, at the end, `goal`."""
+    """Applies `plan` from `facts`; checks each precondition and, at the end, `goal`.
+    `objects` (name -> type) are needed when a precondition has quantifiers."""
     state = frozenset(facts)
     for index, action in enumerate(plan):
-        operator = domain.operator(action)
+        operator = domain.operator(action, objects)
         if not operator.applicable(state):
             return Progression(False, index, operator.unmet_preconditions(state), state)
         state = operator.apply(state)

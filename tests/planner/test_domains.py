@@ -1,6 +1,7 @@
 """The PDDL domains in domains/: each parses, round-trips through PDDLWriter, and solves
 hand-written problems with the plans the thesis describes (Paus 2022, chapter 5)."""
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -106,10 +107,16 @@ def test_domain_and_problem_round_trip_through_pddl_writer(name):
     again = read_problem_text(
         PddlText(domain_text, "written domain"), PddlText(problem_text, "written problem")
     )
-    # the writer appends "-problem" to the name; all else is preserved
+    # the writer appends "-problem" to the name and renames the variables of quantifiers
+    # (?o becomes ?o_0); all else is preserved
     assert again.name.startswith(problem.name)
     again.name = problem.name
-    assert again == problem
+    assert [re.sub(r"\b(\w+)_0\b", r"\1", str(a)) for a in again.actions] == [
+        str(a) for a in problem.actions]
+    without_actions = again.clone(), problem.clone()
+    for copy in without_actions:
+        copy.clear_actions()
+    assert without_actions[0] == without_actions[1]
     assert write_pddl(again) == (domain_text, problem_text)
     assert {a.name for a in again.actions} == {a.name for a in problem.actions}
     assert {f.name for f in again.fluents} == {f.name for f in problem.fluents}
@@ -214,3 +221,30 @@ def test_lifted_object_is_held_and_its_hand_busy():
     # with the right hand already busy the same goal is out of reach
     busy = Task(task.goal, PILE, [*PILE_INIT[:2], "(hand-free left_hand)"])
     assert plan_task("robot-actions", busy).status is PlanStatus.UNSOLVABLE
+
+
+def test_the_bottom_of_a_stack_is_lifted_only_after_its_load():
+    # Listing 1 alone would lift box3 with box4 still on it
+    result = plan_task("robot-actions", Task("(lifted box3)", PILE, PILE_INIT))
+    assert result.status is PlanStatus.SOLVED, result.reason
+    assert [(a.name, a.args[:2]) for a in result.plan] == [
+        ("lift", ("box4", "box3")), ("lift", ("box3", "table"))]
+    assert len({a.args[2] for a in result.plan}) == 2  # the load stays in the first hand
+
+
+def test_a_loaded_object_cannot_be_lifted_with_one_hand_free():
+    init = ["(supp table box3)", "(supp box3 box4)", "(hand-free right_hand)"]
+    one_hand = {"box3": "movable", "box4": "movable", "table": "item", "right_hand": "hand"}
+    result = plan_task("robot-actions", Task("(lifted box3)", one_hand, init))
+    assert result.status is PlanStatus.UNSOLVABLE
+
+
+def test_a_secured_lift_may_carry_only_what_it_secures():
+    # box4 holds box3 from above and also carries a cup: the cup must go first
+    objects = {**PILE, "cup": "movable", "third_hand": "hand"}
+    init = [*PILE_INIT, TOP_DOWN, "(supp box4 cup)", "(hand-free third_hand)"]
+    result = plan_task("robot-actions", Task("(lifted box4)", objects, init))
+    assert result.status is PlanStatus.SOLVED, result.reason
+    assert [a.name for a in result.plan] == ["lift", "lift-secured"]
+    assert result.plan[0].args[:2] == ("cup", "box4")
+    assert is_valid("robot-actions", Task("(lifted box4)", objects, init), result.plan)

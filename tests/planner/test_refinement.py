@@ -384,6 +384,43 @@ def test_ground_problem_solves_the_robot_actions_domain():
     assert action.name == "lift-secured" and action.args[:2] == ("box4", "box3")
 
 
+def test_ground_problem_lifts_the_load_before_the_object_it_rests_on():
+    domain = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")
+    objects = {"table": "item", "box3": "movable", "box4": "movable",
+               "left_hand": "hand", "right_hand": "hand"}
+    facts = {("supp", "table", "box3"), ("supp", "box3", "box4"),
+             ("hand-free", "left_hand"), ("hand-free", "right_hand")}
+    goal = parse_sexpr("(lifted box3)")
+    grounded = GroundedProblem.build(domain, objects, facts, goal)
+    result = solve(grounded.problem, timeout_s=30)
+    assert result.status is PlanStatus.SOLVED, result.reason
+    plan = tuple(grounded.action_of(a) for a in result.plan)
+    assert [a.args[0] for a in plan] == ["box4", "box3"]
+    assert progress(domain, facts, plan, goal, objects).valid
+    # lifting the bottom first is refused, and the refusal names the load
+    direct = progress(domain, facts, [GroundAction("lift", ("box3", "table", "left_hand"))],
+                      goal, objects)
+    assert not direct.valid and direct.unmet == ("(not (supp box3 box4))",)
+
+
+def test_quantifiers_expand_over_the_objects_of_their_type():
+    domain = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")
+    objects = {"table": "item", "a": "movable", "b": "movable", "h": "hand"}
+    lift = GroundAction("lift", ("a", "table", "h"))
+    expanded = domain.operator(lift, objects).precondition
+    # (forall (?o - item) ...) over the items table, a, b; hands are not items
+    assert ["and", ["not", ["supp", "a", "table"]], ["not", ["supp", "a", "a"]],
+            ["not", ["supp", "a", "b"]]] in expanded
+    facts = frozenset({("supp", "table", "a"), ("hand-free", "h")})
+    assert domain.operator(lift, objects).applicable(facts)
+    assert not domain.operator(lift, objects).applicable(facts | {("supp", "a", "b")})
+    # without the objects the effects are known but the precondition cannot be tested
+    unexpanded = domain.operator(lift)
+    assert ("lifted", "a") in unexpanded.add
+    with pytest.raises(InputError, match="quantifier"):
+        unexpanded.applicable(facts)
+
+
 def test_simplify_decides_equalities_and_contradictions():
     from planner.grounded_problem import simplify
 

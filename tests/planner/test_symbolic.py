@@ -167,7 +167,7 @@ def test_unsupported_feature_is_named(tmp_path):
     assert "NUMERIC" in result.reason
 
 
-def test_negative_preconditions_and_equality_are_compiled_away_for_pyperplan():
+def test_quantifiers_negative_preconditions_and_equality_are_compiled_away_for_pyperplan():
     problem = read_problem_text(
         PddlText(resolve_domain("robot-actions").read_text(), "robot-actions"),
         PddlText(
@@ -178,10 +178,11 @@ def test_negative_preconditions_and_equality_are_compiled_away_for_pyperplan():
             "test problem",
         ),
     )
-    assert {"NEGATIVE_CONDITIONS", "EQUALITIES"} <= problem.kind.features
+    assert {"NEGATIVE_CONDITIONS", "EQUALITIES", "UNIVERSAL_CONDITIONS"} <= problem.kind.features
     compilation = compile_for(problem, "pyperplan")
     assert compilation.supported and not compilation.missing
-    assert compilation.steps == ("up_grounder", "up_negative_conditions_remover")
+    assert compilation.steps == ("up_quantifiers_remover", "up_disjunctive_conditions_remover",
+                                 "up_grounder", "up_negative_conditions_remover")
     result = solve(problem, timeout_s=30)
     assert result.status is PlanStatus.SOLVED
     assert result.plan[0].name == "lift" and result.plan[0].args[:2] == ("a", "table")
