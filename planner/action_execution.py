@@ -1,9 +1,12 @@
 """Executing one refined action in the simulated world (`stacktamp run`, issue 7, item 5).
 
 A push goes to the robot's push skill when a dry run of it in a world built from the
-perceived scene reaches the whole trajectory and keeps the candidate valid (the chosen
-candidate, then the next-best), else to the floating hand; lifts go to the grasp skill and
-the secured actions to Algorithm 5. Skill outcomes that leave the world untouched stop the
+perceived scene reaches the whole trajectory and keeps the candidate valid, and nothing
+topples in dry runs in scenes drawn from the perception's uncertainty
+(`planner.sampled_dry_runs`): the chosen candidate, then the next-best. Else it goes to
+the floating hand, unless the robot could reach a candidate that toppled something in a
+drawn scene: then the run stops rather than risk it. Lifts go to the grasp skill and the
+secured actions to Algorithm 5. Skill outcomes that leave the world untouched stop the
 run (`RunStopped`) with the skill's reason.
 """
 
@@ -16,18 +19,20 @@ from perception.support_graph import SupportGraph
 from planner.candidate_judging import judge_candidate
 from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS
 from planner.refinement import RefinedAction, RefinementContext
-from planner.run_records import PushExecution, RunOptions, RunStatus
+from planner.run_records import PerceptionRecord, PushExecution, RunOptions, RunStatus
 from planner.run_records import RunStopped as _Stop
+from planner.sampled_dry_runs import sampled_dry_runs
 from planner.sim_world import SimWorld
 from planner.symbolic import GroundAction
 
 
-def execute_action(world: SimWorld, refined: RefinedAction, perceived: Scene,
-                   rest: tuple[GroundAction, ...], support: SupportGraph,
-                   context: RefinementContext, options: RunOptions) -> PushExecution:
-    """Pushes with the robot when a dry run of its push skill in the perceived scene
-    reaches and keeps the candidate valid (the chosen one, then the next-best); else
-    with the floating hand."""
+def execute_action(world: SimWorld, refined: RefinedAction, perception: PerceptionRecord,
+                   rest: tuple[GroundAction, ...], context: RefinementContext,
+                   options: RunOptions, rng: np.random.Generator) -> PushExecution:
+    """Pushes with the robot when dry runs of its push skill, in the perceived scene and in
+    scenes drawn (with `rng`) from the perception's uncertainty, reach and keep the
+    candidate valid (the chosen one, then the next-best); else with the floating hand."""
+    perceived, support = perception.scene, perception.support
     if refined.action.name in LIFT_ACTIONS + SECURED_ACTIONS:
         return _execute_with_robot_hands(world, refined, perceived, support, options)
     t0 = time.perf_counter()
@@ -37,7 +42,7 @@ def execute_action(world: SimWorld, refined: RefinedAction, perceived: Scene,
         attempt = refined.attempt
         ranked = [attempt.evaluations[i] for i in attempt.ranked]
         start = ranked.index(refined.chosen)
-        misses = []
+        misses, fragile = [], []
         for evaluation in ranked[start:start + 1 + options.robot_alternatives]:
             number = f"#{evaluation.candidate.index}"
             outcome, dry_scene = world.dry_run(evaluation.candidate, perceived)
@@ -49,6 +54,15 @@ def execute_action(world: SimWorld, refined: RefinedAction, perceived: Scene,
             if not dry.valid:
                 misses.append(f"{number}: in a dry run of the robot's push, "
                               f"{dry.detail}")
+                continue
+            drawn = sampled_dry_runs(world, evaluation.candidate, perceived,
+                                     perception.distributions, rng, options.drawn_dry_runs,
+                                     refined.action, rest, context, support,
+                                     options.follow_tolerance_m, options.follow_tolerance_rad)
+            if not drawn.robust:
+                fragile.append(number)
+                misses.append(f"{number}: valid in a dry run in the perceived scene, but "
+                              f"{drawn.describe()}")
                 continue
             real = world.push_with_robot(evaluation.candidate, perceived)
             if real.status is PushStatus.NO_TRAJECTORY:
@@ -63,8 +77,16 @@ def execute_action(world: SimWorld, refined: RefinedAction, perceived: Scene,
                       f"{which}; {real.status.value}")
             if not real.success:
                 detail += f" ({real.reason})"
+            if drawn.drawn:
+                detail += f"; before it, {drawn.describe()}"
             return PushExecution("robot", detail, evaluation, real.success,
                                  time.perf_counter() - t0, dry, tuple(misses))
+        if fragile:
+            raise _Stop(RunStatus.REFINEMENT_FAILED,
+                        f"refinement failed at action {refined.index + 1} {refined.action}: "
+                        "no push the robot can do keeps everything standing in the scenes "
+                        f"drawn from the perception's uncertainty ({'; '.join(misses)}); the "
+                        "run stops rather than risk it", refined.index)
         if options.executor == "robot":
             raise _Stop(RunStatus.EXECUTION_DIVERGED,
                         f"{world.robot} can do none of the valid pushes for "

@@ -41,7 +41,6 @@ import numpy as np
 
 from perception.errors import InputError
 from perception.scene import Scene
-from perception.support_graph import SupportGraph
 from planner.action_execution import execute_action
 from planner.effect_models import checker_for, effect_model, resolve_effects
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
@@ -69,6 +68,7 @@ from planner.run_records import (
     RunStatus,
 )
 from planner.run_records import RunStopped as _Stop
+from planner.sampled_dry_runs import scenes_close
 from planner.scenario import Scenario
 from planner.sexpr import goal_atoms, render
 from planner.sim_world import SimWorld
@@ -85,19 +85,8 @@ refinement rejects pushes outside it when the robot executes."""
 
 def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
     """Whether every observed object is where the prediction put it."""
-    for obj in observed.objects:
-        try:
-            expected = predicted.object(obj.name)
-        except KeyError:
-            return False
-        if np.linalg.norm(obj.pose.position_m[:2] - expected.pose.position_m[:2]) > \
-                options.follow_tolerance_m:
-            return False
-        relative = expected.pose.rotation.T @ obj.pose.rotation
-        angle = np.arccos(np.clip((np.trace(relative) - 1.0) / 2.0, -1.0, 1.0))
-        if angle > options.follow_tolerance_rad:
-            return False
-    return True
+    return scenes_close(predicted, observed, options.follow_tolerance_m,
+                        options.follow_tolerance_rad)
 
 
 class _Run:
@@ -189,12 +178,14 @@ class _Run:
                       f"{task.plan[task.failed_at]}: {task.reason}")
         raise _Stop(status, reason, task.failed_at)
 
-    def execute(self, refined: RefinedAction, perceived: Scene, rest: tuple[GroundAction, ...],
-                support: SupportGraph) -> PushExecution:
+    def execute(self, refined: RefinedAction, perception: PerceptionRecord,
+                rest: tuple[GroundAction, ...]) -> PushExecution:
         """`planner.action_execution.execute_action`, within the run's time limit."""
         self.check_time(f"executing {refined.action}")
-        return execute_action(self.world, refined, perceived, rest, support, self.context,
-                              self.options)
+        # its own stream, so that drawing scenes changes no other random choice of the run
+        drawing = np.random.default_rng([self.seed, len(self.executions)])
+        return execute_action(self.world, refined, perception, rest, self.context,
+                              self.options, drawing)
 
     def remember(self, refined: RefinedAction, execution: PushExecution,
                  before: Scene) -> None:
@@ -285,8 +276,7 @@ class _Run:
             action = refined[position]
             index = position
             before = self.world.scene()
-            execution = self.execute(action, perceived, tuple(plan[index + 1:]),
-                                     perception.support)
+            execution = self.execute(action, perception, tuple(plan[index + 1:]))
             self.remember(action, execution, before)
             after = self.world.scene()
             try:

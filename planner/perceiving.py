@@ -117,5 +117,6 @@ def perceive_world(world: SimWorld, scenario: Scenario, rng: np.random.Generator
     if scenario.perception.mode != GROUND_TRUTH_MODE:
         notes += unsupported_notes(graph)
     return PerceptionRecord(step, scenario.perception.mode, scene, graph,
-                            tuple(skipped), tuple(notes), time.perf_counter() - t0)
+                            tuple(skipped), tuple(notes), time.perf_counter() - t0,
+                            distributions)
 

@@ -1,12 +1,14 @@
 """What a `stacktamp run` records: options, perceptions, planning rounds, executed
 actions and the result (`planner.executive` fills them in; `planner.report` writes them)."""
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
 
 from perception.errors import InputError
 from perception.scene import Scene
+from perception.support import GeometryDistribution
 from perception.support_graph import SupportGraph
 from planner.grounding import EffectCheck
 from planner.refinement import CandidateEvaluation, RefinedAction, TaskRefinement
@@ -57,6 +59,10 @@ class RunOptions:
     secured_alternatives: int = 12
     """The same for secured pushes, where trying costs only planning (nothing has moved
     when the arms find no push or secure pose, or the move to the push would hit the pile)."""
+    drawn_dry_runs: int = 4
+    """Scenes drawn from the perception's uncertainty in which the robot's push is dry-run
+    too, after the dry run in the perceived scene; a push that topples something in one of
+    them is not done (`planner.sampled_dry_runs`). 0: the perceived scene alone."""
 
     def __post_init__(self) -> None:
         if self.check_top_k < 0:
@@ -71,6 +77,9 @@ class RunOptions:
                              "integer >= 1")
         if self.seed is not None and self.seed < 0:
             raise InputError(f"--seed: found {self.seed}, expected an integer >= 0")
+        if self.drawn_dry_runs < 0:
+            raise InputError(f"--drawn-dry-runs: found {self.drawn_dry_runs}, expected an "
+                             "integer >= 0")
 
 
 DEFAULT_OPTIONS = RunOptions()
@@ -92,6 +101,8 @@ class PerceptionRecord:
     warnings: tuple[str, ...]
     """Warnings of the pipeline, and the looks taken again after an implausible fit."""
     time_s: float
+    distributions: Mapping[str, GeometryDistribution] = field(default_factory=dict, repr=False)
+    """Each perceived object's geometry distribution (what P(SUPP) was estimated from)."""
 
 
 @dataclass(frozen=True)

@@ -132,13 +132,21 @@ class SimWorld:
     def dry_run(self, candidate: PushCandidate, perceived: Scene):
         """The robot's push in a world built from the perceived scene (the robot's own model
         of the table, arm and all): (skill outcome, resulting scene)."""
+        _, outcome, after = self.dry_run_in(candidate, perceived, perceived)
+        return outcome, after
+
+    def dry_run_in(self, candidate: PushCandidate, perceived: Scene, imagined: Scene):
+        """The robot's push for `candidate`, aimed by the `perceived` geometry, in a world
+        built from `imagined` (the perceived scene, or one drawn from its uncertainty):
+        (`imagined` settled, skill outcome, resulting scene)."""
         from robot.scene_world import build_robot_world, new_robot_data
 
-        world = build_robot_world(perceived, self.robot)
+        world = build_robot_world(imagined, self.robot)
         data = new_robot_data(world)
         settle(world, data, RestCriteria(max_time_s=1.0))
+        start = world.current_scene(data)
         outcome = self.push_with_robot(candidate, perceived, world, data)
-        return outcome, world.current_scene(data)
+        return start, outcome, world.current_scene(data)
 
     def push_secured(self, candidate: PushCandidate, perceived: Scene, secured: str,
                      graph: SupportGraph):

@@ -19,6 +19,7 @@ from perception.support.distribution import (
 from perception.support.estimate import SupportEstimate
 from perception.support.extraction import (
     deterministic_support,
+    draw_scene_samples,
     extract_support,
     probabilistic_support,
     support_codes,
@@ -49,6 +50,7 @@ __all__ = [
     "benchmark_support",
     "bimanual_need",
     "deterministic_support",
+    "draw_scene_samples",
     "extract_support",
     "probabilistic_support",
     "rest_hidden_bottoms",

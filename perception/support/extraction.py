@@ -92,11 +92,17 @@ def probabilistic_support(
     m = params.monte_carlo_samples if samples is None else samples
     if not isinstance(m, int | np.integer) or m < 1:
         raise InputError(f"the number of Monte-Carlo samples must be an integer >= 1; got {m!r}")
+    return support_from_samples(draw_scene_samples(table, distributions, rng, int(m)), strategy,
+                                params)
+
+
+def draw_scene_samples(table: Table, distributions: Mapping[str, GeometryDistribution],
+                       rng: np.random.Generator, m: int) -> SceneSamples:
+    """m concrete geometries of every object (thesis Alg. 3), sampled in mapping order."""
     geometry = []
     for name, distribution in distributions.items():
-        drawn = tuple(_posed(name, item) for item in distribution.sample(rng, int(m)))
+        drawn = tuple(_posed(name, item) for item in distribution.sample(rng, m))
         if len(drawn) != m:
             raise InputError(f"distribution of {name!r} returned {len(drawn)} samples, not {m}")
         geometry.append(drawn)
-    scene_samples = SceneSamples(table, tuple(distributions), tuple(geometry))
-    return support_from_samples(scene_samples, strategy, params)
+    return SceneSamples(table, tuple(distributions), tuple(geometry))

@@ -94,7 +94,8 @@ def run_bench(args: argparse.Namespace) -> int:
                 continue
             result = run_scenario(scenario, RunOptions(seed=seed, effects=args.effects,
                                                        time_limit_s=args.time_limit,
-                                                       check_top_k=args.check))
+                                                       check_top_k=args.check,
+                                                       drawn_dry_runs=args.drawn_dry_runs))
             entry = {"scenario_file": path.stem} | _record(result)
             _append(args.out, entry)
             if not args.json:

@@ -20,7 +20,7 @@ EXIT_FAILURE = 1
 
 
 def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
-    """--effects and --check, shared by `run` and `bench run`."""
+    """--effects, --check and --drawn-dry-runs, shared by `run` and `bench run`."""
     parser.add_argument("--effects", choices=EFFECT_MODELS, default="auto",
                         help="effect model for refinement: the learned push predictor "
                         "(learned), MuJoCo physics (simulated), or auto (default): learned "
@@ -30,6 +30,11 @@ def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with learned effects, simulate the best valid candidates K at "
                         "a time in MuJoCo and keep only those that stay valid (default 8; 0: "
                         "trust the learned model alone, as thesis Algorithm 6)")
+    parser.add_argument("--drawn-dry-runs", type=_count, default=4, metavar="N",
+                        help="before the robot pushes, dry-run the push also in N scenes "
+                        "drawn from the perception's uncertainty and refuse it when something "
+                        "topples in one (default 4; 0: the dry run in the perceived scene "
+                        "alone)")
 
 
 _count = integer_at_least(0)
@@ -42,7 +47,8 @@ def run(args: argparse.Namespace) -> int:
 
     options = RunOptions(seed=args.seed, effects=args.effects, model_path=args.model,
                          samples_per_action=args.samples, executor=args.executor,
-                         time_limit_s=args.time_limit, check_top_k=args.check)
+                         time_limit_s=args.time_limit, check_top_k=args.check,
+                         drawn_dry_runs=args.drawn_dry_runs)
     scenario = load(args)
     out = console()
     effects, why = resolve_effects(args.effects, scenario.scene)

@@ -316,6 +316,16 @@ def test_a_lift_leaves_the_scene_without_the_lifted_object():
     assert chosen.predicted.names == ["base"] and chosen.start.names == ["base", "top"]
 
 
+def test_the_bottom_of_a_pile_is_lifted_after_what_rests_on_it():
+    ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(lifted base)", KinematicEffects(),
+                                   RefinementConfig(samples_per_action=8))
+    result = plan_and_refine(ctx, PILE, np.random.default_rng(0), PILE_SUPPORT)
+    assert result.status is RefinementStatus.SOLVED, result.reason
+    assert [(a.name, a.args[:2]) for a in result.plan] == [("lift", ("top", "base")),
+                                                           ("lift", ("base", "table"))]
+    assert result.refinement.actions[-1].predicted.names == []
+
+
 def test_planning_a_lift_then_a_push_carries_what_the_camera_cannot_see():
     ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(and (lifted top) (pushed base))",
                                    KinematicEffects(), RefinementConfig(samples_per_action=16))

@@ -1,0 +1,74 @@
+"""Scenes drawn from the perception's uncertainty for the robot's dry runs
+(planner.sampled_dry_runs)."""
+
+import numpy as np
+import pytest
+
+from perception.errors import InputError
+from perception.pose import Pose, quat_from_yaw
+from perception.primitives import Box
+from perception.scene import Scene, SceneObject, Table
+from perception.support import GaussianGeometry, GeometryNoise
+from planner.run_records import RunOptions
+from planner.sampled_dry_runs import SampledDryRuns, drawn_scenes, scenes_close
+
+TABLE = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
+NOISE = GeometryNoise(position_std_m=0.01, yaw_std_rad=0.05, size_std_m=0.005)
+
+
+def box(name: str, x: float, y: float, mass: float = 0.3) -> SceneObject:
+    return SceneObject(name, Box((0.1, 0.08, 0.06)),
+                       Pose([x, y, TABLE.top_z_m + 0.03], quat_from_yaw(0.0)), mass)
+
+
+SCENE = Scene(TABLE, (box("a", 0.6, 0.1), box("b", 0.6, -0.1, mass=0.5)))
+DISTRIBUTIONS = {obj.name: GaussianGeometry.from_object(obj, NOISE) for obj in SCENE.objects}
+
+
+def test_drawn_scenes_keep_names_masses_and_the_table():
+    scenes = drawn_scenes(SCENE, DISTRIBUTIONS, np.random.default_rng(0), 5)
+    assert len(scenes) == 5
+    for scene in scenes:
+        assert scene.table == SCENE.table
+        assert scene.names == SCENE.names
+        assert [o.mass_kg for o in scene.objects] == [o.mass_kg for o in SCENE.objects]
+
+
+def test_drawn_scenes_spread_as_the_distributions_and_repeat_under_a_seed():
+    first = drawn_scenes(SCENE, DISTRIBUTIONS, np.random.default_rng(3), 200)
+    again = drawn_scenes(SCENE, DISTRIBUTIONS, np.random.default_rng(3), 200)
+    xs = np.array([s.object("a").pose.position_m[0] for s in first])
+    assert xs.tolist() == [s.object("a").pose.position_m[0] for s in again]
+    assert abs(xs.mean() - 0.6) < 0.003 and 0.007 < xs.std() < 0.013
+
+
+def test_objects_without_a_distribution_stay_as_perceived():
+    scenes = drawn_scenes(SCENE, {"a": DISTRIBUTIONS["a"], "gone": DISTRIBUTIONS["b"]},
+                          np.random.default_rng(0), 3)
+    assert all(s.object("b") == SCENE.object("b") for s in scenes)
+    assert any(s.object("a") != SCENE.object("a") for s in scenes)
+    assert drawn_scenes(SCENE, {}, np.random.default_rng(0), 3) == []
+    assert drawn_scenes(SCENE, DISTRIBUTIONS, np.random.default_rng(0), 0) == []
+
+
+def test_scenes_close_within_the_tolerances_only():
+    moved = SCENE.with_poses({"a": Pose([0.615, 0.1, TABLE.top_z_m + 0.03],
+                                        quat_from_yaw(0.0))})
+    turned = SCENE.with_poses({"a": Pose([0.6, 0.1, TABLE.top_z_m + 0.03],
+                                         quat_from_yaw(0.3))})
+    assert scenes_close(SCENE, SCENE, 0.0, 0.0)
+    assert scenes_close(SCENE, moved, 0.02, 0.17) and not scenes_close(SCENE, moved, 0.01, 0.17)
+    assert not scenes_close(SCENE, turned, 0.02, 0.17) and scenes_close(SCENE, turned, 0.02, 0.4)
+    assert not scenes_close(Scene(TABLE, SCENE.objects[:1]), SCENE, 0.02, 0.17)
+
+
+def test_a_push_is_robust_until_something_falls_in_a_judged_scene():
+    assert SampledDryRuns(4, 3, ()).robust
+    fell = SampledDryRuns(4, 3, ("cereal_box toppled or left the table",))
+    assert not fell.robust
+    assert fell.describe().startswith("in 1 of 3 scenes drawn")
+
+
+def test_negative_drawn_dry_runs_are_bad_input():
+    with pytest.raises(InputError, match="--drawn-dry-runs"):
+        RunOptions(drawn_dry_runs=-1)
