@@ -146,21 +146,59 @@ def _predict_and_judge(
     hidden: HiddenState = NOTHING_HIDDEN, effects: EffectModel | None = None,
 ) -> tuple[tuple[CandidateEvaluation, ...], float]:
     """Predicts the candidates' effects in one batch (with `effects`, default the
-    context's) and judges each; also the prediction time [s]."""
+    context's) and judges each, the valid ones again in the context's drawn scenes when
+    `start` is the scene they were drawn around; also the prediction time [s]."""
     t0 = time.perf_counter()
     effects = effects or context.effects
+    predicted = _predict(effects, start, candidates, action)
+    predict_s = time.perf_counter() - t0
+    evaluations = tuple(
+        judge_candidate(c, p, start, action, rest, context, support, hidden)
+        for c, p in zip(candidates, predicted, strict=True)
+    )
+    if context.drawn_scenes and start is context.drawn_from:
+        evaluations, drawn_s = _judged_in_drawn_scenes(evaluations, action, rest, context,
+                                                       support, hidden, effects)
+        predict_s += drawn_s
+    return evaluations, predict_s
+
+
+def _predict(effects: EffectModel, start: Scene, candidates: Sequence[PushCandidate],
+             action: GroundAction) -> list[Scene]:
     pushes = [c.push for c in candidates]
     if action.name in SECURED_ACTIONS:  # the second hand holds the secured object in place
         names = {obj.name.lower(): obj.name for obj in start.objects}
         predicted = effects.predict(start, pushes, held=(names[action.args[1]],))
     else:
         predicted = effects.predict(start, pushes)
-    predict_s = time.perf_counter() - t0
     if len(predicted) != len(candidates):
         raise InputError(f"effect model {effects.name} returned {len(predicted)} "
                          f"scenes for {len(candidates)} pushes")
-    evaluations = tuple(
-        judge_candidate(c, p, start, action, rest, context, support, hidden)
-        for c, p in zip(candidates, predicted, strict=True)
-    )
-    return evaluations, predict_s
+    return predicted
+
+
+def _judged_in_drawn_scenes(
+    evaluations: tuple[CandidateEvaluation, ...], action: GroundAction,
+    rest: tuple[GroundAction, ...], context: RefinementContext, support,
+    hidden: HiddenState, effects: EffectModel,
+) -> tuple[tuple[CandidateEvaluation, ...], float]:
+    """The valid evaluations that topple something in a drawn scene, rejected (FELL); also
+    the prediction time [s]."""
+    out, predict_s = list(evaluations), 0.0
+    for k, drawn in enumerate(context.drawn_scenes):
+        valid = [i for i, e in enumerate(out) if e.valid]
+        if not valid:
+            break
+        context.check_time()
+        t0 = time.perf_counter()
+        predicted = _predict(effects, drawn, [out[i].candidate for i in valid], action)
+        predict_s += time.perf_counter() - t0
+        for i, scene in zip(valid, predicted, strict=True):
+            verdict = judge_candidate(out[i].candidate, scene, drawn, action, rest, context,
+                                      support, hidden)
+            if verdict.rejection is Rejection.FELL:
+                out[i] = dataclasses.replace(
+                    out[i], rejection=Rejection.FELL, blamed=verdict.blamed,
+                    detail=f"in scene {k + 1} of {len(context.drawn_scenes)} drawn from the "
+                           f"perception's uncertainty, {verdict.detail}")
+    return tuple(out), predict_s

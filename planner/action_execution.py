@@ -3,7 +3,7 @@
 A push goes to the robot's push skill when a dry run of it in a world built from the
 perceived scene reaches the whole trajectory and keeps the candidate valid, and nothing
 topples in dry runs in scenes drawn from the perception's uncertainty
-(`planner.sampled_dry_runs`): the chosen candidate, then the next-best. Else it goes to
+(`planner.drawn_scenes`): the chosen candidate, then the next-best. Else it goes to
 the floating hand, unless the robot could reach a candidate that toppled something in a
 drawn scene: then the run stops rather than risk it. Lifts go to the grasp skill and the
 secured actions to Algorithm 5. Skill outcomes that leave the world untouched stop the
@@ -17,21 +17,21 @@ import numpy as np
 from perception.scene import Scene
 from perception.support_graph import SupportGraph
 from planner.candidate_judging import judge_candidate
+from planner.drawn_scenes import sampled_dry_runs
 from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS
 from planner.refinement import RefinedAction, RefinementContext
 from planner.run_records import PerceptionRecord, PushExecution, RunOptions, RunStatus
 from planner.run_records import RunStopped as _Stop
-from planner.sampled_dry_runs import sampled_dry_runs
 from planner.sim_world import SimWorld
 from planner.symbolic import GroundAction
 
 
 def execute_action(world: SimWorld, refined: RefinedAction, perception: PerceptionRecord,
-                   rest: tuple[GroundAction, ...], context: RefinementContext,
-                   options: RunOptions, rng: np.random.Generator) -> PushExecution:
+                   drawn: tuple[Scene, ...], rest: tuple[GroundAction, ...],
+                   context: RefinementContext, options: RunOptions) -> PushExecution:
     """Pushes with the robot when dry runs of its push skill, in the perceived scene and in
-    scenes drawn (with `rng`) from the perception's uncertainty, reach and keep the
-    candidate valid (the chosen one, then the next-best); else with the floating hand."""
+    the `drawn` scenes (`planner.drawn_scenes`), reach and keep the candidate valid (the
+    chosen one, then the next-best); else with the floating hand."""
     perceived, support = perception.scene, perception.support
     if refined.action.name in LIFT_ACTIONS + SECURED_ACTIONS:
         return _execute_with_robot_hands(world, refined, perceived, support, options)
@@ -55,14 +55,12 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
                 misses.append(f"{number}: in a dry run of the robot's push, "
                               f"{dry.detail}")
                 continue
-            drawn = sampled_dry_runs(world, evaluation.candidate, perceived,
-                                     perception.distributions, rng, options.drawn_dry_runs,
-                                     refined.action, rest, context, support,
-                                     options.follow_tolerance_m, options.follow_tolerance_rad)
-            if not drawn.robust:
+            tried = sampled_dry_runs(world, evaluation.candidate, perceived, drawn,
+                                     refined.action, rest, context, support)
+            if not tried.robust:
                 fragile.append(number)
                 misses.append(f"{number}: valid in a dry run in the perceived scene, but "
-                              f"{drawn.describe()}")
+                              f"{tried.describe()}")
                 continue
             real = world.push_with_robot(evaluation.candidate, perceived)
             if real.status is PushStatus.NO_TRAJECTORY:
@@ -77,8 +75,8 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
                       f"{which}; {real.status.value}")
             if not real.success:
                 detail += f" ({real.reason})"
-            if drawn.drawn:
-                detail += f"; before it, {drawn.describe()}"
+            if tried.scenes:
+                detail += f"; before it, {tried.describe()}"
             return PushExecution("robot", detail, evaluation, real.success,
                                  time.perf_counter() - t0, dry, tuple(misses))
         if fragile:

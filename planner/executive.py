@@ -13,9 +13,12 @@
 4. Execute each action (`planner.action_execution`). A push: with the robot's push
    skill (`robot.skills.push`, §5.2.3) when a dry run of it in a world built from the
    perceived scene (robot, arm and all) reaches the whole trajectory by IK and keeps the
-   candidate valid (the arm may sweep other objects along); else the next-best valid
-   candidates are tried; when none passes, with the floating hand of
-   `planner.effect_models.ReachingPushSimulator`. Each action records which and why.
+   candidate valid (the arm may sweep other objects along), and nothing topples in dry
+   runs in scenes drawn from the perception's uncertainty (`planner.drawn_scenes`);
+   else the next-best valid candidates are tried. When none passes: the run stops if the
+   robot could reach one that toppled something in a drawn scene, else the floating hand
+   of `planner.effect_models.ReachingPushSimulator` pushes. Each action records which
+   and why.
    Lifts (robot-actions) go to the robot's grasp skill, the secured actions
    (`lift-secured`, `push-secured`) to Algorithm 5 (`planner.sim_world.SimWorld`), whose
    force-based fall detection is reported; what the camera cannot see afterwards (a held
@@ -28,7 +31,8 @@
 
 `task.clear_table: true` repeats 2-5 with the goal `(lifted X)` for X the first object of
 the safe order (thesis §5.1.1, with the second hand of §5.1.2 securing what X holds from
-above) of what is seen, and hands X over, until the table is empty.
+above) of what is seen, and hands over X and whatever the plan lifted off it first, until
+the table is empty.
 
 Every run stops: a wall-clock limit (`time_limit_s`) is checked between steps and inside
 refinement, and the planner's timeout is bounded by it.
@@ -42,6 +46,7 @@ import numpy as np
 from perception.errors import InputError
 from perception.scene import Scene
 from planner.action_execution import execute_action
+from planner.drawn_scenes import resting_drawn_scenes, scenes_close
 from planner.effect_models import checker_for, effect_model, resolve_effects
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
 from planner.perceiving import perceive_world
@@ -68,7 +73,6 @@ from planner.run_records import (
     RunStatus,
 )
 from planner.run_records import RunStopped as _Stop
-from planner.sampled_dry_runs import scenes_close
 from planner.scenario import Scenario
 from planner.sexpr import goal_atoms, render
 from planner.sim_world import SimWorld
@@ -124,10 +128,31 @@ class _Run:
         self.replans = 0
         self.hidden: HiddenState = NOTHING_HIDDEN
         """What executed actions did that the camera cannot see (pushed, lifted, hands)."""
+        self._drawn: tuple[PerceptionRecord | None, tuple[Scene, ...]] = (None, ())
 
     def context_for(self, goal: str) -> RefinementContext:
         return RefinementContext.create(self.scenario.task.domain_path, goal, self.effects,
                                         self.config, self.deadline, self.checker)
+
+    def drawn_for(self, perception: PerceptionRecord) -> tuple[Scene, ...]:
+        """The resting scenes drawn from `perception`'s uncertainty (`planner.drawn_scenes`),
+        drawn once per perception from their own random stream, so that drawing changes no
+        other random choice of the run."""
+        if self._drawn[0] is not perception:
+            self.check_time("drawing scenes from the perception's uncertainty")
+            rng = np.random.default_rng([self.seed, len(self.perceptions), 7])
+            scenes = resting_drawn_scenes(perception.scene, perception.distributions, rng,
+                                          self.options.drawn_scenes,
+                                          self.options.follow_tolerance_m,
+                                          self.options.follow_tolerance_rad)
+            self._drawn = (perception, scenes)
+        return self._drawn[1]
+
+    def refining_from(self, perception: PerceptionRecord) -> RefinementContext:
+        """The context, its drawn scenes those of `perception`."""
+        self.context = dataclasses.replace(self.context, drawn_from=perception.scene,
+                                           drawn_scenes=self.drawn_for(perception))
+        return self.context
 
     # --- steps --------------------------------------------------------------------------
 
@@ -161,8 +186,8 @@ class _Run:
     def plan(self, perception: PerceptionRecord) -> TaskRefinement:
         self.check_time("planning")
         bans = self.rounds[-1].task.bans if self.rounds else ()
-        task = plan_and_refine(self.context, perception.scene, self.planning_rng,
-                               perception.support, bans, self.hidden)
+        task = plan_and_refine(self.refining_from(perception), perception.scene,
+                               self.planning_rng, perception.support, bans, self.hidden)
         self.rounds.append(PlanningRound("plan", len(self.executions), task))
         if task.status is RefinementStatus.SOLVED:
             return task
@@ -182,10 +207,8 @@ class _Run:
                 rest: tuple[GroundAction, ...]) -> PushExecution:
         """`planner.action_execution.execute_action`, within the run's time limit."""
         self.check_time(f"executing {refined.action}")
-        # its own stream, so that drawing scenes changes no other random choice of the run
-        drawing = np.random.default_rng([self.seed, len(self.executions)])
-        return execute_action(self.world, refined, perception, rest, self.context,
-                              self.options, drawing)
+        return execute_action(self.world, refined, perception, self.drawn_for(perception),
+                              rest, self.context, self.options)
 
     def remember(self, refined: RefinedAction, execution: PushExecution,
                  before: Scene) -> None:
@@ -255,16 +278,19 @@ class _Run:
             self.context = self.context_for(f"(lifted {target.lower()})")
             self.pursue(perception)
             # the target, and what the plan lifted off it first (a lift needs its object
-            # to carry nothing), in the order they were lifted
+            # to carry nothing), in the order they were lifted; a securing hand keeps
+            # holding what it secures
             for name in list(self.world.held):
                 self.world.put_away(name)
-                hand = next(h for h in self.config.grounding.hands if
-                            ("supp", h, name.lower()) in self.hidden.facts)
-                self.hidden = self.hidden.without("lifted", name.lower()) \
-                    .without("supp", hand, name.lower()).freeing(hand)
+                pddl = name.lower()
+                self.hidden = self.hidden.without("lifted", pddl)
+                for hand in self.config.grounding.hands:
+                    if ("supp", hand, pddl) in self.hidden.facts:
+                        self.hidden = self.hidden.without("supp", hand, pddl).freeing(hand)
                 taken.append(name)
             perception = self.perceive(len(self.executions))
-        return f"the table is clear: {', '.join(taken)} taken in the safe order"
+        return (f"the table is clear: {', '.join(taken)} taken in that order (the first of "
+                "the safe order each time, after what rested on it)")
 
     def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> str | None:
         """Executes the refined plan; the reason when the goal holds, None to replan."""
@@ -332,8 +358,8 @@ class _Run:
                 continue
             if not rest:
                 return None
-            again = refine_plan(rest, perceived, self.context, self.planning_rng,
-                                perception.support, hidden=self.hidden)
+            again = refine_plan(rest, perceived, self.refining_from(perception),
+                                self.planning_rng, perception.support, hidden=self.hidden)
             task = dataclasses.replace(task, status=again.status, plan=tuple(rest),
                                        refinement=again, episodes=(), reason=again.reason,
                                        failed_at=again.failed_at, time_s=again.time_s)

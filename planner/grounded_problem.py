@@ -43,7 +43,8 @@ _FALSE: SExpr = ["or"]
 
 def simplify(formula: SExpr) -> SExpr:
     """Decides equalities and simplifies and/or/not around them (and p with its negation);
-    ``(and)`` is true and ``(or)`` false."""
+    nested conjunctions (an expanded forall) and disjunctions are flattened; ``(and)`` is
+    true and ``(or)`` false."""
     head = formula[0]
     if head == "=":
         return _TRUE if formula[1] == formula[2] else _FALSE
@@ -61,8 +62,9 @@ def simplify(formula: SExpr) -> SExpr:
             part = simplify(part)
             if part == zero:
                 return zero
-            if part != unit and part not in parts:
-                parts.append(part)
+            for piece in (part[1:] if part[0] == head else [part]):
+                if piece != unit and piece not in parts:
+                    parts.append(piece)
         # p and (not p): a conjunction is false, a disjunction true
         if any(["not", part] in parts for part in parts):
             return zero

@@ -128,6 +128,12 @@ class RefinementContext:
     """`time.monotonic()` after which refinement stops with TIME_LIMIT."""
     checker: EffectModel | None = None
     """Simulates the best candidates the effect model judged valid (`check_top_k`)."""
+    drawn_from: Scene | None = field(default=None, repr=False)
+    """The scene `drawn_scenes` were drawn around (the perceived one)."""
+    drawn_scenes: tuple[Scene, ...] = field(default=(), repr=False)
+    """Scenes drawn from the perception's uncertainty that rest on their own
+    (`planner.drawn_scenes`): an action refined from `drawn_from` keeps only the candidates
+    that topple nothing in any of them."""
 
     @classmethod
     def create(cls, domain_path: Path, goal: str, effects: EffectModel,

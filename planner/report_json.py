@@ -256,7 +256,7 @@ def report_json(result: RunResult) -> dict:
                     "learned" else 0,
                     "samples_per_action": result.samples_per_action,
                     "executor": result.options.executor,
-                    "drawn_dry_runs": result.options.drawn_dry_runs,
+                    "drawn_scenes": result.options.drawn_scenes,
                     "time_limit_s": result.options.time_limit_s},
         "executor": result.executor_note,
         "replans": result.replans,

@@ -47,7 +47,8 @@ class RunOptions:
     samples_per_action: int | None = None
     """None: the scenario's planner.samples_per_action."""
     executor: str = "auto"
-    """auto: the robot's push skill where it reaches, else the floating hand; robot: the
+    """auto: the robot's push skill where it reaches, else the floating hand (not for a
+    push the robot reaches but refuses after its drawn dry runs); robot: the
     robot only (a push it cannot reach fails the action); hand: the floating hand only."""
     time_limit_s: float = 600.0
     follow_tolerance_m: float = 0.02
@@ -59,10 +60,10 @@ class RunOptions:
     secured_alternatives: int = 12
     """The same for secured pushes, where trying costs only planning (nothing has moved
     when the arms find no push or secure pose, or the move to the push would hit the pile)."""
-    drawn_dry_runs: int = 4
+    drawn_scenes: int = 4
     """Scenes drawn from the perception's uncertainty in which the robot's push is dry-run
     too, after the dry run in the perceived scene; a push that topples something in one of
-    them is not done (`planner.sampled_dry_runs`). 0: the perceived scene alone."""
+    them is not done (`planner.drawn_scenes`). 0: the perceived scene alone."""
 
     def __post_init__(self) -> None:
         if self.check_top_k < 0:
@@ -77,8 +78,8 @@ class RunOptions:
                              "integer >= 1")
         if self.seed is not None and self.seed < 0:
             raise InputError(f"--seed: found {self.seed}, expected an integer >= 0")
-        if self.drawn_dry_runs < 0:
-            raise InputError(f"--drawn-dry-runs: found {self.drawn_dry_runs}, expected an "
+        if not isinstance(self.drawn_scenes, int) or self.drawn_scenes < 0:
+            raise InputError(f"--drawn-scenes: found {self.drawn_scenes}, expected an "
                              "integer >= 0")
 
 

@@ -160,10 +160,14 @@ class SimWorld:
     # --- lifts ----------------------------------------------------------------------------
 
     def lift(self, name: str):
-        """The robot's grasp-and-lift of `name` (`robot.skills.grasp`)."""
+        """The robot's grasp-and-lift of `name` (`robot.skills.grasp`) with an arm that holds
+        nothing."""
+        from robot.models.robot_data import SIDES
         from robot.skills.grasp import execute_grasp
 
-        outcome = execute_grasp(self.world, self.data, self.robot, name)
+        busy = {hand.removesuffix("_hand") for hand in self.held.values()}
+        outcome = execute_grasp(self.world, self.data, self.robot, name,
+                                tuple(side for side in SIDES if side not in busy))
         if outcome.success:
             self.held[name] = f"{outcome.arm}_hand"
         return outcome

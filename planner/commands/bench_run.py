@@ -33,6 +33,8 @@ def _record(result) -> dict:
         "secured": secured, "replans": result.replans,
         "planning_s": planning, "refinement_per_action_s": refinement,
         "time_s": round(result.time_s, 2),
+        "options": {"effects": result.options.effects, "check_top_k": result.options.check_top_k,
+                    "drawn_scenes": result.options.drawn_scenes},
     }
 
 
@@ -95,7 +97,7 @@ def run_bench(args: argparse.Namespace) -> int:
             result = run_scenario(scenario, RunOptions(seed=seed, effects=args.effects,
                                                        time_limit_s=args.time_limit,
                                                        check_top_k=args.check,
-                                                       drawn_dry_runs=args.drawn_dry_runs))
+                                                       drawn_scenes=args.drawn_scenes))
             entry = {"scenario_file": path.stem} | _record(result)
             _append(args.out, entry)
             if not args.json:

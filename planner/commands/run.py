@@ -20,7 +20,7 @@ EXIT_FAILURE = 1
 
 
 def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
-    """--effects, --check and --drawn-dry-runs, shared by `run` and `bench run`."""
+    """--effects, --check and --drawn-scenes, shared by `run` and `bench run`."""
     parser.add_argument("--effects", choices=EFFECT_MODELS, default="auto",
                         help="effect model for refinement: the learned push predictor "
                         "(learned), MuJoCo physics (simulated), or auto (default): learned "
@@ -30,7 +30,7 @@ def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with learned effects, simulate the best valid candidates K at "
                         "a time in MuJoCo and keep only those that stay valid (default 8; 0: "
                         "trust the learned model alone, as thesis Algorithm 6)")
-    parser.add_argument("--drawn-dry-runs", type=_count, default=4, metavar="N",
+    parser.add_argument("--drawn-scenes", type=_count, default=4, metavar="N",
                         help="before the robot pushes, dry-run the push also in N scenes "
                         "drawn from the perception's uncertainty and refuse it when something "
                         "topples in one (default 4; 0: the dry run in the perceived scene "
@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     options = RunOptions(seed=args.seed, effects=args.effects, model_path=args.model,
                          samples_per_action=args.samples, executor=args.executor,
                          time_limit_s=args.time_limit, check_top_k=args.check,
-                         drawn_dry_runs=args.drawn_dry_runs)
+                         drawn_scenes=args.drawn_scenes)
     scenario = load(args)
     out = console()
     effects, why = resolve_effects(args.effects, scenario.scene)
@@ -118,7 +118,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "planner.samples_per_action)")
     parser.add_argument("--executor", choices=("auto", "robot", "hand"), default="auto",
                         help="who pushes: the robot's push skill where an arm reaches, else "
-                        "the floating hand (auto, default); the robot only; the hand only")
+                        "the floating hand (auto, default; a push the robot reaches but "
+                        "refuses after --drawn-scenes is not handed over: the run stops); "
+                        "the robot only; the hand only (no dry runs)")
     parser.add_argument("--time-limit", type=float, default=600.0, metavar="S",
                         help="wall-clock limit of the run in seconds (default: 600)")
     parser.set_defaults(func=run)

@@ -286,6 +286,41 @@ def test_replanning_forbids_the_failing_action_and_keeps_the_refined_prefix():
     assert [a.index for a in result.refinement.actions] == [0, 1, 2]
 
 
+class TopplesInDrawnScenes(KinematicEffects):
+    """Kinematic pushes; in the scenes of `drawn` every push also lays small_box on its
+    side."""
+
+    name = "topples-in-drawn"
+
+    def __init__(self, drawn: tuple[Scene, ...]) -> None:
+        self.drawn = drawn
+
+    def predict(self, scene, pushes):
+        predicted = super().predict(scene, pushes)
+        if not any(scene is d for d in self.drawn):
+            return predicted
+        on_side = np.array([np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0])
+        return [s.with_poses({"small_box": Pose(s.object("small_box").pose.position_m,
+                                                on_side)}) for s in predicted]
+
+
+def test_a_push_that_topples_something_in_a_drawn_scene_is_rejected():
+    drawn = (THESIS_SCENE.with_poses({}),)  # the same geometry, drawn "from" the perception
+    ctx = dataclasses.replace(context(TopplesInDrawnScenes(drawn), "(free small_box right)"),
+                              drawn_from=THESIS_SCENE, drawn_scenes=drawn)
+    result = refine_plan([MSF], THESIS_SCENE, ctx, np.random.default_rng(0))
+    assert result.status is RefinementStatus.REFINEMENT_FAILED
+    evaluations = result.failing_attempt.evaluations
+    assert not any(e.valid for e in evaluations)
+    fell = [e for e in evaluations if e.rejection is Rejection.FELL]
+    assert fell and all("scene 1 of 1 drawn from the perception's uncertainty" in e.detail
+                        and e.blamed == ("small_box",) for e in fell)
+    # the drawn scenes are about the scene they were drawn around, not another start
+    elsewhere = dataclasses.replace(ctx, drawn_from=drawn[0])
+    assert refine_plan([MSF], THESIS_SCENE, elsewhere,
+                       np.random.default_rng(0)).status is RefinementStatus.SOLVED
+
+
 def test_refinement_reports_the_action_that_failed():
     # with no way round (no replans), the straight push is reported as action 2
     ctx = context(KinematicEffects(), samples_per_action=32, max_replans=0)
@@ -438,6 +473,10 @@ def test_simplify_decides_equalities_and_contradictions():
     assert simplify(["and", ["=", "a", "a"], ["p", "a"]]) == ["p", "a"]
     assert simplify(["and", ["p", "a"], ["not", ["p", "a"]]]) == ["or"]
     assert simplify(["or", ["p", "a"], ["not", ["p", "a"]]]) == ["and"]
+    # an expanded forall inside a conjunction is opened, so contradictions show
+    assert simplify(["and", ["p", "a"], ["and", ["q", "a"], ["r", "a"]]]) == [
+        "and", ["p", "a"], ["q", "a"], ["r", "a"]]
+    assert simplify(["and", ["p", "a"], ["and", ["not", ["p", "a"]], ["q", "a"]]]) == ["or"]
 
 
 def test_a_push_ending_in_the_next_pushes_corridor_costs_more():

@@ -178,3 +178,18 @@ def test_visibly_supported_container_lets_one_hand_lift_the_filters():
     (record,) = result.executions
     assert record.action.name == "lift" and record.action.args[0] == "coffee_filters"
     assert "torso" in record.execution.detail
+
+
+@pytest.mark.slow
+def test_a_knife_edge_push_is_refused_rather_than_toppling_the_stack():
+    """cereal-push-supported, seed 2: the one push valid in the perceived scene topples the
+    cereal box in scenes drawn from the perception's uncertainty (without that check it
+    toppled the stack in the world); the run stops with nothing moved (~40 s)."""
+    from planner.drawn_scenes import scenes_close
+
+    scenario = load_scenario(SCENARIOS_DIR / "cereal-push-supported.yaml")
+    result = run_scenario(scenario, RunOptions(seed=2))
+    assert result.status is RunStatus.REFINEMENT_FAILED, result.reason
+    assert "drawn from the perception's uncertainty" in result.reason
+    assert not result.executions
+    assert scenes_close(result.initial_scene, result.final_scene, 0.005, 0.05)

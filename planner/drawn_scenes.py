@@ -1,14 +1,15 @@
-"""The robot's push dry-run in scenes drawn from the perception's uncertainty.
+"""Scenes drawn from the perception's uncertainty, to try pushes in before doing them.
 
-One dry run in the perceived (mean) scene can keep a push that topples a stack in the real
+One prediction in the perceived (mean) scene can keep a push that topples a stack in the
 world when the push is on a knife edge: in cereal-push-supported, seed 2, the one push
-valid in the perceived scene left the tray 2 cm closer to its tipping edge there, and in
-the world everything fell. So the push is also dry-run in a few scenes drawn from the
-geometry distributions the support extraction used (thesis §3.3.2, Algorithm 3), aimed
-as the robot aims it (by the perceived geometry), and refused when something topples or
-leaves the table in one of them. A drawn scene that does not rest on its own (it settles
-away from where it was drawn) or in which the arm cannot reach the push says nothing
-about the push and is left out.
+valid of 256 left the tray 2 cm closer to its tipping edge in the perceived scene, and in
+the world everything fell. So a few scenes are drawn from the geometry distributions the
+support extraction used (thesis §3.3.2, Algorithm 3), and kept when they rest on their own
+(settling leaves them where they were drawn). Refinement judges the first action's valid
+candidates in them too (`planner.action_attempts`: a candidate that topples something in
+one is rejected, so the second round looks for others), and the robot dry-runs the chosen
+push in them before doing it (`sampled_dry_runs`), aimed as it aims it, by the perceived
+geometry.
 """
 
 import dataclasses
@@ -22,11 +23,11 @@ from perception.support import GeometryDistribution, draw_scene_samples
 from perception.support_graph import SupportGraph
 from planner.candidate_judging import judge_candidate
 from planner.push_sampling import PushCandidate
-from planner.refinement import RefinementContext
-from planner.refinement_types import Rejection
+from planner.refinement_types import RefinementContext, Rejection
 from planner.symbolic import GroundAction
 
-__all__ = ["SampledDryRuns", "drawn_scenes", "sampled_dry_runs", "scenes_close"]
+__all__ = ["SampledDryRuns", "drawn_scenes", "resting_drawn_scenes", "sampled_dry_runs",
+           "scenes_close"]
 
 
 def scenes_close(expected: Scene, observed: Scene, tolerance_m: float,
@@ -66,13 +67,32 @@ def drawn_scenes(perceived: Scene, distributions: Mapping[str, GeometryDistribut
     return scenes
 
 
+def resting_drawn_scenes(perceived: Scene, distributions: Mapping[str, GeometryDistribution],
+                         rng: np.random.Generator, count: int, tolerance_m: float,
+                         tolerance_rad: float) -> tuple[Scene, ...]:
+    """Of `count` drawn scenes, those that settle (in MuJoCo, without the robot) within
+    the tolerances of where they were drawn, as settled."""
+    from robot.settle import RestCriteria, settle
+    from robot.world import build_world
+
+    kept = []
+    for scene in drawn_scenes(perceived, distributions, rng, count):
+        world = build_world(scene)
+        data = world.new_data()
+        settle(world, data, RestCriteria(max_time_s=1.0))
+        settled = world.current_scene(data)
+        if scenes_close(scene, settled, tolerance_m, tolerance_rad):
+            kept.append(settled)
+    return tuple(kept)
+
+
 @dataclass(frozen=True)
 class SampledDryRuns:
-    """The dry runs of one push in drawn scenes."""
+    """The robot's dry runs of one push in drawn scenes."""
 
-    drawn: int
+    scenes: int
     judged: int
-    """Drawn scenes that rested on their own and in which the arm reached the push."""
+    """Scenes in which the arm reached the push."""
     toppled: tuple[str, ...]
     """What fell in each judged scene where something did."""
 
@@ -82,29 +102,24 @@ class SampledDryRuns:
 
     def describe(self) -> str:
         if self.robust:
-            return (f"nothing fell in {self.judged} of {self.drawn} scenes drawn from the "
-                    "perception's uncertainty (the others did not rest or were out of reach)")
+            return (f"nothing fell in dry runs in {self.judged} scenes drawn from the "
+                    "perception's uncertainty")
         return (f"in {len(self.toppled)} of {self.judged} scenes drawn from the perception's "
-                f"uncertainty {self.toppled[0]}")
+                f"uncertainty: {self.toppled[0]}")
 
 
 def sampled_dry_runs(world, candidate: PushCandidate, perceived: Scene,
-                     distributions: Mapping[str, GeometryDistribution],
-                     rng: np.random.Generator, count: int, action: GroundAction,
+                     scenes: Sequence[Scene], action: GroundAction,
                      rest: Sequence[GroundAction], context: RefinementContext,
-                     support: SupportGraph, tolerance_m: float,
-                     tolerance_rad: float) -> SampledDryRuns:
-    """Dry runs of the robot's push for `candidate` (aimed by `perceived`) in `count` scenes
-    drawn from `distributions`; `world` is the run's `SimWorld`. A drawn scene counts when
-    settling keeps it within the tolerances of where it was drawn."""
+                     support: SupportGraph) -> SampledDryRuns:
+    """Dry runs of the robot's push for `candidate` (aimed by `perceived`) in each of
+    `scenes` (resting drawn scenes); `world` is the run's `SimWorld`."""
     from robot.skills.push import PushStatus
 
-    scenes = drawn_scenes(perceived, distributions, rng, count)
     judged, toppled = 0, []
     for scene in scenes:
         start, outcome, after = world.dry_run_in(candidate, perceived, scene)
-        if outcome.status is PushStatus.NO_TRAJECTORY or \
-                not scenes_close(scene, start, tolerance_m, tolerance_rad):
+        if outcome.status is PushStatus.NO_TRAJECTORY:
             continue
         judged += 1
         verdict = judge_candidate(candidate, after, start, action, rest, context, support)

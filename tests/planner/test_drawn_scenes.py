@@ -1,5 +1,5 @@
 """Scenes drawn from the perception's uncertainty for the robot's dry runs
-(planner.sampled_dry_runs)."""
+(planner.drawn_scenes)."""
 
 import numpy as np
 import pytest
@@ -9,8 +9,8 @@ from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
 from perception.support import GaussianGeometry, GeometryNoise
+from planner.drawn_scenes import SampledDryRuns, drawn_scenes, scenes_close
 from planner.run_records import RunOptions
-from planner.sampled_dry_runs import SampledDryRuns, drawn_scenes, scenes_close
 
 TABLE = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
 NOISE = GeometryNoise(position_std_m=0.01, yaw_std_rad=0.05, size_std_m=0.005)
@@ -69,6 +69,21 @@ def test_a_push_is_robust_until_something_falls_in_a_judged_scene():
     assert fell.describe().startswith("in 1 of 3 scenes drawn")
 
 
-def test_negative_drawn_dry_runs_are_bad_input():
-    with pytest.raises(InputError, match="--drawn-dry-runs"):
-        RunOptions(drawn_dry_runs=-1)
+def test_negative_drawn_scenes_are_bad_input():
+    with pytest.raises(InputError, match="--drawn-scenes"):
+        RunOptions(drawn_scenes=-1)
+
+
+def test_only_drawn_scenes_that_rest_on_their_own_are_kept():
+    from planner.drawn_scenes import resting_drawn_scenes
+
+    pole = SceneObject("pole", Box((0.02, 0.02, 0.30)),
+                       Pose([0.6, 0.0, TABLE.top_z_m + 0.15], quat_from_yaw(0.0)), 0.2)
+    scene = Scene(TABLE, (pole,))
+    exact = {"pole": GaussianGeometry.from_object(pole)}
+    kept = resting_drawn_scenes(scene, exact, np.random.default_rng(0), 2, 0.02, 0.17)
+    assert len(kept) == 2 and scenes_close(scene, kept[0], 0.002, 0.01)
+    # tilted by ~0.3 rad a 30 cm pole on a 2 cm base falls over: such a draw says nothing
+    wobbly = {"pole": GaussianGeometry.from_object(pole, GeometryNoise(tilt_std_rad=0.3))}
+    assert len(resting_drawn_scenes(scene, wobbly, np.random.default_rng(0), 4, 0.02,
+                                    0.17)) < 2
