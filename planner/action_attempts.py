@@ -198,7 +198,7 @@ def _judged_in_drawn_scenes(
                                       support, hidden)
             if verdict.rejection is Rejection.FELL:
                 out[i] = dataclasses.replace(
-                    out[i], rejection=Rejection.FELL, blamed=verdict.blamed,
+                    out[i], rejection=Rejection.FELL, blamed=verdict.blamed, in_drawn_scene=True,
                     detail=f"in scene {k + 1} of {len(context.drawn_scenes)} drawn from the "
                            f"perception's uncertainty, {verdict.detail}")
     return tuple(out), predict_s

@@ -5,9 +5,10 @@ perceived scene reaches the whole trajectory and keeps the candidate valid, and 
 topples in dry runs in scenes drawn from the perception's uncertainty
 (`planner.drawn_scenes`): the chosen candidate, then the next-best. Else it goes to
 the floating hand, unless the robot could reach a candidate that toppled something in a
-drawn scene: then the run stops rather than risk it. Lifts go to the grasp skill and the
-secured actions to Algorithm 5. Skill outcomes that leave the world untouched stop the
-run (`RunStopped`) with the skill's reason.
+drawn scene: then nothing is done (`PushRefused`), and the executive forbids the action
+there and replans. Lifts go to the grasp skill and the secured actions to Algorithm 5.
+Skill outcomes that leave the world untouched stop the run (`RunStopped`) with the
+skill's reason.
 """
 
 import time
@@ -20,7 +21,13 @@ from planner.candidate_judging import judge_candidate
 from planner.drawn_scenes import sampled_dry_runs
 from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS
 from planner.refinement import RefinedAction, RefinementContext
-from planner.run_records import PerceptionRecord, PushExecution, RunOptions, RunStatus
+from planner.run_records import (
+    PerceptionRecord,
+    PushExecution,
+    PushRefused,
+    RunOptions,
+    RunStatus,
+)
 from planner.run_records import RunStopped as _Stop
 from planner.sim_world import SimWorld
 from planner.symbolic import GroundAction
@@ -80,11 +87,9 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
             return PushExecution("robot", detail, evaluation, real.success,
                                  time.perf_counter() - t0, dry, tuple(misses))
         if fragile:
-            raise _Stop(RunStatus.REFINEMENT_FAILED,
-                        f"refinement failed at action {refined.index + 1} {refined.action}: "
-                        "no push the robot can do keeps everything standing in the scenes "
-                        f"drawn from the perception's uncertainty ({'; '.join(misses)}); the "
-                        "run stops rather than risk it", refined.index)
+            raise PushRefused(f"no push the robot can do for {refined.action} keeps "
+                              "everything standing in the scenes drawn from the perception's "
+                              f"uncertainty ({'; '.join(misses)})")
         if options.executor == "robot":
             raise _Stop(RunStatus.EXECUTION_DIVERGED,
                         f"{world.robot} can do none of the valid pushes for "

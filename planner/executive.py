@@ -48,6 +48,7 @@ from perception.scene import Scene
 from planner.action_execution import execute_action
 from planner.drawn_scenes import resting_drawn_scenes, scenes_close
 from planner.effect_models import checker_for, effect_model, resolve_effects
+from planner.forbid import ForbiddenAction, action_context
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
 from planner.perceiving import perceive_world
 from planner.push_sampling import FREE_PUSH_ACTIONS
@@ -68,6 +69,7 @@ from planner.run_records import (
     PerceptionRecord,
     PlanningRound,
     PushExecution,
+    PushRefused,
     RunOptions,
     RunResult,
     RunStatus,
@@ -129,6 +131,10 @@ class _Run:
         self.hidden: HiddenState = NOTHING_HIDDEN
         """What executed actions did that the camera cannot see (pushed, lifted, hands)."""
         self._drawn: tuple[PerceptionRecord | None, tuple[Scene, ...]] = (None, ())
+        self.refused: list[ForbiddenAction] = []
+        """Actions whose pushes the robot refused (`PushRefused`), forbidden at the next
+        planning round."""
+        self.refusals: list[tuple[int, str]] = []
 
     def context_for(self, goal: str) -> RefinementContext:
         return RefinementContext.create(self.scenario.task.domain_path, goal, self.effects,
@@ -185,7 +191,8 @@ class _Run:
 
     def plan(self, perception: PerceptionRecord) -> TaskRefinement:
         self.check_time("planning")
-        bans = self.rounds[-1].task.bans if self.rounds else ()
+        bans = (*(self.rounds[-1].task.bans if self.rounds else ()), *self.refused)
+        self.refused = []
         task = plan_and_refine(self.refining_from(perception), perception.scene,
                                self.planning_rng, perception.support, bans, self.hidden)
         self.rounds.append(PlanningRound("plan", len(self.executions), task))
@@ -253,6 +260,10 @@ class _Run:
                 return outcome
             self.replans += 1
             if self.replans > self.config.max_replans:
+                if self.refused:
+                    raise _Stop(RunStatus.EXECUTION_DIVERGED,
+                                f"{self.refusals[-1][1]}, and the "
+                                f"{self.config.max_replans} replans allowed are used up")
                 last = self.executions[-1]
                 raise _Stop(RunStatus.EXECUTION_DIVERGED,
                             f"execution diverged: after {last.action} {last.verdict}, and "
@@ -302,7 +313,15 @@ class _Run:
             action = refined[position]
             index = position
             before = self.world.scene()
-            execution = self.execute(action, perception, tuple(plan[index + 1:]))
+            try:
+                execution = self.execute(action, perception, tuple(plan[index + 1:]))
+            except PushRefused as refused:  # nothing moved: plan without it from here
+                state = ground_scene(perceived, self.context.domain, perception.support,
+                                     self.config.grounding, hidden=self.hidden)
+                self.refused.append(action_context(self.context.domain, state,
+                                                   action.action, refused.reason))
+                self.refusals.append((len(self.executions), refused.reason))
+                return None
             self.remember(action, execution, before)
             after = self.world.scene()
             try:
@@ -378,7 +397,7 @@ class _Run:
             self.effects_reason,
             self.config.samples_per_action, self.world.note, self.initial, self.world.scene(),
             tuple(self.perceptions), tuple(self.rounds), tuple(self.executions), self.replans,
-            failed_at, time.monotonic() - self.t0,
+            failed_at, time.monotonic() - self.t0, tuple(self.refusals),
         )
 
 

@@ -328,9 +328,10 @@ def plan_and_refine(
                 prefix, start, start_hidden = (), scene, hidden
                 continue
             forbidden = f" with {len(bans)} forbidden action(s)" if bans else ""
+            why = f"; forbidden last because {bans[-1].reason}" if bans else ""
             return finish(RefinementStatus.PLANNING_FAILED,
                           reason=f"symbolic planning {result.status.value}{forbidden}: "
-                          f"{result.reason}")
+                          f"{result.reason}{why}")
         suffix = refine_plan(plan, start, context, rng, support, first_index=len(prefix),
                              hidden=start_hidden)
         last = _joined(prefix, prefix_events, suffix)

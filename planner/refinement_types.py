@@ -165,6 +165,9 @@ class CandidateEvaluation:
     cost: float
     blamed: tuple[str, ...] = ()
     """Objects that moved too much (DISTURBS) or fell (FELL)."""
+    in_drawn_scene: bool = False
+    """Valid from the start scene; rejected in a scene drawn from the perception's
+    uncertainty (`RefinementContext.drawn_scenes`)."""
 
     @property
     def valid(self) -> bool:
@@ -211,6 +214,10 @@ class ActionAttempt:
         rejected = ", ".join(f"{count} {reason}" for reason, count in
                              self.rejection_counts().items()) or "none rejected"
         checked = f"; {self.checked} checked in simulation" if self.checked else ""
+        drawn = sum(e.in_drawn_scene for e in self.evaluations)
+        if drawn:
+            checked += (f"; {drawn} of them valid in the perceived scene but not in one drawn "
+                        "from the perception's uncertainty")
         return (f"{self.valid_count} of {len(self.evaluations)} candidates valid "
                 f"(rejected: {rejected}{checked})")
 

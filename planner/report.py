@@ -128,7 +128,8 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
         if entry["bans"]:
             parts.append("<ul>" + "".join(f"<li>forbidden {e(b['action'])} where "
                                           f"{e(', '.join(b['context']) or 'nothing relates')}"
-                                          "</li>" for b in entry["bans"]) + "</ul>")
+                                          f": {e(b['reason'])}</li>" for b in entry["bans"])
+                         + "</ul>")
     timings = data["timings_s"]
     parts.append("<h2>Timings (s)</h2><ul>" + "".join(
         f"<li>{e(k)}: {e(json.dumps(v))}</li>" for k, v in timings.items()) + "</ul>")

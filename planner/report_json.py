@@ -260,6 +260,7 @@ def report_json(result: RunResult) -> dict:
                     "time_limit_s": result.options.time_limit_s},
         "executor": result.executor_note,
         "replans": result.replans,
+        "refusals": [{"after_actions": step, "reason": why} for step, why in result.refusals],
         "refinement_replans": sum(r.task.replans for r in result.rounds if r.kind == "plan"),
         "timings_s": _timings(result),
         "initial_scene": _scene_json(result.initial_scene),

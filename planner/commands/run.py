@@ -77,6 +77,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _summary(result) -> list[str]:
     lines = []
+    for step, why in result.refusals:
+        lines.append(f"after {step} actions, refused: {why}; replanning without it")
     for record in result.executions:
         secured = f"; {record.execution.fall}" if record.execution.fall else ""
         lines.append(f"action {record.step}: {record.action} by "

@@ -314,7 +314,9 @@ def test_a_push_that_topples_something_in_a_drawn_scene_is_rejected():
     assert not any(e.valid for e in evaluations)
     fell = [e for e in evaluations if e.rejection is Rejection.FELL]
     assert fell and all("scene 1 of 1 drawn from the perception's uncertainty" in e.detail
-                        and e.blamed == ("small_box",) for e in fell)
+                        and e.blamed == ("small_box",) and e.in_drawn_scene for e in fell)
+    assert f"{len(fell)} of them valid in the perceived scene but not in one drawn" in \
+        result.failing_attempt.summary()
     # the drawn scenes are about the scene they were drawn around, not another start
     elsewhere = dataclasses.replace(ctx, drawn_from=drawn[0])
     assert refine_plan([MSF], THESIS_SCENE, elsewhere,
