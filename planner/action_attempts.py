@@ -147,7 +147,8 @@ def _predict_and_judge(
 ) -> tuple[tuple[CandidateEvaluation, ...], float]:
     """Predicts the candidates' effects in one batch (with `effects`, default the
     context's) and judges each, the valid ones again in the context's drawn scenes when
-    `start` is the scene they were drawn around; also the prediction time [s]."""
+    `start` is the scene they were drawn around (by the checker, when there is one); also
+    the prediction time [s]."""
     t0 = time.perf_counter()
     effects = effects or context.effects
     predicted = _predict(effects, start, candidates, action)
@@ -156,7 +157,10 @@ def _predict_and_judge(
         judge_candidate(c, p, start, action, rest, context, support, hidden)
         for c, p in zip(candidates, predicted, strict=True)
     )
-    if context.drawn_scenes and start is context.drawn_from:
+    # with a checker behind the model, the checker's physics judges the drawn scenes: the
+    # learned model was trained on pushes on the table, not on what topples
+    physics = context.checker is None or effects is context.checker
+    if context.drawn_scenes and start is context.drawn_from and physics:
         evaluations, drawn_s = _judged_in_drawn_scenes(evaluations, action, rest, context,
                                                        support, hidden, effects)
         predict_s += drawn_s

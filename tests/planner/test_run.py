@@ -181,15 +181,16 @@ def test_visibly_supported_container_lets_one_hand_lift_the_filters():
 
 
 @pytest.mark.slow
-def test_a_knife_edge_push_is_refused_rather_than_toppling_the_stack():
-    """cereal-push-supported, seed 2: the one push valid in the perceived scene topples the
-    cereal box in scenes drawn from the perception's uncertainty (without that check it
-    toppled the stack in the world); the run stops with nothing moved (~40 s)."""
-    from planner.drawn_scenes import scenes_close
-
+def test_a_knife_edge_push_is_not_chosen_and_the_stack_stays_standing():
+    """cereal-push-supported, seed 2: the one push of 256 valid in the perceived scene
+    toppled the stack in the world. It topples the cereal box in scenes drawn from the
+    perception's uncertainty too, so refinement rejects it and its second round finds
+    pushes that keep everything standing (~20 s)."""
     scenario = load_scenario(SCENARIOS_DIR / "cereal-push-supported.yaml")
     result = run_scenario(scenario, RunOptions(seed=2))
-    assert result.status is RunStatus.REFINEMENT_FAILED, result.reason
-    assert "drawn from the perception's uncertainty" in result.reason
-    assert not result.executions
-    assert scenes_close(result.initial_scene, result.final_scene, 0.005, 0.05)
+    assert result.status is RunStatus.SUCCEEDED, result.reason
+    (record,) = result.executions
+    assert any(e.in_drawn_scene for e in record.refined.attempt.evaluations)
+    table_top_m = scenario.scene.table.top_z_m
+    for obj in result.final_scene.objects:  # upright, on the table or the stack
+        assert obj.pose.rotation[2, 2] > 0.95 and obj.bottom_z_m > table_top_m - 0.01
