@@ -139,12 +139,14 @@ def register_run_bench(benches) -> None:
 
 def run_refine_bench(args: argparse.Namespace) -> int:
     """Median time to refine one push action (sample, predict in one batch, judge)."""
+    import dataclasses
     import time
 
     import numpy as np
 
     from planner.effect_models import checker_for, effect_model
     from planner.refinement import RefinementConfig, RefinementContext, evaluate_action
+    from planner.run_records import DEFAULT_OPTIONS
     from planner.symbolic import GroundAction
     from robot.settle import settle
     from robot.world import build_world
@@ -169,6 +171,16 @@ def run_refine_bench(args: argparse.Namespace) -> int:
     checker = checker_for(args.effects, args.check)
     context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
                                        effect_model(args.effects), config, checker=checker)
+    if args.drawn_scenes:  # as a run draws them, around true geometry with single-view noise
+        from perception.support import SINGLE_VIEW_NOISE, GaussianGeometry
+        from planner.drawn_scenes import resting_drawn_scenes
+
+        distributions = {obj.name: GaussianGeometry.from_object(obj, SINGLE_VIEW_NOISE)
+                         for obj in scene.objects}
+        drawn = resting_drawn_scenes(scene, distributions, np.random.default_rng(0),
+                                     args.drawn_scenes, DEFAULT_OPTIONS.follow_tolerance_m,
+                                     DEFAULT_OPTIONS.follow_tolerance_rad)
+        context = dataclasses.replace(context, drawn_from=scene, drawn_scenes=drawn)
     rest = [GroundAction(n, tuple(a)) for n, *a in
             (step.strip("() ").split() for step in args.then)]
     times, predict, valid, checked = [], [], [], []
@@ -182,7 +194,8 @@ def run_refine_bench(args: argparse.Namespace) -> int:
             valid.append(attempt.valid_count)
             checked.append(attempt.checked)
     result = {"scenario": scenario.name, "action": str(action), "effects": args.effects,
-              "check_top_k": args.check if checker else 0, "checked_median":
+              "check_top_k": args.check if checker else 0,
+              "drawn_scenes": len(context.drawn_scenes), "checked_median":
               statistics.median(checked), "samples": args.samples, "repeats": args.repeats,
               "median_s": round(statistics.median(times), 3),
               "median_prediction_s": round(statistics.median(predict), 3),
@@ -209,6 +222,10 @@ def register_refine_bench(benches) -> None:
     parser.add_argument("--check", type=integer_at_least(0), default=8, metavar="K",
                         help="with learned effects, MuJoCo checks the best valid candidates K "
                         "at a time (as stacktamp run; 0: off)")
+    parser.add_argument("--drawn-scenes", type=integer_at_least(0), default=4, metavar="N",
+                        help="judge the valid candidates also in N scenes drawn around the "
+                        "scene with single-view noise, as stacktamp run does with the "
+                        "perception's (default 4; 0: off)")
     parser.add_argument("--samples", type=int, default=256)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, default=None, help="torch threads")
