@@ -15,10 +15,12 @@
    perceived scene (robot, arm and all) reaches the whole trajectory by IK and keeps the
    candidate valid (the arm may sweep other objects along), and nothing topples in dry
    runs in scenes drawn from the perception's uncertainty (`planner.drawn_scenes`);
-   else the next-best valid candidates are tried. When none passes: the run stops if the
-   robot could reach one that toppled something in a drawn scene, else the floating hand
-   of `planner.effect_models.ReachingPushSimulator` pushes. Each action records which
-   and why.
+   else the next-best valid candidates are tried. When none passes: if the robot could
+   reach one that toppled something in a drawn scene, nothing is done, the action is
+   forbidden there and the run replans (`PushRefused`); else the floating hand of
+   `planner.effect_models.ReachingPushSimulator` pushes. Each action records which and
+   why. Refinement itself already judges the first action's candidates in the drawn
+   scenes.
    Lifts (robot-actions) go to the robot's grasp skill, the secured actions
    (`lift-secured`, `push-secured`) to Algorithm 5 (`planner.sim_world.SimWorld`), whose
    force-based fall detection is reported; what the camera cannot see afterwards (a held

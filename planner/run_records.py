@@ -61,9 +61,10 @@ class RunOptions:
     """The same for secured pushes, where trying costs only planning (nothing has moved
     when the arms find no push or secure pose, or the move to the push would hit the pile)."""
     drawn_scenes: int = 4
-    """Scenes drawn from the perception's uncertainty in which the robot's push is dry-run
-    too, after the dry run in the perceived scene; a push that topples something in one of
-    them is not done (`planner.drawn_scenes`). 0: the perceived scene alone."""
+    """Scenes drawn from the perception's uncertainty after each look (those that rest on
+    their own are kept): refinement rejects the first action's candidates that topple
+    something in one, and the robot dry-runs the chosen push in them before doing it
+    (`planner.drawn_scenes`). 0: the perceived scene alone."""
 
     def __post_init__(self) -> None:
         if self.check_top_k < 0:

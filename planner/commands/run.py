@@ -31,10 +31,11 @@ def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
                         "a time in MuJoCo and keep only those that stay valid (default 8; 0: "
                         "trust the learned model alone, as thesis Algorithm 6)")
     parser.add_argument("--drawn-scenes", type=_count, default=4, metavar="N",
-                        help="before the robot pushes, dry-run the push also in N scenes "
-                        "drawn from the perception's uncertainty and refuse it when something "
-                        "topples in one (default 4; 0: the dry run in the perceived scene "
-                        "alone)")
+                        help="draw N scenes from the perception's uncertainty after each look; "
+                        "refinement rejects pushes that topple something in one, and the "
+                        "robot dry-runs the chosen push in them too and refuses it if "
+                        "something topples (then the action is forbidden there and the run "
+                        "replans). Default 4; 0: the perceived scene alone")
 
 
 _count = integer_at_least(0)
@@ -77,12 +78,19 @@ def run(args: argparse.Namespace) -> int:
 
 def _summary(result) -> list[str]:
     lines = []
-    for step, why in result.refusals:
-        lines.append(f"after {step} actions, refused: {why}; replanning without it")
+    refusals = list(result.refusals)
+
+    def refused_until(step: int) -> None:  # in the order they happened
+        while refusals and refusals[0][0] < step:
+            done, why = refusals.pop(0)
+            lines.append(f"after {done} actions, refused: {why}; replanning without it")
+
     for record in result.executions:
+        refused_until(record.step)
         secured = f"; {record.execution.fall}" if record.execution.fall else ""
         lines.append(f"action {record.step}: {record.action} by "
                      f"{record.execution.executor_text}{secured} — {record.verdict}")
+    refused_until(len(result.executions) + 1)
     colour = "green" if result.succeeded else "red"
     replans = f"{result.replans} replan{'' if result.replans == 1 else 's'}"
     lines.append(f"[{colour}]{result.status.value}[/{colour}]: {result.reason} "
@@ -121,8 +129,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--executor", choices=("auto", "robot", "hand"), default="auto",
                         help="who pushes: the robot's push skill where an arm reaches, else "
                         "the floating hand (auto, default; a push the robot reaches but "
-                        "refuses after --drawn-scenes is not handed over: the run stops); "
-                        "the robot only; the hand only (no dry runs)")
+                        "refuses after --drawn-scenes is not handed over: the run replans "
+                        "without it); the robot only; the hand only (no dry runs)")
     parser.add_argument("--time-limit", type=float, default=600.0, metavar="S",
                         help="wall-clock limit of the run in seconds (default: 600)")
     parser.set_defaults(func=run)

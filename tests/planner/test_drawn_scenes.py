@@ -87,3 +87,22 @@ def test_only_drawn_scenes_that_rest_on_their_own_are_kept():
     wobbly = {"pole": GaussianGeometry.from_object(pole, GeometryNoise(tilt_std_rad=0.3))}
     assert len(resting_drawn_scenes(scene, wobbly, np.random.default_rng(0), 4, 0.02,
                                     0.17)) < 2
+
+
+def test_refusals_are_printed_where_they_happened():
+    from types import SimpleNamespace
+
+    from planner.commands.run import _summary
+    from planner.run_records import RunStatus
+
+    def executed(step):
+        return SimpleNamespace(step=step, action=f"(push a{step})", verdict="done",
+                               execution=SimpleNamespace(fall=None, executor_text="the robot"))
+
+    result = SimpleNamespace(executions=[executed(1), executed(2)],
+                             refusals=((1, "no push stands"), (2, "still none")),
+                             succeeded=False, status=RunStatus.REFINEMENT_FAILED,
+                             reason="gave up", replans=2, time_s=1.0)
+    lines = _summary(result)
+    assert [line.split(":")[0] for line in lines[:4]] == [
+        "action 1", "after 1 actions, refused", "action 2", "after 2 actions, refused"]
