@@ -60,11 +60,10 @@ def _context_atoms(domain: Domain, state: SymbolicState, action: GroundAction) -
     objects = {arg: state.objects[arg] for arg in action.args if arg in state.objects}
     if not objects:
         return []
-    typed = dict(domain.constants) | objects
+    of_type = domain.members(objects)
     atoms: list[Atom] = []
     for predicate, parameter_types in domain.predicate_types.items():
-        choices = [[name for name, t in typed.items() if domain.is_subtype(t, wanted)]
-                   for wanted in parameter_types]
+        choices = [of_type(wanted) for wanted in parameter_types]
         for args in itertools.product(*choices):
             named = [a for a in args if a in objects]
             if named and len(set(named)) == len(named):

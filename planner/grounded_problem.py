@@ -75,10 +75,9 @@ def simplify(formula: SExpr) -> SExpr:
 
 
 def _groundings(domain: Domain, objects: Mapping[str, str]) -> Iterable[GroundAction]:
-    typed = dict(domain.constants) | dict(objects)
+    of_type = domain.members(objects)
     for schema in domain.actions.values():
-        choices = [[name for name, t in typed.items() if domain.is_subtype(t, wanted)]
-                   for _, wanted in schema.parameters]
+        choices = [of_type(wanted) for _, wanted in schema.parameters]
         for args in itertools.product(*choices):
             yield GroundAction(schema.name, tuple(args))
 

@@ -17,6 +17,7 @@ quantified effects is rejected with an `InputError` naming it.
 import itertools
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
 
@@ -172,7 +173,7 @@ class ActionSchema:
     add: tuple[SExpr, ...]
     delete: tuple[SExpr, ...]
 
-    @property
+    @cached_property
     def quantified(self) -> bool:
         """Whether the precondition has forall or exists (grounding then needs the objects)."""
         return _quantified(self.precondition)
@@ -285,7 +286,8 @@ class Domain:
         except KeyError:
             raise InputError(f"{self.origin}: no action {action.name!r}; actions: "
                              f"{', '.join(self.actions)}") from None
-        return schema.ground(action.args, None if objects is None else self.members(objects))
+        expand = objects is not None and schema.quantified
+        return schema.ground(action.args, self.members(objects) if expand else None)
 
 
 def _action(section: list[SExpr], origin: str) -> ActionSchema:
