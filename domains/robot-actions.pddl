@@ -24,7 +24,7 @@
     (hand-free ?h - hand)
     ; ?m has been pushed (it moved on its supporter; the support graph is unchanged).
     (pushed ?m - movable)
-    ; ?m has been lifted off its supporter and is held by a hand.
+    ; ?m has been lifted off its supporter (and is held by a hand until handed over).
     (lifted ?m - movable))
 
   ; Push object ?a on object ?b using hand ?h (Listing 1). Safe with one hand
@@ -84,4 +84,15 @@
                  (supp ?hs ?b)
                  (not (hand-free ?h))
                  (not (hand-free ?hs))
-                 (lifted ?a))))
+                 (lifted ?a)))
+
+  ; Hand the object ?a that hand ?h holds over (to a person: it leaves the scene), so
+  ; that ?h is free again. Not in Listing 1: without it a hand that lifted a load stays
+  ; busy, and an object under a load is out of reach when only the other arm could take
+  ; the load.
+  (:action hand-over
+    :parameters (?a - movable ?h - hand)
+    :precondition (and (lifted ?a)
+                       (supp ?h ?a))
+    :effect (and (not (supp ?h ?a))
+                 (hand-free ?h))))

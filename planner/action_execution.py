@@ -6,10 +6,12 @@ built from the perceived scene keeps the candidate valid, and nothing topples in
 of it in scenes drawn from the perception's uncertainty (`planner.drawn_scenes`): the
 chosen candidate, then the next-best; the arm then follows the same motion in the world.
 Else it goes to the floating hand, unless the robot could reach a candidate that toppled
-something in a drawn scene: then nothing is done (`PushRefused`), and the executive
+something in a drawn scene: then nothing is done (`ActionRefused`), and the executive
 forbids the action there and replans. Lifts go to the grasp skill and the secured actions
-to Algorithm 5. Skill outcomes that leave the world untouched stop the run (`RunStopped`)
-with the skill's reason.
+to Algorithm 5; a lift whose grasp or arm motion cannot be found is refused the same way
+(the plan may take the other hand, or hand a load over first). A hand-over gives the held
+object away. A secured push none of whose candidates the skill can start stops the run
+(`RunStopped`) with the skill's reason.
 """
 
 import time
@@ -20,12 +22,12 @@ from perception.scene import Scene
 from perception.support_graph import SupportGraph
 from planner.candidate_judging import judge_candidate
 from planner.drawn_scenes import sampled_dry_runs
-from planner.lift_refinement import LIFT_ACTIONS, SECURED_ACTIONS
+from planner.lift_refinement import SECURED_ACTIONS, UNSAMPLED_ACTIONS
 from planner.refinement import RefinedAction, RefinementContext
 from planner.run_records import (
+    ActionRefused,
     PerceptionRecord,
     PushExecution,
-    PushRefused,
     RunOptions,
     RunStatus,
 )
@@ -42,7 +44,7 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
     (`planner.drawn_scenes`), keep the candidate valid (the chosen one, then the
     next-best); else with the floating hand."""
     perceived, support = perception.scene, perception.support
-    if refined.action.name in LIFT_ACTIONS + SECURED_ACTIONS:
+    if refined.action.name in UNSAMPLED_ACTIONS + SECURED_ACTIONS:
         return _execute_with_robot_hands(world, refined, perceived, support, options)
     t0 = time.perf_counter()
     if world.robot is not None:
@@ -83,7 +85,7 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
             return PushExecution("robot", detail, evaluation, real.success,
                                  time.perf_counter() - t0, dry, tuple(misses))
         if fragile:
-            raise PushRefused(f"no push the robot can do for {refined.action} keeps "
+            raise ActionRefused(f"no push the robot can do for {refined.action} keeps "
                               "everything standing in the scenes drawn from the perception's "
                               f"uncertainty ({'; '.join(misses)})")
         if options.executor == "robot":
@@ -101,25 +103,30 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
 
 def _execute_with_robot_hands(world: SimWorld, refined: RefinedAction, perceived: Scene,
                               support: SupportGraph, options: RunOptions) -> PushExecution:
-    """Lifts (`robot.skills.grasp`) and the secured actions of Algorithm 5."""
+    """Lifts (`robot.skills.grasp`), hand-overs and the secured actions of Algorithm 5."""
     t0 = time.perf_counter()
     action = refined.action
     if world.robot is None:
         raise _Stop(RunStatus.UNSUPPORTED_ACTION, f"{action} needs the robot's hands "
                     f"({world.note})", refined.index)
+    if refined.lift is not None and refined.lift.handed_over:
+        name = world.held_name(refined.lift.lifted)
+        hand = world.held[name]
+        world.put_away(name)
+        return PushExecution("robot", f"{world.robot}: the {hand.replace('_', ' ')} hands "
+                             f"{name} over", None, True, time.perf_counter() - t0,
+                             expected_scene=refined.predicted)
     if refined.lift is not None and refined.lift.secured is None:
         outcome = world.lift(refined.lift.lifted)
         if outcome.status.value in _NOTHING_MOVED:
-            raise _Stop(RunStatus.EXECUTION_DIVERGED, f"{world.robot} cannot {action}: "
-                        f"{outcome.reason}", refined.index)
+            raise ActionRefused(f"{world.robot} cannot {action}: {outcome.reason}")
         return PushExecution("robot", f"{world.robot}: {outcome.reason}", None,
                              outcome.success, time.perf_counter() - t0,
                              expected_scene=refined.predicted)
     if refined.lift is not None:
         outcome = world.lift_secured(refined.lift.lifted, refined.lift.secured, support)
         if outcome.status.value in _NOTHING_MOVED:
-            raise _Stop(RunStatus.EXECUTION_DIVERGED, f"{world.robot} cannot {action}: "
-                        f"{outcome.reason}", refined.index)
+            raise ActionRefused(f"{world.robot} cannot {action}: {outcome.reason}")
         success = outcome.grasp is not None and outcome.grasp.success
         return PushExecution("robot", f"{world.robot}, Algorithm 5: {outcome.reason}",
                              None, success, time.perf_counter() - t0,
@@ -145,8 +152,8 @@ def _execute_with_robot_hands(world: SimWorld, refined: RefinedAction, perceived
                 refined.index)
 
 
-# skill outcomes that leave the world untouched: looking again and replanning would find
-# the same action, so the run stops with the skill's reason
+# skill outcomes of a lift that leave the world untouched: looking again would find the
+# same plan, so the action is refused (forbidden there) and the run replans
 _NOTHING_MOVED = frozenset({"no-grasp", "no-trajectory", "no-secure-pose", "no-bimanual-ik"})
 
 

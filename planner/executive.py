@@ -11,19 +11,22 @@
    pushes with the effect model (`planner.refinement.plan_and_refine`: backtracking,
    replanning with forbidden actions).
 4. Execute each action (`planner.action_execution`). A push: with the robot's push
-   skill (`robot.skills.push`, §5.2.3) when a dry run of it in a world built from the
-   perceived scene (robot, arm and all) reaches the whole trajectory by IK and keeps the
-   candidate valid (the arm may sweep other objects along), and nothing topples in dry
-   runs in scenes drawn from the perception's uncertainty (`planner.drawn_scenes`);
-   else the next-best valid candidates are tried. When none passes: if the robot could
-   reach one that toppled something in a drawn scene, nothing is done, the action is
-   forbidden there and the run replans (`PushRefused`); else the floating hand of
-   `planner.effect_models.ReachingPushSimulator` pushes. Each action records which and
-   why. Refinement itself already judges the first action's candidates in the drawn
-   scenes.
+   skill (`robot.skills.push`, §5.2.3) when its arm reaches the whole trajectory by IK,
+   planned from the perceived geometry, and a dry run of that motion in a world built
+   from the perceived scene (robot, arm and all) keeps the candidate valid (the arm may
+   sweep other objects along), and nothing topples in dry runs of it in scenes drawn
+   from the perception's uncertainty (`planner.drawn_scenes`); the arm then follows the
+   same motion in the world. Else the next-best valid candidates are tried. When none
+   passes: if the robot could reach one that toppled something in a drawn scene, nothing
+   is done, the action is forbidden there and the run replans (`ActionRefused`); else
+   the floating hand of `planner.effect_models.ReachingPushSimulator` pushes. Each
+   action records which and why. Refinement itself already judges the first action's
+   candidates in the drawn scenes.
    Lifts (robot-actions) go to the robot's grasp skill, the secured actions
    (`lift-secured`, `push-secured`) to Algorithm 5 (`planner.sim_world.SimWorld`), whose
-   force-based fall detection is reported; what the camera cannot see afterwards (a held
+   force-based fall detection is reported; a lift the arms cannot do (no grasp, no IK) is
+   refused and forbidden like a push, so the replan may take the other hand or hand a
+   load over first (`hand-over`); what the camera cannot see afterwards (a held
    object, `(pushed a)`, busy hands) is kept as `HiddenState` once the world shows it.
 5. Perceive again. Stop with success when the goal holds in the simulated world. If the
    action's effects hold in the perceived scene and the rest of the plan still applies,
@@ -52,6 +55,7 @@ from planner.drawn_scenes import resting_drawn_scenes, scenes_close
 from planner.effect_models import checker_for, effect_model, resolve_effects
 from planner.forbid import ForbiddenAction, action_context
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
+from planner.lift_refinement import LIFT_ACTIONS, same_attempt
 from planner.perceiving import perceive_world
 from planner.push_sampling import FREE_PUSH_ACTIONS
 from planner.refinement import (
@@ -67,11 +71,11 @@ from planner.refinement import (
 from planner.run_records import (
     DEFAULT_OPTIONS,
     EXECUTORS,
+    ActionRefused,
     ExecutionRecord,
     PerceptionRecord,
     PlanningRound,
     PushExecution,
-    PushRefused,
     RunOptions,
     RunResult,
     RunStatus,
@@ -134,8 +138,8 @@ class _Run:
         """What executed actions did that the camera cannot see (pushed, lifted, hands)."""
         self._drawn: tuple[PerceptionRecord | None, tuple[Scene, ...]] = (None, ())
         self.refused: list[ForbiddenAction] = []
-        """Actions whose pushes the robot refused (`PushRefused`), forbidden at the next
-        planning round."""
+        """Actions the robot refused (`ActionRefused`), forbidden at the next planning
+        round."""
         self.refusals: list[tuple[int, str]] = []
 
     def context_for(self, goal: str) -> RefinementContext:
@@ -232,6 +236,8 @@ class _Run:
                      - before.object(moved).pose.position_m[:2])
             if np.linalg.norm(shift) < self.config.pushed_min_m:
                 return
+        if action.name in LIFT_ACTIONS:
+            action = self.world.with_hands_used(action)
         self.hidden = self.hidden.after(self.context.domain, action, self.config.grounding)
 
     # --- the loop -----------------------------------------------------------------------
@@ -277,7 +283,6 @@ class _Run:
         """Thesis §5.1.1: lift the first object of the safe order with a second hand (the
         planner chooses one hand or a secured lift), hand it over, look again; until the
         table is empty."""
-        taken = []
         while self.world.visible_scene().objects:
             seen = [obj.name for obj in perception.scene.objects]
             if not seen:
@@ -296,14 +301,15 @@ class _Run:
             for name in list(self.world.held):
                 self.world.put_away(name)
                 pddl = name.lower()
-                self.hidden = self.hidden.without("lifted", pddl)
                 for hand in self.config.grounding.hands:
                     if ("supp", hand, pddl) in self.hidden.facts:
                         self.hidden = self.hidden.without("supp", hand, pddl).freeing(hand)
-                taken.append(name)
+            # what is gone is lifted for good: no later goal names it
+            for name in self.world.put_away_names:
+                self.hidden = self.hidden.without("lifted", name.lower())
             perception = self.perceive(len(self.executions))
-        return (f"the table is clear: {', '.join(taken)} taken in that order (the first of "
-                "the safe order each time, after what rested on it)")
+        return (f"the table is clear: {', '.join(self.world.put_away_names)} taken in that "
+                "order (the first of the safe order each time, after what rested on it)")
 
     def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> str | None:
         """Executes the refined plan; the reason when the goal holds, None to replan."""
@@ -317,11 +323,13 @@ class _Run:
             before = self.world.scene()
             try:
                 execution = self.execute(action, perception, tuple(plan[index + 1:]))
-            except PushRefused as refused:  # nothing moved: plan without it from here
+            except ActionRefused as refused:  # nothing moved: plan without it from here
                 state = ground_scene(perceived, self.context.domain, perception.support,
                                      self.config.grounding, hidden=self.hidden)
-                self.refused.append(action_context(self.context.domain, state,
-                                                   action.action, refused.reason))
+                self.refused += [action_context(self.context.domain, state, banned,
+                                                refused.reason)
+                                 for banned in same_attempt(action.action, state.objects,
+                                                            state.facts)]
                 self.refusals.append((len(self.executions), refused.reason))
                 return None
             self.remember(action, execution, before)

@@ -315,8 +315,13 @@ def ground_scene(
         facts |= {("hand-free", hand.lower()) for hand in config.hands if hand.lower() not in busy}
     facts |= {tuple(a.lower() for a in atom) for atom in extra_facts}
     names = {obj.name.lower(): obj.name for obj in scene.objects}
-    return SymbolicState(MappingProxyType(_typed_objects(scene, config)), frozenset(facts),
-                         MappingProxyType(names))
+    objects = _typed_objects(scene, config)
+    # what the camera cannot see but the hidden facts name (held or handed-over objects)
+    # stays an object of the problem: a goal or a hand-over may name it
+    for atom in hidden.facts:
+        for arg in atom[1:]:
+            objects.setdefault(arg.lower(), "movable")
+    return SymbolicState(MappingProxyType(objects), frozenset(facts), MappingProxyType(names))
 
 
 @dataclass(frozen=True)

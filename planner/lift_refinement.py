@@ -1,4 +1,5 @@
-"""Refinement of the robot-actions lifts (thesis §5.1.2): which object, what it leaves.
+"""Refinement of the robot-actions lifts (thesis §5.1.2) and hand-overs: which object,
+what it leaves.
 
     choice = refine_lift(2, GroundAction("lift-secured", ("chips_can", "sugar_box",
                                                           "right_hand", "left_hand")), scene)
@@ -10,17 +11,24 @@ which arm, which yaw) is chosen by the robot's grasp planner (`robot.skills.gras
 clearance, in the world the robot perceives, when the action is executed. Refinement
 predicts the scene the rest of the plan starts from: the lifted object is off the table
 (held), everything else stays; objects that could fall are the symbolic planner's concern
-(the support preconditions, and the secured variant when top-down support is likely).
+(the support preconditions, and the secured variant when top-down support is likely). A
+hand-over gives a held object away; the scene stays as it is.
 """
 
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 
 from perception.scene import Scene
+from planner.strips import Atom
 from planner.symbolic import GroundAction
 
-__all__ = ["LIFT_ACTIONS", "SECURED_ACTIONS", "LiftChoice", "refine_lift"]
+__all__ = ["HAND_OVER", "LIFT_ACTIONS", "SECURED_ACTIONS", "UNSAMPLED_ACTIONS", "LiftChoice",
+           "refine_lift", "same_attempt"]
 
 LIFT_ACTIONS = ("lift", "lift-secured")
+HAND_OVER = "hand-over"
+UNSAMPLED_ACTIONS = (*LIFT_ACTIONS, HAND_OVER)
+"""Actions without a continuous parameter to sample: refined by `refine_lift`."""
 SECURED_ACTIONS = ("push-secured", "lift-secured")
 """Actions whose second argument the second hand secures (Algorithm 5)."""
 
@@ -37,7 +45,13 @@ class LiftChoice:
     predicted: Scene = field(repr=False)
     time_s: float = 0.0
 
+    @property
+    def handed_over(self) -> bool:
+        return self.action.name == HAND_OVER
+
     def describe(self) -> str:
+        if self.handed_over:
+            return f"action {self.index + 1} {self.action}: hand {self.lifted} over"
         secured = f" while the second hand secures {self.secured}" if self.secured else ""
         return (f"action {self.index + 1} {self.action}: lift {self.lifted}{secured}; the "
                 "grasp is chosen by the robot's grasp planner when it is executed")
@@ -48,10 +62,29 @@ class LiftChoice:
 
 
 def refine_lift(index: int, action: GroundAction, start: Scene) -> LiftChoice:
-    """The lift `action` (plan position `index`) from `start`."""
+    """The lift or hand-over `action` (plan position `index`) from `start`."""
     names = {obj.name.lower(): obj.name for obj in start.objects}
     lifted = names.get(action.args[0], action.args[0])
     secured = names.get(action.args[1], action.args[1]) if action.name == "lift-secured" \
         else None
     predicted = Scene(start.table, tuple(o for o in start.objects if o.name != lifted))
     return LiftChoice(index, action, lifted, secured, start, predicted)
+
+
+def same_attempt(action: GroundAction, objects: Mapping[str, str],
+                 facts: Collection[Atom]) -> tuple[GroundAction, ...]:
+    """The ground actions the robot's failed attempt at `action` rules out where it failed
+    (`objects` and `facts` of that state): a lift's grasp planner tries every free arm, and
+    the supporter named does not change the grasp, so every lift of the object from a
+    supporter with a free hand; a secured lift, with the hands either way round."""
+    if action.name == "lift":
+        lifted = action.args[0]
+        supporters = sorted(atom[1] for atom in facts if atom[0] == "supp"
+                            and atom[2] == lifted and objects.get(atom[1]) != "hand")
+        hands = sorted(atom[1] for atom in facts if atom[0] == "hand-free")
+        tried = [GroundAction("lift", (lifted, b, h)) for b in supporters for h in hands]
+        return tuple(dict.fromkeys([action, *tried]))
+    if action.name == "lift-secured":
+        a, b, hand, securing = action.args
+        return (action, GroundAction(action.name, (a, b, securing, hand)))
+    return (action,)

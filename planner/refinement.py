@@ -74,7 +74,7 @@ from planner.grounding import (
     HiddenState,
     ground_scene,
 )
-from planner.lift_refinement import LIFT_ACTIONS, LiftChoice, refine_lift
+from planner.lift_refinement import UNSAMPLED_ACTIONS, LiftChoice, refine_lift
 from planner.push_sampling import (
     UnsupportedAction,
     moved_object,
@@ -183,7 +183,7 @@ def refine_plan(
 
     try:
         for action in plan:
-            if action.name not in LIFT_ACTIONS:
+            if action.name not in UNSAMPLED_ACTIONS:
                 moved_object(action, {})  # raises UnsupportedAction before any sampling
         hiddens = [hidden]
         for action in plan:
@@ -192,7 +192,7 @@ def refine_plan(
             local = len(frames)
             number = first_index + local + 1
             start = scene if local == 0 else frames[-1].predicted
-            if plan[local].name in LIFT_ACTIONS:
+            if plan[local].name in UNSAMPLED_ACTIONS:
                 lift = _LiftFrame(refine_lift(first_index + local, plan[local], start))
                 frames.append(lift)
                 events.append(lift.lift.describe())

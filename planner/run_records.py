@@ -16,7 +16,7 @@ from planner.scenario import Scenario
 from planner.symbolic import GroundAction
 
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
-           "PushRefused", "RunOptions", "RunResult", "RunStatus", "RunStopped"]
+           "ActionRefused", "RunOptions", "RunResult", "RunStatus", "RunStopped"]
 
 EXECUTORS = ("auto", "robot", "hand")
 
@@ -206,17 +206,17 @@ class RunResult:
     """Plan action (0-based) that failed refinement or execution."""
     time_s: float
     refusals: tuple[tuple[int, str], ...] = ()
-    """(actions executed before, why) for each push the robot refused (`PushRefused`)."""
+    """(actions executed before, why) for each action the robot refused (`ActionRefused`)."""
 
     @property
     def succeeded(self) -> bool:
         return self.status is RunStatus.SUCCEEDED
 
 
-class PushRefused(Exception):
-    """The robot can do no push for an action that keeps everything standing in the scenes
-    drawn from the perception's uncertainty; nothing moved (the executive forbids the
-    action there and replans)."""
+class ActionRefused(Exception):
+    """Nothing moved: the robot can do no push for an action that keeps everything standing
+    in the scenes drawn from the perception's uncertainty, or its arms cannot do a lift
+    (no grasp, no IK). The executive forbids the action there and replans."""
 
     def __init__(self, reason: str) -> None:
         super().__init__(reason)

@@ -19,6 +19,7 @@ from perception.support_graph import SupportGraph
 from planner.effect_models import PADDLE_HAND, ReachingPushSimulator
 from planner.push_sampling import PushCandidate
 from planner.scenario import Scenario
+from planner.symbolic import GroundAction
 from robot.settle import RestCriteria, settle
 from robot.world import World, build_world
 
@@ -194,6 +195,20 @@ class SimWorld:
         if outcome.grasp is not None and outcome.grasp.success:
             self.held[name] = f"{outcome.action_hand}_hand"
         return outcome
+
+    def held_name(self, pddl_name: str) -> str:
+        """The scene name of the held object `pddl_name` (PDDL names are lower case)."""
+        return next(name for name in self.held if name.lower() == pddl_name.lower())
+
+    def with_hands_used(self, lift: GroundAction) -> GroundAction:
+        """The done `lift` (or `lift-secured`) with the hands the robot used: its grasp
+        planner chooses the arm, not the plan."""
+        hand = self.held[self.held_name(lift.args[0])]
+        if lift.args[2] == hand:
+            return lift
+        if lift.name == "lift":
+            return GroundAction(lift.name, (*lift.args[:2], hand))
+        return GroundAction(lift.name, (*lift.args[:2], lift.args[3], lift.args[2]))
 
     def put_away(self, name: str) -> None:
         """Hands the held `name` over: it floats far from the table; the hand opens and the

@@ -232,11 +232,38 @@ def test_the_bottom_of_a_stack_is_lifted_only_after_its_load():
     assert len({a.args[2] for a in result.plan}) == 2  # the load stays in the first hand
 
 
-def test_a_loaded_object_cannot_be_lifted_with_one_hand_free():
+def test_with_one_hand_free_the_load_is_handed_over_first():
     init = ["(supp table box3)", "(supp box3 box4)", "(hand-free right_hand)"]
     one_hand = {"box3": "movable", "box4": "movable", "table": "item", "right_hand": "hand"}
-    result = plan_task("robot-actions", Task("(lifted box3)", one_hand, init))
-    assert result.status is PlanStatus.UNSOLVABLE
+    task = Task("(lifted box3)", one_hand, init)
+    result = plan_task("robot-actions", task)
+    assert result.status is PlanStatus.SOLVED, result.reason
+    assert result.plan == (GroundAction("lift", ("box4", "box3", "right_hand")),
+                           GroundAction("hand-over", ("box4", "right_hand")),
+                           GroundAction("lift", ("box3", "table", "right_hand")))
+    assert is_valid("robot-actions", task, result.plan)
+    # without the hand-over the hand still holds box4
+    assert not is_valid("robot-actions", task, result.plan[::2])
+
+
+def test_the_bottom_of_a_stack_of_three_needs_a_hand_over_with_two_hands():
+    objects = {**PILE, "cup": "movable"}
+    init = [*PILE_INIT, "(supp box4 cup)"]
+    task = Task("(lifted box3)", objects, init)
+    result = plan_task("robot-actions", task)
+    assert result.status is PlanStatus.SOLVED, result.reason
+    assert [a.name for a in result.plan].count("hand-over") == 1
+    assert [a.args[0] for a in result.plan if a.name == "lift"] == ["cup", "box4", "box3"]
+    assert is_valid("robot-actions", task, result.plan)
+
+
+def test_a_hand_over_needs_a_lifted_object_in_that_hand():
+    init = ["(supp table box3)", "(supp right_hand box4)", "(hand-free left_hand)"]
+    task = Task("(hand-free right_hand)", PILE, init)
+    assert plan_task("robot-actions", task).status is PlanStatus.UNSOLVABLE  # not lifted
+    lifted = Task(task.goal, PILE, [*init, "(lifted box4)"])
+    assert plan_task("robot-actions", lifted).plan == (
+        GroundAction("hand-over", ("box4", "right_hand")),)
 
 
 def test_a_secured_lift_may_carry_only_what_it_secures():

@@ -363,6 +363,67 @@ def test_the_bottom_of_a_pile_is_lifted_after_what_rests_on_it():
     assert result.refinement.actions[-1].predicted.names == []
 
 
+def _stacked(name: str, z_bottom_m: float, size=(0.06, 0.06, 0.06)) -> SceneObject:
+    return SceneObject(name, Box(size), Pose([0.6, 0.0, z_bottom_m + size[2] / 2],
+                                             quat_from_yaw(0.0)), 0.2)
+
+
+STACK_OF_THREE = Scene(TABLE, (box("base", 0.6, 0.0, (0.12, 0.12, 0.12)),
+                               _stacked("mid", TABLE.top_z_m + 0.12),
+                               _stacked("top", TABLE.top_z_m + 0.18)))
+STACK_SUPPORT = {("table", "base"): 1.0, ("base", "mid"): 1.0, ("mid", "top"): 1.0}
+
+
+def test_with_two_hands_the_bottom_of_three_is_lifted_after_a_hand_over():
+    ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(lifted base)", KinematicEffects(),
+                                   RefinementConfig(samples_per_action=8))
+    result = plan_and_refine(ctx, STACK_OF_THREE, np.random.default_rng(0), STACK_SUPPORT)
+    assert result.status is RefinementStatus.SOLVED, result.reason
+    names = [a.name for a in result.plan]
+    assert sorted(names) == ["hand-over", "lift", "lift", "lift"] and names[-1] == "lift"
+    over = result.refinement.actions[names.index("hand-over")]
+    assert over.lift is not None and over.lift.handed_over
+    assert over.predicted.names == over.start.names  # what it hands over was not on the table
+    assert "hand" in over.lift.describe() and "over" in over.lift.describe()
+
+
+def test_a_held_object_stays_an_object_of_the_problem():
+    from planner.grounding import NOTHING_HIDDEN
+
+    ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(lifted base)", KinematicEffects(),
+                                   RefinementConfig(samples_per_action=8))
+    held = NOTHING_HIDDEN.after(ctx.domain, GroundAction("lift", ("top", "base", "left_hand")))
+    state = ground_scene(Scene(TABLE, PILE.objects[:1]), ctx.domain, {("table", "base"): 1.0},
+                         hidden=held)
+    assert state.objects["top"] == "movable" and state.holds(("supp", "left_hand", "top"))
+    # with one hand, which holds the top, the base is lifted once the top is handed over
+    with_one_hand = dataclasses.replace(
+        ctx, config=dataclasses.replace(ctx.config, grounding=dataclasses.replace(
+            ctx.config.grounding, hands=("left_hand",))))
+    result = plan_and_refine(with_one_hand, Scene(TABLE, PILE.objects[:1]),
+                             np.random.default_rng(0), {("table", "base"): 1.0}, hidden=held)
+    assert result.status is RefinementStatus.SOLVED, result.reason
+    assert result.plan == (GroundAction("hand-over", ("top", "left_hand")),
+                           GroundAction("lift", ("base", "table", "left_hand")))
+
+
+def test_a_refused_lift_rules_out_every_lift_of_its_object_with_a_free_hand():
+    from planner.lift_refinement import same_attempt
+
+    objects = {"table": "item", "board": "movable", "a": "movable", "b": "movable",
+               "left_hand": "hand", "right_hand": "hand", "cup": "movable"}
+    facts = {("supp", "a", "board"), ("supp", "b", "board"), ("supp", "left_hand", "cup"),
+             ("hand-free", "right_hand"), ("supp", "table", "a")}
+    lift = GroundAction("lift", ("board", "a", "right_hand"))
+    assert set(same_attempt(lift, objects, facts)) == {
+        lift, GroundAction("lift", ("board", "b", "right_hand"))}
+    secured = GroundAction("lift-secured", ("board", "a", "left_hand", "right_hand"))
+    assert set(same_attempt(secured, objects, facts)) == {
+        secured, GroundAction("lift-secured", ("board", "a", "right_hand", "left_hand"))}
+    push = GroundAction("push", ("board", "a", "right_hand"))
+    assert same_attempt(push, objects, facts) == (push,)
+
+
 def test_planning_a_lift_then_a_push_carries_what_the_camera_cannot_see():
     ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(and (lifted top) (pushed base))",
                                    KinematicEffects(), RefinementConfig(samples_per_action=16))

@@ -194,3 +194,22 @@ def test_a_knife_edge_push_is_not_chosen_and_the_stack_stays_standing():
     table_top_m = scenario.scene.table.top_z_m
     for obj in result.final_scene.objects:  # upright, on the table or the stack
         assert obj.pose.rotation[2, 2] > 0.95 and obj.bottom_z_m > table_top_m - 0.01
+
+
+@pytest.mark.slow
+def test_the_arm_a_load_leaves_free_is_refused_and_the_load_handed_over(tmp_path):
+    """The clear-table pile with the goal (lifted board): the left hand lifts the cup off
+    the board; the right arm cannot reach the board, so that lift is refused and the
+    replan hands the cup over first (~45 s)."""
+    data = yaml.safe_load((SCENARIOS_DIR / "clear-table.yaml").read_text())
+    data["task"] = {"domain": "robot-actions", "goal": "(lifted board)"}
+    path = tmp_path / "pile-board.yaml"
+    path.write_text(yaml.safe_dump(data))
+    result = run_scenario(load_scenario(path))
+    assert result.status is RunStatus.SUCCEEDED, result.reason
+    actions = [record.action for record in result.executions]
+    assert [a.name for a in actions] == ["lift", "hand-over", "lift"]
+    assert actions[0].args[0] == "cup" and actions[1].args[0] == "cup"
+    assert actions[2].args[0] == "board"
+    ((_, reason),) = result.refusals
+    assert "cannot (lift board" in reason
