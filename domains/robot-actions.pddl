@@ -6,7 +6,7 @@
 ; Predicates and the choices made here are described in domains/README.md.
 (define (domain robot-actions)
   (:requirements :strips :typing :negative-preconditions :equality
-                :disjunctive-preconditions :universal-preconditions)
+                :disjunctive-preconditions :universal-preconditions :conditional-effects)
 
   ; The same types as push-planning.pddl. Hands are entities because a hand
   ; can support an object (after lifting it, or while securing it).
@@ -39,7 +39,9 @@
   ; Lift object ?a from object ?b using hand ?h (Listing 1), when nothing rests on
   ; ?a: Listing 1 only asks (not (supp ?a ?b)), so the bottom of a stack could be
   ; lifted with its load (section 5.1.2 counts a changed support relation of another
-  ; object as an undesired effect). The loads are taken first.
+  ; object as an undesired effect). The loads are taken first. Lifted, ?a rests on
+  ; nothing: Listing 1 deletes only (supp ?b ?a), which left a board lifted off one of
+  ; two blocks still "supported" by the other.
   (:action lift
     :parameters (?a - movable ?b - item ?h - hand)
     :precondition (and (hand-free ?h)
@@ -47,6 +49,7 @@
                        (not (supp ?a ?b))
                        (forall (?o - item) (not (supp ?a ?o))))
     :effect (and (not (supp ?b ?a))
+                 (forall (?s - item) (not (supp ?s ?a)))
                  (supp ?h ?a)
                  (not (hand-free ?h))
                  (lifted ?a)))
@@ -79,6 +82,7 @@
                        (supp ?a ?b)
                        (forall (?o - item) (or (= ?o ?b) (not (supp ?a ?o)))))
     :effect (and (not (supp ?b ?a))
+                 (forall (?s - item) (not (supp ?s ?a)))
                  (not (supp ?a ?b))
                  (supp ?h ?a)
                  (supp ?hs ?b)

@@ -40,7 +40,7 @@ class CompilationStep:
 
 COMPILATION_STEPS: tuple[CompilationStep, ...] = (
     CompilationStep(
-        frozenset({"EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS"}),
+        frozenset({"EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS", "FORALL_EFFECTS"}),
         CompilationKind.QUANTIFIERS_REMOVING,
         "up_quantifiers_remover",
     ),

@@ -10,8 +10,10 @@ Facts are atoms, tuples of lower-case names: ``("on-side", "large_box", "small_b
 Preconditions and goals may use ``and``, ``or``, ``not``, ``imply`` and ``=``; preconditions
 also ``forall`` and ``exists`` over typed variables, which grounding expands over the
 problem's objects (`Domain.operator` with `objects`). Effects are conjunctions of literals
-(PDDL's delete-before-add). That covers every shipped domain; a domain with conditional or
-quantified effects is rejected with an `InputError` naming it.
+(PDDL's delete-before-add), also under ``forall`` (a universal effect, expanded the same
+way; an operator ground without the objects leaves it out). That covers every shipped
+domain; a domain with conditional (``when``) or numeric effects is rejected with an
+`InputError` naming it.
 """
 
 import itertools
@@ -25,8 +27,8 @@ from perception.errors import InputError
 from planner.sexpr import SExpr, SExprError, parse_sexpr, render
 from planner.symbolic import GroundAction
 
-__all__ = ["Atom", "ActionSchema", "Domain", "GroundOperator", "Progression", "evaluate",
-           "expand_quantifiers", "format_atom", "parse_atom", "progress"]
+__all__ = ["Atom", "ActionSchema", "Domain", "GroundOperator", "Progression", "UniversalEffect",
+           "evaluate", "expand_quantifiers", "format_atom", "parse_atom", "progress"]
 
 Atom = tuple[str, ...]
 """A ground atom: predicate name, then its arguments, all lower case."""
@@ -103,24 +105,41 @@ def expand_quantifiers(formula: SExpr, members: Callable[[str], Sequence[str]]) 
     return [head, *(expand_quantifiers(part, members) for part in formula[1:])]
 
 
-def _effect_literals(effect: SExpr, origin: str) -> tuple[tuple[SExpr, ...], tuple[SExpr, ...]]:
-    """(add atoms, delete atoms) of a conjunctive effect, still with variables."""
+@dataclass(frozen=True)
+class UniversalEffect:
+    """``(forall (variables) literal)`` in an action's effect."""
+
+    variables: tuple[tuple[str, str], ...]
+    atom: SExpr
+    positive: bool
+
+
+def _effect_literals(effect: SExpr, origin: str, variables: tuple[tuple[str, str], ...] = ()
+                     ) -> tuple[list[SExpr], list[SExpr], list[UniversalEffect]]:
+    """(add atoms, delete atoms, universal effects) of a conjunctive effect, still with
+    variables; literals under `variables` (an enclosing forall) are universal."""
     if isinstance(effect, str) or not effect:
         raise InputError(f"{origin}: expected an effect formula, found {effect!r}")
+    adds: list[SExpr] = []
+    deletes: list[SExpr] = []
+    universal: list[UniversalEffect] = []
     if effect[0] == "and":
-        adds: list[SExpr] = []
-        deletes: list[SExpr] = []
         for part in effect[1:]:
-            a, d = _effect_literals(part, origin)
-            adds += a
-            deletes += d
-        return tuple(adds), tuple(deletes)
-    if effect[0] == "not":
-        return (), (effect[1],)
-    if effect[0] in ("forall", "when", "increase", "decrease", "assign"):
+            a, d, u = _effect_literals(part, origin, variables)
+            adds, deletes, universal = adds + a, deletes + d, universal + u
+    elif effect[0] == "forall" and len(effect) == 3 and isinstance(effect[1], list):
+        return _effect_literals(effect[2], origin, variables + _parameters(effect[1]))
+    elif effect[0] in ("forall", "when", "increase", "decrease", "assign"):
         raise InputError(f"{origin}: effect {render(effect)} is not STRIPS; the executive "
-                         "handles conjunctions of literals only")
-    return (effect,), ()
+                         "handles conjunctions of literals, also under forall, only")
+    else:
+        positive = effect[0] != "not"
+        atom = effect if positive else effect[1]
+        if variables:
+            universal.append(UniversalEffect(variables, atom, positive))
+        else:
+            (adds if positive else deletes).append(atom)
+    return adds, deletes, universal
 
 
 def _parameters(declaration: list[SExpr]) -> tuple[tuple[str, str], ...]:
@@ -172,11 +191,13 @@ class ActionSchema:
     precondition: SExpr
     add: tuple[SExpr, ...]
     delete: tuple[SExpr, ...]
+    universal: tuple[UniversalEffect, ...] = ()
 
     @cached_property
     def quantified(self) -> bool:
-        """Whether the precondition has forall or exists (grounding then needs the objects)."""
-        return _quantified(self.precondition)
+        """Whether the precondition has forall or exists, or the effect forall (grounding
+        then needs the objects)."""
+        return bool(self.universal) or _quantified(self.precondition)
 
     def ground(self, args: Sequence[str],
                members: Callable[[str], Sequence[str]] | None = None) -> GroundOperator:
@@ -186,14 +207,19 @@ class ActionSchema:
                              f"({' '.join(v for v, _ in self.parameters)}), got {list(args)}")
         binding = {var: arg.lower() for (var, _), arg in zip(self.parameters, args, strict=True)}
         precondition = _substitute(self.precondition, binding)
+        add = {tuple(_substitute(atom, binding)) for atom in self.add}
+        delete = {tuple(_substitute(atom, binding)) for atom in self.delete}
         if members is not None and self.quantified:
             precondition = expand_quantifiers(precondition, members)
+            for effect in self.universal:
+                names = [name for name, _ in effect.variables]
+                for choice in itertools.product(*(members(t) for _, t in effect.variables)):
+                    inner = binding | dict(zip(names, choice, strict=True))
+                    (add if effect.positive else delete).add(
+                        tuple(_substitute(effect.atom, inner)))
         return GroundOperator(
             action=GroundAction(self.name, tuple(a.lower() for a in args)),
-            precondition=precondition,
-            add=frozenset(tuple(_substitute(atom, binding)) for atom in self.add),
-            delete=frozenset(tuple(_substitute(atom, binding)) for atom in self.delete),
-        )
+            precondition=precondition, add=frozenset(add), delete=frozenset(delete))
 
 
 @dataclass(frozen=True)
@@ -279,8 +305,9 @@ class Domain:
 
     def operator(self, action: GroundAction,
                  objects: Mapping[str, str] | None = None) -> GroundOperator:
-        """`action` ground. A precondition with quantifiers is expanded over `objects` (name
-        -> type) and the constants; without them it can give the effects but not be tested."""
+        """`action` ground. Quantifiers (a precondition's, a universal effect's) are expanded
+        over `objects` (name -> type) and the constants; without them the operator gives the
+        other effects but cannot be tested."""
         try:
             schema = self.actions[action.name]
         except KeyError:
@@ -295,8 +322,10 @@ def _action(section: list[SExpr], origin: str) -> ActionSchema:
     keys = {str(section[i]): section[i + 1] for i in range(2, len(section) - 1, 2)}
     parameters = _parameters(keys.get(":parameters", []) or [])
     precondition = keys.get(":precondition", ["and"]) or ["and"]
-    adds, deletes = _effect_literals(keys.get(":effect", ["and"]) or ["and"], f"{origin}: {name}")
-    return ActionSchema(name, parameters, precondition, adds, deletes)
+    adds, deletes, universal = _effect_literals(keys.get(":effect", ["and"]) or ["and"],
+                                                f"{origin}: {name}")
+    return ActionSchema(name, parameters, precondition, tuple(adds), tuple(deletes),
+                        tuple(universal))
 
 
 @dataclass(frozen=True)

@@ -529,6 +529,29 @@ def test_quantifiers_expand_over_the_objects_of_their_type():
         unexpanded.applicable(facts)
 
 
+def test_a_lifted_object_rests_on_nothing_whichever_supporter_the_lift_names():
+    domain = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")
+    objects = {"table": "item", "board": "movable", "a": "movable", "b": "movable",
+               "h": "hand"}
+    facts = frozenset({("supp", "a", "board"), ("supp", "b", "board"), ("hand-free", "h")})
+    lift = domain.operator(GroundAction("lift", ("board", "a", "h")), objects)
+    after = lift.apply(facts)
+    assert not any(atom[0] == "supp" and atom[2] == "board" and atom[1] != "h"
+                   for atom in after)
+    assert ("supp", "h", "board") in after  # the hand's support is added after the deletes
+    # without the objects only the supporter the lift names is deleted
+    assert ("supp", "b", "board") in domain.operator(
+        GroundAction("lift", ("board", "a", "h"))).apply(facts)
+
+
+def test_conditional_effects_are_rejected_with_the_action_named(tmp_path):
+    path = tmp_path / "d.pddl"
+    path.write_text("(define (domain d) (:requirements :strips) (:predicates (p) (q))"
+                    " (:action a :parameters () :precondition (p) :effect (when (p) (q))))")
+    with pytest.raises(InputError, match="a: effect"):
+        Domain.from_file(path)
+
+
 def test_simplify_decides_equalities_and_contradictions():
     from planner.grounded_problem import simplify
 
