@@ -86,8 +86,8 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
                                  time.perf_counter() - t0, dry, tuple(misses))
         if fragile:
             raise ActionRefused(f"no push the robot can do for {refined.action} keeps "
-                              "everything standing in the scenes drawn from the perception's "
-                              f"uncertainty ({'; '.join(misses)})")
+                                "everything standing in the scenes drawn from the "
+                                f"perception's uncertainty ({'; '.join(misses)})")
         if options.executor == "robot":
             raise _Stop(RunStatus.EXECUTION_DIVERGED,
                         f"{world.robot} can do none of the valid pushes for "
