@@ -1,10 +1,9 @@
 """Executing one refined action in the simulated world (`stacktamp run`, issue 7, item 5).
 
 A push goes to the robot's push skill when its arm reaches the whole trajectory planned
-from the perceived geometry (`SimWorld.push_plans`), a dry run of that motion in a world
-built from the perceived scene keeps the candidate valid (of the first few arm and hand
-yaws, the one that does at the least cost), and nothing topples in dry runs of it in
-scenes drawn from the perception's uncertainty (`planner.drawn_scenes`): the
+from the perceived geometry (`SimWorld.push_plan`), a dry run of that motion in a world
+built from the perceived scene keeps the candidate valid, and nothing topples in dry runs
+of it in scenes drawn from the perception's uncertainty (`planner.drawn_scenes`): the
 chosen candidate, then the next-best; the arm then follows the same motion in the world.
 Else it goes to the floating hand, unless the robot could reach a candidate that toppled
 something in a drawn scene: then nothing is done (`ActionRefused`), and the executive
@@ -55,11 +54,16 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
         misses, fragile = [], []
         for evaluation in ranked[start:start + 1 + options.robot_alternatives]:
             number = f"#{evaluation.candidate.index}"
-            plan, dry, tried_motions, why = _least_costly_motion(
-                world, evaluation.candidate, perceived, refined.action, rest, context,
-                support, options.robot_motions)
+            plan = world.push_plan(evaluation.candidate, perceived)
             if plan is None:
-                misses.append(f"{number}: {why}")
+                misses.append(f"{number}: no arm reaches the whole trajectory")
+                continue
+            _, dry_scene = world.dry_run(plan, perceived)
+            dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
+                                  refined.action, rest, context, support)
+            if not dry.valid:
+                misses.append(f"{number}: in a dry run of the robot's push, "
+                              f"{dry.detail}")
                 continue
             tried = sampled_dry_runs(world, plan, evaluation.candidate, drawn,
                                      refined.action, rest, context, support)
@@ -72,10 +76,8 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
             which = ("the chosen candidate" if evaluation is refined.chosen else
                      f"candidate {number}, the best the robot's dry runs kept valid")
             detail = (f"{world.robot} {real.arm} arm, hand yaw "
-                      f"{np.degrees(real.yaw_rad or 0.0):.0f}° relative to the push"
-                      + (f" (the least costly of {tried_motions} arm and hand yaws in dry "
-                         "runs)" if tried_motions > 1 else "")
-                      + f", {which}; {real.status.value}")
+                      f"{np.degrees(real.yaw_rad or 0.0):.0f}° relative to the push, "
+                      f"{which}; {real.status.value}")
             if not real.success:
                 detail += f" ({real.reason})"
             if tried.scenes:
@@ -98,29 +100,6 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
     return PushExecution("hand", note + (f"; {warning}" if warning else ""),
                          refined.chosen, True, time.perf_counter() - t0, None,
                          tuple(misses))
-
-def _least_costly_motion(world: SimWorld, candidate, perceived: Scene, action: GroundAction,
-                         rest: tuple[GroundAction, ...], context: RefinementContext,
-                         support: SupportGraph, motions: int):
-    """Of the robot's first `motions` arm and hand-yaw plans for `candidate` (largest
-    distance to the joint limits first), the one whose dry run in the perceived scene keeps
-    the candidate valid at the least cost (refinement's: what else moves): (plan, its dry
-    run, plans tried, ""), or (None, None, plans tried, why not)."""
-    plans = world.push_plans(candidate, perceived)[:motions]
-    if not plans:
-        return None, None, 0, "no arm reaches the whole trajectory"
-    best, invalid = None, []
-    for plan in plans:
-        _, dry_scene = world.dry_run(plan, perceived)
-        dry = judge_candidate(candidate, dry_scene, perceived, action, rest, context, support)
-        if not dry.valid:
-            invalid.append(dry.detail)
-        elif best is None or dry.cost < best[1].cost:
-            best = (plan, dry)
-    if best is None:
-        return None, None, len(plans), f"in a dry run of the robot's push, {invalid[0]}"
-    return best[0], best[1], len(plans), ""
-
 
 def _execute_with_robot_hands(world: SimWorld, refined: RefinedAction, perceived: Scene,
                               support: SupportGraph, options: RunOptions) -> PushExecution:

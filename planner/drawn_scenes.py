@@ -109,7 +109,7 @@ class SampledDryRuns:
 def sampled_dry_runs(world, plan, candidate: PushCandidate, scenes: Sequence[Scene],
                      action: GroundAction, rest: Sequence[GroundAction],
                      context: RefinementContext, support: SupportGraph) -> SampledDryRuns:
-    """Dry runs of the robot's push `plan` for `candidate` (one of `SimWorld.push_plans`, made from
+    """Dry runs of the robot's push `plan` for `candidate` (`SimWorld.push_plan`, made from
     the perceived scene) in each of `scenes` (resting drawn scenes); `world` is the run's
     `SimWorld`."""
     toppled = []

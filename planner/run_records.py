@@ -57,10 +57,6 @@ class RunOptions:
     follow_tolerance_rad: float = 0.17
     robot_alternatives: int = 3
     """Next-best valid candidates tried with the robot when it cannot reach the best."""
-    robot_motions: int = 3
-    """Arm and hand-yaw plans of one candidate (largest distance to the joint limits
-    first) dry-run in the perceived scene; the robot follows the valid one of least cost
-    (what else moves). 1: the arg max of §5.2.3 alone."""
     secured_alternatives: int = 12
     """The same for secured pushes, where trying costs only planning (nothing has moved
     when the arms find no push or secure pose, or the move to the push would hit the pile)."""

@@ -125,21 +125,20 @@ class SimWorld:
         end[2] = obj.bottom_z_m + push_tcp_height_m(self.robot)
         return end
 
-    def push_plans(self, candidate: PushCandidate, perceived: Scene) -> "list[PushPlan]":
-        """The robot's pushes for `candidate` (§5.2.3), planned from the `perceived`
-        geometry and the arm's posture now: every arm and hand yaw that reaches the whole
-        trajectory, the largest distance to the joint limits first. Its dry runs try them,
-        and its arm then follows the one chosen (`robot.skills.push.PushPlan`)."""
+    def push_plan(self, candidate: PushCandidate, perceived: Scene) -> "PushPlan | None":
+        """The robot's push for `candidate` (§5.2.3), planned from the `perceived` geometry
+        and the arm's posture now: the motion its dry runs try and its arm then follows
+        (`robot.skills.push.PushPlan`); None when no arm reaches the whole trajectory."""
         from robot.scene_world import RobotHandles
-        from robot.skills.push import push_plans
+        from robot.skills.push import plan_push
 
         handles = RobotHandles.from_model(self.world.model, self.robot)
-        return push_plans(self.robot, self.world, perceived.object(candidate.moved),
-                          np.asarray(candidate.push.direction),
-                          self.push_end_m(candidate, perceived), handles.posture(self.data))
+        return plan_push(self.robot, self.world, perceived.object(candidate.moved),
+                         np.asarray(candidate.push.direction),
+                         self.push_end_m(candidate, perceived), handles.posture(self.data))
 
     def push_with_robot(self, plan: "PushPlan") -> "PushOutcome":
-        """The robot's arm follows `plan` (one of `push_plans`) in this world."""
+        """The robot's arm follows `plan` (`push_plan`) in this world."""
         from robot.skills.push import execute_push_plan
 
         return execute_push_plan(self.world, self.data, self.robot, plan)

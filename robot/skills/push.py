@@ -206,14 +206,13 @@ def motion_options(options: PushOptions) -> MotionOptions:
     )
 
 
-def _plans(
+def _plan(
     robot: RobotName, world: World, obj: SceneObject, d: np.ndarray, end_for: EndFor,
     posture: dict[str, float], options: PushOptions, arms: tuple[Side, ...] = SIDES,
-) -> list[PushPlan]:
-    """Every arm and yaw sample with IK along the whole trajectory, largest Δq_min first."""
+) -> PushPlan | None:
     spec = ik_spec(world.scene, robot)
     heading = float(np.arctan2(d[1], d[0]))
-    plans: list[PushPlan] = []
+    best: PushPlan | None = None
     ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad)
     motion = motion_options(options)
     rng = np.random.default_rng(0)
@@ -227,18 +226,10 @@ def _plans(
             path, end_index = push_waypoints(obj, d, end_for(side, rotation, lead), options, lead)
             found = best_path(robot, solver, [{side: tcp_pose(p, rotation)} for p in path],
                               rng, motion)
-            if found is not None:
-                plans.append(PushPlan(side, float(yaw), path, found[0][:, arm_adr], arm,
-                                      end_index, found[1], lead))
-    # stable: among equal Δq_min the earlier arm and yaw, as the arg max before
-    return sorted(plans, key=lambda plan: -plan.min_limit_distance_rad)
-
-
-def _plan(robot: RobotName, world: World, obj: SceneObject, d: np.ndarray, end_for: EndFor,
-          posture: dict[str, float], options: PushOptions, arms: tuple[Side, ...] = SIDES,
-          ) -> PushPlan | None:
-    plans = _plans(robot, world, obj, d, end_for, posture, options, arms)
-    return plans[0] if plans else None
+            if found is not None and (best is None or found[1] > best.min_limit_distance_rad):
+                best = PushPlan(side, float(yaw), path, found[0][:, arm_adr], arm, end_index,
+                                found[1], lead)
+    return best
 
 
 def plan_push(
@@ -255,22 +246,6 @@ def plan_push(
     end = np.asarray(end_m, dtype=float)
     return _plan(robot, world, obj, _unit_horizontal(direction), lambda *_: end, posture, options,
                  arms)
-
-
-def push_plans(
-    robot: RobotName,
-    world: World,
-    obj: SceneObject,
-    direction,
-    end_m,
-    posture: dict[str, float],
-    options: PushOptions = PUSH,
-    arms: tuple[Side, ...] = SIDES,
-) -> list[PushPlan]:
-    """Every feasible arm and yaw sample of `plan_push`, its arg max first."""
-    end = np.asarray(end_m, dtype=float)
-    return _plans(robot, world, obj, _unit_horizontal(direction), lambda *_: end, posture,
-                  options, arms)
 
 
 def plan_push_by(

@@ -1,5 +1,5 @@
-"""The run's simulated world: the robot's push is planned from the perceived scene, and the
-same motion is tried in dry runs and then done in the world."""
+"""The run's simulated world: the robot's push is planned once, from the perceived scene, and
+the same motion is tried in dry runs and then done in the world."""
 
 from pathlib import Path
 
@@ -32,12 +32,8 @@ def _sponge_push(world: SimWorld, travel_m: float = 0.06) -> PushCandidate:
 def test_a_dry_run_follows_the_plan_and_leaves_the_world_as_it_was(world: SimWorld) -> None:
     perceived = world.visible_scene()
     candidate = _sponge_push(world)
-    plans = world.push_plans(candidate, perceived)
-    assert plans
-    distances = [plan.min_limit_distance_rad for plan in plans]
-    assert distances == sorted(distances, reverse=True)  # §5.2.3's arg max first
-    assert len({(plan.arm, plan.yaw_rad) for plan in plans}) == len(plans)
-    plan = plans[0]
+    plan = world.push_plan(candidate, perceived)
+    assert plan is not None
     # the arm stops where the candidate puts the hand, at the push height
     np.testing.assert_allclose(plan.waypoints_m[plan.end_index],
                                world.push_end_m(candidate, perceived), atol=1e-9)
