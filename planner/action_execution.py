@@ -1,17 +1,16 @@
 """Executing one refined action in the simulated world (`stacktamp run`, issue 7, item 5).
 
-A push goes to the robot's push skill when its arm reaches the whole trajectory planned
-from the perceived geometry (`SimWorld.push_plan`), a dry run of that motion in a world
-built from the perceived scene keeps the candidate valid, and nothing topples in dry runs
-of it in scenes drawn from the perception's uncertainty (`planner.drawn_scenes`): the
-chosen candidate, then the next-best; the arm then follows the same motion in the world.
-Else it goes to the floating hand, unless the robot could reach a candidate that toppled
-something in a drawn scene: then nothing is done (`ActionRefused`), and the executive
-forbids the action there and replans. Lifts go to the grasp skill and the secured actions
-to Algorithm 5; a lift whose grasp or arm motion cannot be found is refused the same way
-(the plan may take the other hand, or hand a load over first). A hand-over gives the held
-object away. A secured push none of whose candidates the skill can start stops the run
-(`RunStopped`) with the skill's reason.
+A push goes to the robot's push skill when a dry run of it in a world built from the
+perceived scene reaches the whole trajectory and keeps the candidate valid, and nothing
+topples in dry runs in scenes drawn from the perception's uncertainty
+(`planner.drawn_scenes`): the chosen candidate, then the next-best. Else it goes to
+the floating hand, unless the robot could reach a candidate that toppled something in a
+drawn scene: then nothing is done (`ActionRefused`), and the executive forbids the action
+there and replans. Lifts go to the grasp skill and the secured actions to Algorithm 5; a
+lift whose grasp or arm motion cannot be found is refused the same way (the plan may take
+the other hand, or hand a load over first). A hand-over gives the held object away. A
+secured push none of whose candidates the skill can start stops the run (`RunStopped`)
+with the skill's reason.
 """
 
 import time
@@ -39,40 +38,45 @@ from planner.symbolic import GroundAction
 def execute_action(world: SimWorld, refined: RefinedAction, perception: PerceptionRecord,
                    drawn: tuple[Scene, ...], rest: tuple[GroundAction, ...],
                    context: RefinementContext, options: RunOptions) -> PushExecution:
-    """Pushes with the robot when its arm reaches the push planned from the perceived scene
-    and dry runs of it, in the perceived scene and in the `drawn` scenes
-    (`planner.drawn_scenes`), keep the candidate valid (the chosen one, then the
-    next-best); else with the floating hand."""
+    """Pushes with the robot when dry runs of its push skill, in the perceived scene and in
+    the `drawn` scenes (`planner.drawn_scenes`), reach and keep the candidate valid (the
+    chosen one, then the next-best); else with the floating hand."""
     perceived, support = perception.scene, perception.support
     if refined.action.name in UNSAMPLED_ACTIONS + SECURED_ACTIONS:
         return _execute_with_robot_hands(world, refined, perceived, support, options)
     t0 = time.perf_counter()
     if world.robot is not None:
+        from robot.skills.push import PushStatus
+
         attempt = refined.attempt
         ranked = [attempt.evaluations[i] for i in attempt.ranked]
         start = ranked.index(refined.chosen)
         misses, fragile = [], []
         for evaluation in ranked[start:start + 1 + options.robot_alternatives]:
             number = f"#{evaluation.candidate.index}"
-            plan = world.push_plan(evaluation.candidate, perceived)
-            if plan is None:
+            outcome, dry_scene = world.dry_run(evaluation.candidate, perceived)
+            if outcome.status is PushStatus.NO_TRAJECTORY:
                 misses.append(f"{number}: no arm reaches the whole trajectory")
                 continue
-            _, dry_scene = world.dry_run(plan, perceived)
             dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
                                   refined.action, rest, context, support)
             if not dry.valid:
                 misses.append(f"{number}: in a dry run of the robot's push, "
                               f"{dry.detail}")
                 continue
-            tried = sampled_dry_runs(world, plan, evaluation.candidate, drawn,
+            tried = sampled_dry_runs(world, evaluation.candidate, perceived, drawn,
                                      refined.action, rest, context, support)
             if not tried.robust:
                 fragile.append(number)
                 misses.append(f"{number}: valid in a dry run in the perceived scene, but "
                               f"{tried.describe()}")
                 continue
-            real = world.push_with_robot(plan)
+            real = world.push_with_robot(evaluation.candidate, perceived)
+            if real.status is PushStatus.NO_TRAJECTORY:
+                # the real world (the arm's true posture, the objects' true poses) is
+                # not the dry run's: nothing moved, so the next candidate may be tried
+                misses.append(f"{number}: the dry run reached it, the real arm does not")
+                continue
             which = ("the chosen candidate" if evaluation is refined.chosen else
                      f"candidate {number}, the best the robot's dry runs kept valid")
             detail = (f"{world.robot} {real.arm} arm, hand yaw "

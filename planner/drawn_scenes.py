@@ -8,8 +8,8 @@ support extraction used (thesis §3.3.2, Algorithm 3), and kept when they rest o
 (settling leaves them where they were drawn). Refinement judges the first action's valid
 candidates in them too (`planner.action_attempts`: a candidate that topples something in
 one is rejected, so the second round looks for others), and the robot dry-runs the chosen
-push in them before doing it (`sampled_dry_runs`): the arm follows the motion it planned
-from the perceived geometry, as it then does in the world.
+push in them before doing it (`sampled_dry_runs`), aimed as it aims it, by the perceived
+geometry.
 """
 
 import dataclasses
@@ -91,8 +91,10 @@ class SampledDryRuns:
     """The robot's dry runs of one push in drawn scenes."""
 
     scenes: int
+    judged: int
+    """Scenes in which the arm reached the push."""
     toppled: tuple[str, ...]
-    """What fell in each scene where something did."""
+    """What fell in each judged scene where something did."""
 
     @property
     def robust(self) -> bool:
@@ -100,22 +102,27 @@ class SampledDryRuns:
 
     def describe(self) -> str:
         if self.robust:
-            return (f"nothing fell in dry runs in {self.scenes} scenes drawn from the "
+            return (f"nothing fell in dry runs in {self.judged} scenes drawn from the "
                     "perception's uncertainty")
-        return (f"in {len(self.toppled)} of {self.scenes} scenes drawn from the perception's "
+        return (f"in {len(self.toppled)} of {self.judged} scenes drawn from the perception's "
                 f"uncertainty: {self.toppled[0]}")
 
 
-def sampled_dry_runs(world, plan, candidate: PushCandidate, scenes: Sequence[Scene],
-                     action: GroundAction, rest: Sequence[GroundAction],
-                     context: RefinementContext, support: SupportGraph) -> SampledDryRuns:
-    """Dry runs of the robot's push `plan` for `candidate` (`SimWorld.push_plan`, made from
-    the perceived scene) in each of `scenes` (resting drawn scenes); `world` is the run's
-    `SimWorld`."""
-    toppled = []
+def sampled_dry_runs(world, candidate: PushCandidate, perceived: Scene,
+                     scenes: Sequence[Scene], action: GroundAction,
+                     rest: Sequence[GroundAction], context: RefinementContext,
+                     support: SupportGraph) -> SampledDryRuns:
+    """Dry runs of the robot's push for `candidate` (aimed by `perceived`) in each of
+    `scenes` (resting drawn scenes); `world` is the run's `SimWorld`."""
+    from robot.skills.push import PushStatus
+
+    judged, toppled = 0, []
     for scene in scenes:
-        start, _, after = world.dry_run_in(plan, scene)
+        start, outcome, after = world.dry_run_in(candidate, perceived, scene)
+        if outcome.status is PushStatus.NO_TRAJECTORY:
+            continue
+        judged += 1
         verdict = judge_candidate(candidate, after, start, action, rest, context, support)
         if verdict.rejection is Rejection.FELL:
             toppled.append(verdict.detail)
-    return SampledDryRuns(len(scenes), tuple(toppled))
+    return SampledDryRuns(len(scenes), judged, tuple(toppled))

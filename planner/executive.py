@@ -11,17 +11,16 @@
    pushes with the effect model (`planner.refinement.plan_and_refine`: backtracking,
    replanning with forbidden actions).
 4. Execute each action (`planner.action_execution`). A push: with the robot's push
-   skill (`robot.skills.push`, §5.2.3) when its arm reaches the whole trajectory by IK,
-   planned from the perceived geometry, and a dry run of that motion in a world built
-   from the perceived scene (robot, arm and all) keeps the candidate valid (the arm may
-   sweep other objects along), and nothing topples in dry runs of it in scenes drawn
-   from the perception's uncertainty (`planner.drawn_scenes`); the arm then follows the
-   same motion in the world. Else the next-best valid candidates are tried. When none
-   passes: if the robot could reach one that toppled something in a drawn scene, nothing
-   is done, the action is forbidden there and the run replans (`ActionRefused`); else
-   the floating hand of `planner.effect_models.ReachingPushSimulator` pushes. Each
-   action records which and why. Refinement itself already judges the first action's
-   candidates in the drawn scenes.
+   skill (`robot.skills.push`, §5.2.3) when a dry run of it in a world built from the
+   perceived scene (robot, arm and all) reaches the whole trajectory by IK and keeps the
+   candidate valid (the arm may sweep other objects along), and nothing topples in dry
+   runs in scenes drawn from the perception's uncertainty (`planner.drawn_scenes`);
+   else the next-best valid candidates are tried. When none passes: if the robot could
+   reach one that toppled something in a drawn scene, nothing is done, the action is
+   forbidden there and the run replans (`ActionRefused`); else the floating hand of
+   `planner.effect_models.ReachingPushSimulator` pushes. Each action records which and
+   why. Refinement itself already judges the first action's candidates in the drawn
+   scenes.
    Lifts (robot-actions) go to the robot's grasp skill, the secured actions
    (`lift-secured`, `push-secured`) to Algorithm 5 (`planner.sim_world.SimWorld`), whose
    force-based fall detection is reported; a lift the arms cannot do (no grasp, no IK) is

@@ -8,8 +8,6 @@ to `robot.skills.grasp`, the secured actions to Algorithm 5 (`robot.skills.biman
 robot's hand would (the simulation parks it far from the table, floating).
 """
 
-from typing import TYPE_CHECKING
-
 import mujoco
 import numpy as np
 
@@ -22,9 +20,6 @@ from planner.scenario import Scenario
 from planner.symbolic import GroundAction
 from robot.settle import RestCriteria, settle
 from robot.world import World, build_world
-
-if TYPE_CHECKING:
-    from robot.skills.push import PushOutcome, PushPlan
 
 __all__ = ["STASH_M", "SimWorld"]
 
@@ -125,42 +120,37 @@ class SimWorld:
         end[2] = obj.bottom_z_m + push_tcp_height_m(self.robot)
         return end
 
-    def push_plan(self, candidate: PushCandidate, perceived: Scene) -> "PushPlan | None":
-        """The robot's push for `candidate` (§5.2.3), planned from the `perceived` geometry
-        and the arm's posture now: the motion its dry runs try and its arm then follows
-        (`robot.skills.push.PushPlan`); None when no arm reaches the whole trajectory."""
-        from robot.scene_world import RobotHandles
-        from robot.skills.push import plan_push
+    def push_with_robot(self, candidate: PushCandidate, perceived: Scene,
+                        world: World | None = None, data: mujoco.MjData | None = None):
+        """The robot's push skill for `candidate` (endpoint and height from the perceived
+        geometry), in this world or in `world`/`data` (a dry run)."""
+        from robot.skills.push import execute_push
 
-        handles = RobotHandles.from_model(self.world.model, self.robot)
-        return plan_push(self.robot, self.world, perceived.object(candidate.moved),
-                         np.asarray(candidate.push.direction),
-                         self.push_end_m(candidate, perceived), handles.posture(self.data))
+        # The skill plans its arm motion where it runs, aiming the approach at the object
+        # as it is there (a look before the push); a dry run in a drawn scene does the
+        # same in that scene. One motion planned from the perceived object and followed
+        # everywhere was measured worse (docs/benchmarks.md, End to end, sixth session).
+        d = np.asarray(candidate.push.direction)
+        return execute_push(world or self.world, self.data if data is None else data,
+                            self.robot, candidate.moved, d, self.push_end_m(candidate, perceived))
 
-    def push_with_robot(self, plan: "PushPlan") -> "PushOutcome":
-        """The robot's arm follows `plan` (`push_plan`) in this world."""
-        from robot.skills.push import execute_push_plan
-
-        return execute_push_plan(self.world, self.data, self.robot, plan)
-
-    def dry_run(self, plan: "PushPlan", perceived: Scene) -> "tuple[PushOutcome, Scene]":
-        """The robot's arm follows `plan` in a world built from the perceived scene (the
-        robot's own model of the table, arm and all): (skill outcome, resulting scene)."""
-        _, outcome, after = self.dry_run_in(plan, perceived)
+    def dry_run(self, candidate: PushCandidate, perceived: Scene):
+        """The robot's push in a world built from the perceived scene (the robot's own model
+        of the table, arm and all): (skill outcome, resulting scene)."""
+        _, outcome, after = self.dry_run_in(candidate, perceived, perceived)
         return outcome, after
 
-    def dry_run_in(self, plan: "PushPlan", imagined: Scene) -> "tuple[Scene, PushOutcome, Scene]":
-        """The robot's arm follows `plan` in a world built from `imagined` (the perceived
-        scene, or one drawn from its uncertainty): (`imagined` settled, skill outcome,
-        resulting scene)."""
+    def dry_run_in(self, candidate: PushCandidate, perceived: Scene, imagined: Scene):
+        """The robot's push for `candidate`, aimed by the `perceived` geometry, in a world
+        built from `imagined` (the perceived scene, or one drawn from its uncertainty):
+        (`imagined` settled, skill outcome, resulting scene)."""
         from robot.scene_world import build_robot_world, new_robot_data
-        from robot.skills.push import execute_push_plan
 
         world = build_robot_world(imagined, self.robot)
         data = new_robot_data(world)
         settle(world, data, RestCriteria(max_time_s=1.0))
         start = world.current_scene(data)
-        outcome = execute_push_plan(world, data, self.robot, plan)
+        outcome = self.push_with_robot(candidate, perceived, world, data)
         return start, outcome, world.current_scene(data)
 
     def push_secured(self, candidate: PushCandidate, perceived: Scene, secured: str,

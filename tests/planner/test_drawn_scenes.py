@@ -62,11 +62,11 @@ def test_scenes_close_within_the_tolerances_only():
     assert not scenes_close(Scene(TABLE, SCENE.objects[:1]), SCENE, 0.02, 0.17)
 
 
-def test_a_push_is_robust_until_something_falls_in_a_drawn_scene():
-    assert SampledDryRuns(4, ()).robust
-    fell = SampledDryRuns(4, ("cereal_box toppled or left the table",))
+def test_a_push_is_robust_until_something_falls_in_a_judged_scene():
+    assert SampledDryRuns(4, 3, ()).robust
+    fell = SampledDryRuns(4, 3, ("cereal_box toppled or left the table",))
     assert not fell.robust
-    assert fell.describe().startswith("in 1 of 4 scenes drawn")
+    assert fell.describe().startswith("in 1 of 3 scenes drawn")
 
 
 def test_negative_drawn_scenes_are_bad_input():

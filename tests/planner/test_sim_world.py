@@ -1,5 +1,5 @@
-"""The run's simulated world: the robot's push is planned once, from the perceived scene, and
-the same motion is tried in dry runs and then done in the world."""
+"""The run's simulated world: a dry run of the robot's push happens in a world of its own,
+and predicts the push the robot then does in the world."""
 
 from pathlib import Path
 
@@ -29,23 +29,18 @@ def _sponge_push(world: SimWorld, travel_m: float = 0.06) -> PushCandidate:
     return PushCandidate(0, "sponge", PushAction(d, end), travel_m, (goal[0], goal[1]))
 
 
-def test_a_dry_run_follows_the_plan_and_leaves_the_world_as_it_was(world: SimWorld) -> None:
+def test_a_dry_run_leaves_the_world_as_it_was_and_predicts_the_push(world: SimWorld) -> None:
     perceived = world.visible_scene()
     candidate = _sponge_push(world)
-    plan = world.push_plan(candidate, perceived)
-    assert plan is not None
-    # the arm stops where the candidate puts the hand, at the push height
-    np.testing.assert_allclose(plan.waypoints_m[plan.end_index],
-                               world.push_end_m(candidate, perceived), atol=1e-9)
     qpos = world.data.qpos.copy()
-    start, outcome, after = world.dry_run_in(plan, perceived)
+    start, outcome, after = world.dry_run_in(candidate, perceived, perceived)
     np.testing.assert_array_equal(world.data.qpos, qpos)
     assert outcome.success, outcome.reason
     moved_m = (np.asarray(after.object("sponge").pose.position_m)
                - np.asarray(start.object("sponge").pose.position_m))
     assert moved_m[0] > 0.02 and abs(moved_m[1]) < 0.03, moved_m
-    # the same motion, done in the world the dry run was built like, ends where it did
-    real = world.push_with_robot(plan)
+    # the robot's push in the world the dry run was built like ends where the dry run did
+    real = world.push_with_robot(candidate, perceived)
     assert real.success, real.reason
     np.testing.assert_allclose(world.visible_scene().object("sponge").pose.position_m,
                                after.object("sponge").pose.position_m, atol=0.01)
