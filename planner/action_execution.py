@@ -61,7 +61,6 @@ def execute_action(world: SimWorld, refined: RefinedAction, perception: Percepti
             dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
                                   refined.action, rest, context, support)
             if not dry.valid:
-                fragile.append(number)
                 misses.append(f"{number}: in a dry run of the robot's push, "
                               f"{dry.detail}")
                 continue
