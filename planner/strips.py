@@ -113,6 +113,12 @@ class UniversalEffect:
     atom: SExpr
     positive: bool
 
+    @property
+    def formula(self) -> SExpr:
+        """``(forall (variables) atom)``, for `expand_quantifiers`."""
+        return ["forall", [part for name, t in self.variables for part in (name, "-", t)],
+                self.atom]
+
 
 def _effect_literals(effect: SExpr, origin: str, variables: tuple[tuple[str, str], ...] = ()
                      ) -> tuple[list[SExpr], list[SExpr], list[UniversalEffect]]:
@@ -126,7 +132,9 @@ def _effect_literals(effect: SExpr, origin: str, variables: tuple[tuple[str, str
     if effect[0] == "and":
         for part in effect[1:]:
             a, d, u = _effect_literals(part, origin, variables)
-            adds, deletes, universal = adds + a, deletes + d, universal + u
+            adds += a
+            deletes += d
+            universal += u
     elif effect[0] == "forall" and len(effect) == 3 and isinstance(effect[1], list):
         return _effect_literals(effect[2], origin, variables + _parameters(effect[1]))
     elif effect[0] in ("forall", "when", "increase", "decrease", "assign"):
@@ -212,11 +220,8 @@ class ActionSchema:
         if members is not None and self.quantified:
             precondition = expand_quantifiers(precondition, members)
             for effect in self.universal:
-                names = [name for name, _ in effect.variables]
-                for choice in itertools.product(*(members(t) for _, t in effect.variables)):
-                    inner = binding | dict(zip(names, choice, strict=True))
-                    (add if effect.positive else delete).add(
-                        tuple(_substitute(effect.atom, inner)))
+                conjunction = expand_quantifiers(_substitute(effect.formula, binding), members)
+                (add if effect.positive else delete).update(map(tuple, conjunction[1:]))
         return GroundOperator(
             action=GroundAction(self.name, tuple(a.lower() for a in args)),
             precondition=precondition, add=frozenset(add), delete=frozenset(delete))
