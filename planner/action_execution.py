@@ -1,16 +1,16 @@
-"""Executing one refined action in the simulated world (`stacktamp run`, issue 7, item 5).
+"""Executing one refined action with the robot's body (`planner.robot_body`).
 
-A push goes to the robot's push skill when a dry run of it in a world built from the
-perceived scene reaches the whole trajectory and keeps the candidate valid, and nothing
-topples in dry runs in scenes drawn from the perception's uncertainty
-(`planner.drawn_scenes`): the chosen candidate, then the next-best. Else it goes to
-the floating hand, unless the robot could reach a candidate that toppled something in a
-drawn scene: then nothing is done (`ActionRefused`), and the executive forbids the action
-there and replans. Lifts go to the grasp skill and the secured actions to Algorithm 5; a
-lift whose grasp or arm motion cannot be found is refused the same way (the plan may take
-the other hand, or hand a load over first). A hand-over gives the held object away. A
-secured push none of whose candidates the skill can start stops the run (`RunStopped`)
-with the skill's reason.
+A push: the robot plans its arm motion for the chosen candidate in its model of the
+perceived scene, dry-runs that plan there and in scenes drawn from the perception's
+uncertainty (`planner.drawn_scenes`), and follows it in the world when the dry runs reach
+the whole trajectory, keep the candidate valid and topple nothing; else the next-best
+candidates. When it can do none, nothing is done (`ActionRefused`): the executive forbids
+the action there and replans. The floating hand pushes only under `--executor hand` (an
+ablation), never as a fallback. Lifts go to the grasp skill and the secured actions to
+Algorithm 5, planned in the model of the perceived scene as well; a lift whose grasp or
+arm motion cannot be found is refused the same way (the plan may take the other hand, or
+hand a load over first). A hand-over gives the held object away. A secured push none of
+whose candidates the skill can start stops the run (`RunStopped`) with the skill's reason.
 """
 
 import time
@@ -23,6 +23,7 @@ from planner.candidate_judging import judge_candidate
 from planner.drawn_scenes import sampled_dry_runs
 from planner.lift_refinement import SECURED_ACTIONS, UNSAMPLED_ACTIONS
 from planner.refinement import RefinedAction, RefinementContext
+from planner.robot_body import RobotBody
 from planner.run_records import (
     ActionRefused,
     PerceptionRecord,
@@ -31,108 +32,96 @@ from planner.run_records import (
     RunStatus,
 )
 from planner.run_records import RunStopped as _Stop
-from planner.sim_world import SimWorld
 from planner.symbolic import GroundAction
 
 
-def execute_action(world: SimWorld, refined: RefinedAction, perception: PerceptionRecord,
+def execute_action(body: RobotBody, refined: RefinedAction, perception: PerceptionRecord,
                    drawn: tuple[Scene, ...], rest: tuple[GroundAction, ...],
                    context: RefinementContext, options: RunOptions) -> PushExecution:
-    """Pushes with the robot when dry runs of its push skill, in the perceived scene and in
-    the `drawn` scenes (`planner.drawn_scenes`), reach and keep the candidate valid (the
-    chosen one, then the next-best); else with the floating hand."""
+    """Pushes with the robot when dry runs of its planned push, in the perceived scene and
+    in the `drawn` scenes (`planner.drawn_scenes`), reach and keep the candidate valid (the
+    chosen one, then the next-best); with the floating hand only under `--executor hand`."""
     perceived, support = perception.scene, perception.support
     if refined.action.name in UNSAMPLED_ACTIONS + SECURED_ACTIONS:
-        return _execute_with_robot_hands(world, refined, perceived, support, options)
+        return _execute_with_robot_hands(body, refined, perceived, support, options)
     t0 = time.perf_counter()
-    if world.robot is not None:
-        from robot.skills.push import PushStatus
+    if options.executor == "hand":
+        warning = body.push_with_hand(refined.chosen.candidate)
+        return PushExecution("hand", "floating hand (--executor hand, an ablation)"
+                             + (f"; {warning}" if warning else ""), refined.chosen, True,
+                             time.perf_counter() - t0)
+    attempt = refined.attempt
+    ranked = [attempt.evaluations[i] for i in attempt.ranked]
+    start = ranked.index(refined.chosen)
+    misses, fragile = [], []
+    for evaluation in ranked[start:start + 1 + options.robot_alternatives]:
+        number = f"#{evaluation.candidate.index}"
+        plan = body.plan_push(evaluation.candidate, perceived)
+        if plan is None:
+            misses.append(f"{number}: no arm reaches the whole trajectory")
+            continue
+        _, _, dry_scene = body.dry_run(plan, perceived)
+        dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
+                              refined.action, rest, context, support)
+        if not dry.valid:
+            misses.append(f"{number}: in a dry run of the robot's push, {dry.detail}")
+            continue
+        tried = sampled_dry_runs(body, plan, evaluation.candidate, drawn, refined.action,
+                                 rest, context, support)
+        if not tried.robust:
+            fragile.append(number)
+            misses.append(f"{number}: valid in a dry run in the perceived scene, but "
+                          f"{tried.describe()}")
+            continue
+        real = body.push(plan)
+        which = ("the chosen candidate" if evaluation is refined.chosen else
+                 f"candidate {number}, the best the robot's dry runs kept valid")
+        detail = (f"{body.robot} {real.arm} arm, hand yaw "
+                  f"{np.degrees(real.yaw_rad or 0.0):.0f}° relative to the push, "
+                  f"{which}; {real.status.value}")
+        if not real.success:
+            detail += f" ({real.reason})"
+        if tried.scenes:
+            detail += f"; before it, {tried.describe()}"
+        return PushExecution("robot", detail, evaluation, real.success,
+                             time.perf_counter() - t0, dry, tuple(misses),
+                             arm=real.arm, yaw_rad=real.yaw_rad)
+    if fragile:
+        raise ActionRefused(f"no push the robot can do for {refined.action} keeps "
+                            "everything standing in the scenes drawn from the "
+                            f"perception's uncertainty ({'; '.join(misses)})")
+    raise ActionRefused(f"{body.robot} can do none of the valid pushes for "
+                        f"{refined.action}: {'; '.join(misses)}")
 
-        attempt = refined.attempt
-        ranked = [attempt.evaluations[i] for i in attempt.ranked]
-        start = ranked.index(refined.chosen)
-        misses, fragile = [], []
-        for evaluation in ranked[start:start + 1 + options.robot_alternatives]:
-            number = f"#{evaluation.candidate.index}"
-            outcome, dry_scene = world.dry_run(evaluation.candidate, perceived)
-            if outcome.status is PushStatus.NO_TRAJECTORY:
-                misses.append(f"{number}: no arm reaches the whole trajectory")
-                continue
-            dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
-                                  refined.action, rest, context, support)
-            if not dry.valid:
-                misses.append(f"{number}: in a dry run of the robot's push, "
-                              f"{dry.detail}")
-                continue
-            tried = sampled_dry_runs(world, evaluation.candidate, perceived, drawn,
-                                     refined.action, rest, context, support)
-            if not tried.robust:
-                fragile.append(number)
-                misses.append(f"{number}: valid in a dry run in the perceived scene, but "
-                              f"{tried.describe()}")
-                continue
-            real = world.push_with_robot(evaluation.candidate, perceived)
-            if real.status is PushStatus.NO_TRAJECTORY:
-                # the real world (the arm's true posture, the objects' true poses) is
-                # not the dry run's: nothing moved, so the next candidate may be tried
-                misses.append(f"{number}: the dry run reached it, the real arm does not")
-                continue
-            which = ("the chosen candidate" if evaluation is refined.chosen else
-                     f"candidate {number}, the best the robot's dry runs kept valid")
-            detail = (f"{world.robot} {real.arm} arm, hand yaw "
-                      f"{np.degrees(real.yaw_rad or 0.0):.0f}° relative to the push, "
-                      f"{which}; {real.status.value}")
-            if not real.success:
-                detail += f" ({real.reason})"
-            if tried.scenes:
-                detail += f"; before it, {tried.describe()}"
-            return PushExecution("robot", detail, evaluation, real.success,
-                                 time.perf_counter() - t0, dry, tuple(misses))
-        if fragile:
-            raise ActionRefused(f"no push the robot can do for {refined.action} keeps "
-                                "everything standing in the scenes drawn from the "
-                                f"perception's uncertainty ({'; '.join(misses)})")
-        if options.executor == "robot":
-            raise _Stop(RunStatus.EXECUTION_DIVERGED,
-                        f"{world.robot} can do none of the valid pushes for "
-                        f"{refined.action}: {'; '.join(misses)}", refined.index)
-        note = f"floating hand: {world.robot} cannot do it ({'; '.join(misses)})"
-    else:
-        note = f"floating hand ({world.note})"
-        misses = []
-    warning = world.push_with_hand(refined.chosen.candidate)
-    return PushExecution("hand", note + (f"; {warning}" if warning else ""),
-                         refined.chosen, True, time.perf_counter() - t0, None,
-                         tuple(misses))
 
-def _execute_with_robot_hands(world: SimWorld, refined: RefinedAction, perceived: Scene,
+def _execute_with_robot_hands(body: RobotBody, refined: RefinedAction, perceived: Scene,
                               support: SupportGraph, options: RunOptions) -> PushExecution:
     """Lifts (`robot.skills.grasp`), hand-overs and the secured actions of Algorithm 5."""
     t0 = time.perf_counter()
     action = refined.action
-    if world.robot is None:
+    if body.robot is None:
         raise _Stop(RunStatus.UNSUPPORTED_ACTION, f"{action} needs the robot's hands "
-                    f"({world.note})", refined.index)
+                    f"({body.note})", refined.index)
     if refined.lift is not None and refined.lift.handed_over:
-        name = world.held_name(refined.lift.lifted)
-        hand = world.held[name]
-        world.put_away(name)
-        return PushExecution("robot", f"{world.robot}: the {hand.replace('_', ' ')} hands "
+        name = body.held_name(refined.lift.lifted)
+        hand = body.hand_over(name)
+        return PushExecution("robot", f"{body.robot}: the {hand.replace('_', ' ')} hands "
                              f"{name} over", None, True, time.perf_counter() - t0,
                              expected_scene=refined.predicted)
     if refined.lift is not None and refined.lift.secured is None:
-        outcome = world.lift(refined.lift.lifted)
+        outcome = body.lift(refined.lift.lifted, perceived)
         if outcome.status.value in _NOTHING_MOVED:
-            raise ActionRefused(f"{world.robot} cannot {action}: {outcome.reason}")
-        return PushExecution("robot", f"{world.robot}: {outcome.reason}", None,
+            raise ActionRefused(f"{body.robot} cannot {action}: {outcome.reason}")
+        return PushExecution("robot", f"{body.robot}: {outcome.reason}", None,
                              outcome.success, time.perf_counter() - t0,
                              expected_scene=refined.predicted)
     if refined.lift is not None:
-        outcome = world.lift_secured(refined.lift.lifted, refined.lift.secured, support)
+        outcome = body.lift_secured(refined.lift.lifted, refined.lift.secured, support,
+                                    perceived)
         if outcome.status.value in _NOTHING_MOVED:
-            raise ActionRefused(f"{world.robot} cannot {action}: {outcome.reason}")
+            raise ActionRefused(f"{body.robot} cannot {action}: {outcome.reason}")
         success = outcome.grasp is not None and outcome.grasp.success
-        return PushExecution("robot", f"{world.robot}, Algorithm 5: {outcome.reason}",
+        return PushExecution("robot", f"{body.robot}, Algorithm 5: {outcome.reason}",
                              None, success, time.perf_counter() - t0,
                              expected_scene=refined.predicted,
                              fall=_fall_note(outcome, refined.lift.secured))
@@ -143,15 +132,15 @@ def _execute_with_robot_hands(world: SimWorld, refined: RefinedAction, perceived
     start = ranked.index(refined.chosen)
     misses = []
     for evaluation in ranked[start:start + 1 + options.secured_alternatives]:
-        outcome = world.push_secured(evaluation.candidate, perceived, secured, support)
+        outcome = body.push_secured(evaluation.candidate, perceived, secured, support)
         if outcome.detection is None:  # nothing moved: try the next candidate
             misses.append(f"#{evaluation.candidate.index}: {outcome.reason}")
             continue
-        return PushExecution("robot", f"{world.robot}, Algorithm 5: {outcome.reason}",
+        return PushExecution("robot", f"{body.robot}, Algorithm 5: {outcome.reason}",
                              evaluation, outcome.status.value == "executed",
                              time.perf_counter() - t0, None, tuple(misses),
                              fall=_fall_note(outcome, secured))
-    raise _Stop(RunStatus.EXECUTION_DIVERGED, f"{world.robot} can do none of the valid "
+    raise _Stop(RunStatus.EXECUTION_DIVERGED, f"{body.robot} can do none of the valid "
                 f"pushes for {action} with a secured {secured}: {'; '.join(misses)}",
                 refined.index)
 

@@ -108,17 +108,16 @@ class SampledDryRuns:
                 f"uncertainty: {self.toppled[0]}")
 
 
-def sampled_dry_runs(world, candidate: PushCandidate, perceived: Scene,
-                     scenes: Sequence[Scene], action: GroundAction,
-                     rest: Sequence[GroundAction], context: RefinementContext,
-                     support: SupportGraph) -> SampledDryRuns:
-    """Dry runs of the robot's push for `candidate` (aimed by `perceived`) in each of
-    `scenes` (resting drawn scenes); `world` is the run's `SimWorld`."""
+def sampled_dry_runs(body, plan, candidate: PushCandidate, scenes: Sequence[Scene],
+                     action: GroundAction, rest: Sequence[GroundAction],
+                     context: RefinementContext, support: SupportGraph) -> SampledDryRuns:
+    """Dry runs of the robot's push `plan` for `candidate` (planned in the perceived
+    scene) in each of `scenes` (resting drawn scenes); `body` is the run's `RobotBody`."""
     from robot.skills.push import PushStatus
 
     judged, toppled = 0, []
     for scene in scenes:
-        start, outcome, after = world.dry_run_in(candidate, perceived, scene)
+        start, outcome, after = body.dry_run(plan, scene)
         if outcome.status is PushStatus.NO_TRAJECTORY:
             continue
         judged += 1

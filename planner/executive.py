@@ -43,6 +43,7 @@ refinement, and the planner's timeout is bounded by it.
 """
 
 import dataclasses
+import re
 import time
 
 import numpy as np
@@ -50,11 +51,14 @@ import numpy as np
 from perception.errors import InputError
 from perception.scene import Scene
 from planner.action_execution import execute_action
+from planner.belief import goal_is_close
 from planner.drawn_scenes import resting_drawn_scenes, scenes_close
 from planner.effect_models import checker_for, effect_model, resolve_effects
 from planner.forbid import ForbiddenAction, action_context
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
 from planner.lift_refinement import LIFT_ACTIONS, same_attempt
+from planner.object_descriptions import describe_objects, identity_notes
+from planner.oracle import OracleSensor
 from planner.perceiving import perceive_world
 from planner.push_sampling import FREE_PUSH_ACTIONS
 from planner.refinement import (
@@ -67,9 +71,11 @@ from planner.refinement import (
     plan_and_refine,
     refine_plan,
 )
+from planner.robot_body import RobotBody
 from planner.run_records import (
     DEFAULT_OPTIONS,
     EXECUTORS,
+    GROUND_TRUTH_MODE,
     ActionRefused,
     ExecutionRecord,
     PerceptionRecord,
@@ -81,7 +87,8 @@ from planner.run_records import (
 )
 from planner.run_records import RunStopped as _Stop
 from planner.scenario import Scenario
-from planner.sexpr import goal_atoms, render
+from planner.scorer import score_run
+from planner.sexpr import render
 from planner.sim_world import SimWorld
 from planner.strips import progress
 from planner.symbolic import GroundAction
@@ -103,7 +110,8 @@ def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
 class _Run:
     """The state of one `run_scenario` call."""
 
-    def __init__(self, scenario: Scenario, options: RunOptions) -> None:
+    def __init__(self, scenario: Scenario, options: RunOptions, body: RobotBody,
+                 oracle: OracleSensor | None) -> None:
         if scenario.task is None:
             raise InputError(f"{scenario.source_path}: the scenario has no task; stacktamp run "
                              "needs task.goal (e.g. (on-side large_box small_box right)) or "
@@ -113,22 +121,29 @@ class _Run:
                              "stacktamp run; give the goal as task.goal")
         self.t0 = time.monotonic()
         self.deadline = self.t0 + options.time_limit_s
-        self.scenario, self.options = scenario, options
+        self.options = options
+        # the user's words for the objects (name, shape, colour, size) and the table; never
+        # the objects' true poses or physics, which the scenario also holds
+        self.descriptions = describe_objects(scenario)
+        self.table = scenario.scene.table
+        self.identity_notes = identity_notes(scenario)
+        self.scenario = dataclasses.replace(
+            scenario, scene=Scene(scenario.scene.table, ()))
+        self.goal_text = scenario.task.goal or "(and)"
+        self.body, self.oracle = body, oracle
         self.seed = scenario.seed if options.seed is None else options.seed
         perception_seed, planning_seed = np.random.SeedSequence(self.seed).spawn(2)
         self.perception_rng = np.random.default_rng(perception_seed)
         self.planning_rng = np.random.default_rng(planning_seed)
         samples = options.samples_per_action or scenario.planner.samples_per_action
-        name, self.effects_reason = resolve_effects(options.effects, scenario.scene)
-        self.effects = effect_model(name, options.model_path)
-        self.checker = checker_for(name, options.check_top_k)
-        self.world = SimWorld(scenario, options.executor)
-        reach = REACH_X_M.get(self.world.robot) if self.world.robot else None
+        reach = REACH_X_M.get(body.robot) if body.robot else None
         self.config = RefinementConfig(samples_per_action=samples,
                                        max_replans=scenario.planner.max_replans, reach_x_m=reach,
                                        check_top_k=options.check_top_k)
-        self.context = self.context_for(scenario.task.goal or "(and)")
-        self.initial = self.world.scene()
+        self.effects = self.checker = None
+        self.effects_reason = "not chosen: the run stopped before its first look"
+        self.context: RefinementContext | None = None
+        """Set once the first look chose the effect model (`choose_effects`)."""
         self.perceptions: list[PerceptionRecord] = []
         self.rounds: list[PlanningRound] = []
         self.executions: list[ExecutionRecord] = []
@@ -140,6 +155,16 @@ class _Run:
         """Actions the robot refused (`ActionRefused`), forbidden at the next planning
         round."""
         self.refusals: list[tuple[int, str]] = []
+        self.expected: Scene | None = None
+        """Where the last action should have put the objects: the prior of the next look's
+        identities (a pushed look-alike is looked for where the push sent it)."""
+
+    def choose_effects(self, perceived: Scene) -> None:
+        """The effect model for the perceived scene (`resolve_effects`), and the context."""
+        name, self.effects_reason = resolve_effects(self.options.effects, perceived)
+        self.effects = effect_model(name, self.options.model_path)
+        self.checker = checker_for(name, self.options.check_top_k)
+        self.context = self.context_for(self.goal_text)
 
     def context_for(self, goal: str) -> RefinementContext:
         return RefinementContext.create(self.scenario.task.domain_path, goal, self.effects,
@@ -176,23 +201,38 @@ class _Run:
         """Perceives the world after `step` executed actions; looks again (up to `looks`
         times) while an object the goal names is not seen (too few points in one noisy
         depth image)."""
-        known = {obj.name.lower() for obj in self.scenario.scene.objects}
-        gone = {name.lower() for name in (*self.world.held, *self.world.put_away_names)}
+        known = {d.name.lower() for d in self.descriptions}
+        gone = {name.lower() for name in (*self.body.held, *self.body.handed_over)}
+        goal_words = set(re.findall(r"[\w-]+", (self.context.goal_text if self.context
+                                                 else self.goal_text).lower()))
         for _ in range(looks):
             self.check_time("perceiving")
             previous = self.perceptions[-1].scene if self.perceptions else None
-            record = perceive_world(self.world, self.scenario, self.perception_rng, step, previous)
+            record = perceive_world(self.body, self.oracle, self.scenario, self.table,
+                                    self.descriptions, self.perception_rng, step,
+                                    self.expected or previous)
             self.perceptions.append(record)
             seen = {obj.name.lower() for obj in record.scene.objects} | gone
-            missing = sorted({arg for atom in goal_atoms(self.context.goal) for arg in atom[1:]
-                              if arg in known and arg not in seen})
+            missing = sorted(w for w in goal_words if w in known and w not in seen)
             if not missing:
                 return record
         raise _Stop(RunStatus.PERCEPTION_FAILED, f"the camera did not see "
                     f"{', '.join(missing)}, which the goal names, in {looks} looks")
 
-    def true_goal_holds(self) -> bool:
-        return goal_holds(self.context, self.world.visible_scene(), hidden=self.hidden)
+    def believed_done(self, perception: PerceptionRecord, looks: int = 3) -> bool:
+        """Whether the goal holds in the perceived scene. A close decision (an object within
+        `goal_margin_m` of flipping it) is looked at again, up to `looks` looks in all,
+        and decided by the majority."""
+        holds = goal_holds(self.context, perception.scene, hidden=self.hidden)
+        if not goal_is_close(self.context, perception.scene, self.hidden,
+                             self.options.goal_margin_m):
+            return holds
+        votes = [holds]
+        while len(votes) < looks and votes.count(True) * 2 <= looks \
+                and votes.count(False) * 2 <= looks:
+            again = self.perceive(perception.step)
+            votes.append(goal_holds(self.context, again.scene, hidden=self.hidden))
+        return votes.count(True) * 2 > len(votes)
 
     def plan(self, perception: PerceptionRecord) -> TaskRefinement:
         self.check_time("planning")
@@ -219,24 +259,28 @@ class _Run:
                 rest: tuple[GroundAction, ...]) -> PushExecution:
         """`planner.action_execution.execute_action`, within the run's time limit."""
         self.check_time(f"executing {refined.action}")
-        return execute_action(self.world, refined, perception, self.drawn_for(perception),
+        return execute_action(self.body, refined, perception, self.drawn_for(perception),
                               rest, self.context, self.options)
 
     def remember(self, refined: RefinedAction, execution: PushExecution,
-                 before: Scene) -> None:
-        """Adds what the action did that the camera cannot see, when the world shows it was
-        done: a lift that holds the object; a push that moved it."""
+                 before: Scene, seen: Scene) -> None:
+        """Adds what the action did that the camera cannot see, when the robot's senses show
+        it was done: a lift whose hand holds the object; a push whose object the camera
+        (`seen`, after it) shows moved from where it was (`before`)."""
         action = refined.action
         if not execution.success:
             return
         if refined.lift is None and action.name in FREE_PUSH_ACTIONS:
             moved = execution.candidate.candidate.moved
-            shift = (self.world.scene().object(moved).pose.position_m[:2]
-                     - before.object(moved).pose.position_m[:2])
+            try:
+                shift = (seen.object(moved).pose.position_m[:2]
+                         - before.object(moved).pose.position_m[:2])
+            except KeyError:  # not seen now or before: nothing shows that it moved
+                return
             if np.linalg.norm(shift) < self.config.pushed_min_m:
                 return
         if action.name in LIFT_ACTIONS:
-            action = self.world.with_hands_used(action)
+            action = self.body.with_hands_used(action)
         self.hidden = self.hidden.after(self.context.domain, action, self.config.grounding)
 
     # --- the loop -----------------------------------------------------------------------
@@ -244,6 +288,7 @@ class _Run:
     def run(self) -> RunResult:
         try:
             perception = self.perceive(0)
+            self.choose_effects(perception.scene)
             if self.scenario.task.clear_table:
                 return self.result(RunStatus.SUCCEEDED, self.clear_table(perception))
             return self.result(RunStatus.SUCCEEDED, self.pursue(perception))
@@ -251,17 +296,15 @@ class _Run:
             return self.result(stop.status, stop.reason, stop.failed_at)
 
     def pursue(self, perception: PerceptionRecord) -> str:
-        """Plans, executes and replans until `self.context.goal` holds in the simulated
-        world (the reason) or the run fails (`_Stop`)."""
-        if self.true_goal_holds():
-            return "the goal holds at the start"
+        """Plans, executes and replans until `self.context.goal` holds in the perceived
+        scene (the reason) or the run fails (`_Stop`)."""
+        if self.believed_done(perception):
+            return "the goal holds in the perceived scene at the start"
+        perception = self.perceptions[-1]
         while True:
             task = self.plan(perception)
             if not task.plan:
-                if self.true_goal_holds():
-                    return "the goal holds"
-                raise _Stop(RunStatus.PERCEPTION_FAILED, "the perceived scene satisfies "
-                            "the goal but the simulated world does not")
+                return "the goal holds in the perceived scene"
             outcome = self.follow(task, perception)
             if outcome is not None:
                 return outcome
@@ -282,11 +325,8 @@ class _Run:
         """Thesis §5.1.1: lift the first object of the safe order with a second hand (the
         planner chooses one hand or a secured lift), hand it over, look again; until the
         table is empty."""
-        while self.world.visible_scene().objects:
+        while perception.scene.objects:
             seen = [obj.name for obj in perception.scene.objects]
-            if not seen:
-                raise _Stop(RunStatus.PERCEPTION_FAILED, "the camera sees no object but "
-                            f"{len(self.world.visible_scene().objects)} are on the table")
             # the robot has two hands: support from above that one can secure is no
             # reason to take the object below first (thesis §5.1.2)
             order = [name for name in perception.support.safe_order(second_hand=True)
@@ -297,18 +337,19 @@ class _Run:
             # the target, and what the plan lifted off it first (a lift needs its object
             # to carry nothing), in the order they were lifted; a securing hand keeps
             # holding what it secures
-            for name in list(self.world.held):
-                self.world.put_away(name)
+            for name in list(self.body.held):
+                self.body.hand_over(name)
                 pddl = name.lower()
                 for hand in self.config.grounding.hands:
                     if ("supp", hand, pddl) in self.hidden.facts:
                         self.hidden = self.hidden.without("supp", hand, pddl).freeing(hand)
             # what is gone is lifted for good: no later goal names it
-            for name in self.world.put_away_names:
+            for name in self.body.handed_over:
                 self.hidden = self.hidden.without("lifted", name.lower())
             perception = self.perceive(len(self.executions))
-        return (f"the table is clear: {', '.join(self.world.put_away_names)} taken in that "
-                "order (the first of the safe order each time, after what rested on it)")
+        return (f"the camera sees the table clear: {', '.join(self.body.handed_over)} taken "
+                "in that order (the first of the safe order each time, after what rested on "
+                "it)")
 
     def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> str | None:
         """Executes the refined plan; the reason when the goal holds, None to replan."""
@@ -319,7 +360,6 @@ class _Run:
         while position < len(refined):
             action = refined[position]
             index = position
-            before = self.world.scene()
             try:
                 execution = self.execute(action, perception, tuple(plan[index + 1:]))
             except ActionRefused as refused:  # nothing moved: plan without it from here
@@ -331,8 +371,8 @@ class _Run:
                                                             state.facts)]
                 self.refusals.append((len(self.executions), refused.reason))
                 return None
-            self.remember(action, execution, before)
-            after = self.world.scene()
+            self.body.mark_step()
+            self.expected = execution.expected
             try:
                 perception = self.perceive(len(self.executions) + 1)
             except _Stop as stop:  # the report still shows what the robot did before
@@ -342,11 +382,16 @@ class _Run:
                                           self.config.grounding)
                     self.executions.append(ExecutionRecord(
                         len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
-                        action, execution, before, after, last, check,
-                        self.true_goal_holds(), f"{stop.reason}: the run stops"))
+                        action, execution, last, check, False,
+                        f"{stop.reason}: the run stops", self.hidden))
                 raise
+            finally:
+                self.expected = None
+            self.remember(action, execution, perceived, perception.scene)
             perceived = perception.scene
-            done = self.true_goal_holds()
+            done = self.believed_done(perception)
+            perception = self.perceptions[-1]  # a close call was looked at again
+            perceived = perception.scene
             check = check_effects(action.action, self.context.domain, perceived, None,
                                   self.config.grounding)
             rest = plan[index + 1:]
@@ -356,8 +401,8 @@ class _Run:
                              state.objects)
             keep = False
             if done:
-                verdict = (f"the goal {render(self.context.goal)} holds in the simulated "
-                           "world: done")
+                verdict = (f"the goal {render(self.context.goal)} holds in the perceived "
+                           "scene: done")
             elif check.adds_hold and still.valid:
                 keep = position + 1 < len(refined) and _close(execution.expected, perceived,
                                                               self.options)
@@ -375,7 +420,7 @@ class _Run:
                 verdict = f"{why}: replanning from what was seen"
             self.executions.append(ExecutionRecord(
                 len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
-                action, execution, before, after, perception, check, done, verdict))
+                action, execution, perception, check, done, verdict, self.hidden))
             if done:
                 return (f"the goal {render(self.context.goal)} holds after "
                         f"{len(self.executions)} actions")
@@ -402,15 +447,23 @@ class _Run:
     def result(self, status: RunStatus, reason: str, failed_at: int | None = None
                ) -> RunResult:
         return RunResult(
-            status, reason, self.scenario, self.seed, self.options, self.context.effects.name,
-            self.effects_reason,
-            self.config.samples_per_action, self.world.note, self.initial, self.world.scene(),
+            status, reason, self.scenario, self.seed, self.options,
+            self.effects.name if self.effects is not None else "none", self.effects_reason,
+            self.config.samples_per_action, self.body.note, None, None,
             tuple(self.perceptions), tuple(self.rounds), tuple(self.executions), self.replans,
             failed_at, time.monotonic() - self.t0, tuple(self.refusals),
+            identity_notes=self.identity_notes,
         )
 
 
 def run_scenario(scenario: Scenario, options: RunOptions = DEFAULT_OPTIONS) -> RunResult:
-    """Runs the whole pipeline on `scenario` (see the module docstring). Bad input raises
-    `InputError`; every other outcome is a `RunResult`."""
-    return _Run(scenario, options).run()
+    """Runs the whole pipeline on `scenario` (see the module docstring), then scores it in
+    the true world (`planner.scorer`). Bad input raises `InputError`; every other outcome
+    is a `RunResult`."""
+    world = SimWorld(scenario, options.executor)
+    oracle = (OracleSensor(world) if options.perception == "oracle"
+              or scenario.perception.mode == GROUND_TRUTH_MODE else None)
+    run = _Run(scenario, options, RobotBody(world), oracle)
+    result = run.run()
+    result = dataclasses.replace(result, scenario=scenario)
+    return score_run(world, result, run.context, run.hidden)

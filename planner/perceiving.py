@@ -1,15 +1,22 @@
-"""Looking at the world during a run: one look of the depth camera (or the true
-geometry), looking again after implausible fits, object permanence, and P(SUPP)."""
+"""Looking at the world during a run: one look of the robot's RGB-D camera, segments named
+by colour and size (`perception.identity`), physics estimated from priors
+(`perception.physics_priors`), looking again after implausible fits, object permanence, and
+P(SUPP). With the `oracle` ablation (`planner.oracle`), the renderer's ids and the true
+physics instead.
+"""
 
 import time
 import warnings
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from perception.errors import InputError, StacktampError
+from perception.identity import ObjectDescription, identify
 from perception.parameters import SUPPORT
+from perception.physics_priors import PHYSICS_PRIORS
 from perception.pose import Pose, quat_from_yaw
-from perception.scene import Scene
+from perception.scene import Scene, SceneObject, Table
 from perception.support import (
     SINGLE_VIEW_NOISE,
     ExtractionStrategy,
@@ -17,9 +24,10 @@ from perception.support import (
     probabilistic_support,
     unsupported_notes,
 )
+from planner.oracle import OracleSensor
+from planner.robot_body import RobotBody
 from planner.run_records import GROUND_TRUTH_MODE, PerceptionRecord, RunStatus, RunStopped
 from planner.scenario import Scenario
-from planner.sim_world import SimWorld
 
 __all__ = ["SUPPORT_STRATEGY", "perceive_world"]
 
@@ -52,49 +60,102 @@ def _moved_to(previous, seen):
     return previous.with_pose(Pose(position, previous.pose.quat_wxyz))
 
 
-def _perceive_once(world: SimWorld, scenario: Scenario, rng: np.random.Generator):
-    """(perceived scene, geometry distributions, skipped) from one look."""
-    truth = world.visible_scene()
+def _estimated(name: str, fitted, shape: str | None, rgba) -> SceneObject:
+    """A perceived object: its mean fit (of the described shape where it was fitted), and
+    the physics a camera cannot see from the priors."""
+    primitive, pose = fitted.mean_primitive(shape if shape in fitted.gaussians else None)
+    return SceneObject(name, primitive, pose, PHYSICS_PRIORS.mass_kg(primitive),
+                       PHYSICS_PRIORS.friction_mean, (0.0, 0.0, 0.0), rgba)
+
+
+def _robot_look(body: RobotBody, scenario: Scenario, table: Table,
+                descriptions: Sequence[ObjectDescription], last_seen: Mapping[str, np.ndarray],
+                rng: np.random.Generator):
+    """(scene, distributions, skipped, identity notes) from one RGB-D image: auto
+    segmentation, colour identity, fits, estimated physics."""
+    from perception.segmentation import segment_cloud
+    from planner.perception_pipeline import fit_segment_results, rest_fits, scene_cloud
+    from robot.depth_camera import FreeCamera
+
+    camera = scenario.perception.camera
+    view = None if camera is None else FreeCamera(camera.eye_m, camera.target_m,
+                                                  camera.fovy_deg)
+    image = body.look(view, scenario.perception.noise, rng)
+    cloud = scene_cloud(image)  # its renderer labels are never read here
+    colours = image.colour[np.isfinite(image.depth_m)]
+    segmentation = segment_cloud(cloud.points_m, cloud.viewpoint_m, rng)
+    named = identify(cloud.points_m, colours, segmentation.labels, descriptions,
+                     table.top_z_m, last_seen)
+    points = {name: cloud.points_m[idx] for name, idx in
+              (*named.objects.items(), *named.unknown.items())}
+    results, skipped = fit_segment_results(points, cloud.viewpoint_m, rng)
+    fits = rest_fits({name: r.object for name, r in results.items()}, table, image)
+    described = {d.name: d for d in descriptions}
+    objects = []
+    for name in [*(d.name for d in descriptions), *named.unknown]:
+        if name not in fits:
+            continue
+        description = described.get(name)
+        rgba = ((*description.rgb, 1.0) if description is not None
+                else (*named.unknown_rgb[name], 1.0))
+        objects.append(_estimated(name, fits[name], description and description.shape, rgba))
+    distributions = {obj.name: fits[obj.name] for obj in objects}
+    return Scene(table, tuple(objects)), distributions, skipped, named.notes
+
+
+def _oracle_look(oracle: OracleSensor, scenario: Scenario, rng: np.random.Generator):
+    """The ablation: renderer ids and true physics (true geometry with ground_truth)."""
+    truth = oracle.true_scene()
     if scenario.perception.mode == GROUND_TRUTH_MODE:
         distributions = {obj.name: GaussianGeometry.from_object(obj, SINGLE_VIEW_NOISE)
                          for obj in truth.objects}
-        return truth, distributions, ()
+        return truth, distributions, (), ()
     from planner.perception_pipeline import perceive, scenario_view
 
-    world.sync_camera()
+    world, data = oracle.camera()
+    perception = perceive(world, data, rng, scenario.perception.noise,
+                          view=scenario_view(world, scenario.perception.camera))
+    return perception.mean_scene(truth), dict(perception.objects), perception.skipped, ()
+
+
+def _look(body, oracle, scenario, table, descriptions, last_seen, rng):
     try:
-        perception = perceive(world.camera_world, world.camera_data, rng,
-                              scenario.perception.noise,
-                              view=scenario_view(world.camera_world, scenario.perception.camera))
-    except (InputError, StacktampError):
+        if oracle is not None:
+            return _oracle_look(oracle, scenario, rng)
+        return _robot_look(body, scenario, table, descriptions, last_seen, rng)
+    except (InputError, StacktampError, RunStopped):
         raise
     except Exception as error:  # rendering backends fail in many ways
         raise RunStopped(RunStatus.PERCEPTION_FAILED,
-                    f"the depth camera could not render ({type(error).__name__}: {error}); "
-                    "on a machine without a display set MUJOCO_GL=egl") from None
-    return perception.mean_scene(truth), dict(perception.objects), perception.skipped
+                         f"the depth camera could not render ({type(error).__name__}: "
+                         f"{error}); on a machine without a display set MUJOCO_GL=egl") from None
 
 
-def perceive_world(world: SimWorld, scenario: Scenario, rng: np.random.Generator, step: int,
-              previous: Scene | None, looks: int = 3) -> PerceptionRecord:
+def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scenario,
+                   table: Table, descriptions: Sequence[ObjectDescription],
+                   rng: np.random.Generator, step: int, previous: Scene | None,
+                   looks: int = 3) -> PerceptionRecord:
     """Perceives the world; looks again (up to `looks` times in all) while a fitted object
     is implausible (`_implausible`), keeping the look with the fewest such objects; an
-    object still implausible keeps its previous perception (it is probably occluded)."""
+    object still implausible keeps its previous perception (it is probably occluded).
+    `previous` is where the robot last believed the objects to be (identity permanence)."""
     t0 = time.perf_counter()
     notes: list[str] = []
+    last_seen = {} if previous is None else {o.name: o.pose.position_m for o in previous.objects}
     with warnings.catch_warnings(record=True) as recorded:
         warnings.simplefilter("always")
         best = None
         for look in range(looks):
-            scene, distributions, skipped = _perceive_once(world, scenario, rng)
+            scene, distributions, skipped, identity = _look(body, oracle, scenario, table,
+                                                            descriptions, last_seen, rng)
             bad = _implausible(scene, previous)
             if best is None or len(bad) < len(best[3]):
-                best = (scene, distributions, skipped, bad)
+                best = (scene, distributions, skipped, bad, identity)
             if not bad:
                 break
             notes.append(f"look {look + 1}: implausible fit of {', '.join(bad)}"
                          + ("; looking again" if look + 1 < looks else ""))
-        scene, distributions, skipped, bad = best
+        scene, distributions, skipped, bad, identity = best
         if bad and previous is not None:
             # object permanence: an object fitted wrongly in every look is most likely
             # partly hidden; keep its last shape, size and height, but where the visible
@@ -114,9 +175,10 @@ def perceive_world(world: SimWorld, scenario: Scenario, rng: np.random.Generator
         )
     notes += [str(w.message) for w in recorded]
     graph = estimate.graph()
-    if scenario.perception.mode != GROUND_TRUTH_MODE:
+    mode = "oracle" if oracle is not None else "robot"
+    if scenario.perception.mode == GROUND_TRUTH_MODE:
+        mode = "oracle (true geometry)"
+    else:
         notes += unsupported_notes(graph)
-    return PerceptionRecord(step, scenario.perception.mode, scene, graph,
-                            tuple(skipped), tuple(notes), time.perf_counter() - t0,
-                            distributions)
-
+    return PerceptionRecord(step, mode, scene, graph, tuple(skipped), tuple(notes),
+                            time.perf_counter() - t0, distributions, tuple(identity))

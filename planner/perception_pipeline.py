@@ -194,14 +194,14 @@ def auto_segments(
     return cloud, segmentation, matches
 
 
-def rest_fits(objects: dict[str, ProbabilisticObject], world: World, image: DepthImage,
+def rest_fits(objects: dict[str, ProbabilisticObject], table, image: DepthImage,
               resting: RestingParameters | None = RESTING) -> dict[str, ProbabilisticObject]:
-    """The fits with hidden bottoms rested on the table or the fit below (support-aware
+    """The fits with hidden bottoms rested on the `table` or the fit below (support-aware
     completion of single-view fits); unchanged when `resting` is None."""
     if resting is None:
         return objects
     view = DepthView(image.depth_m, image.intrinsics.focal_px, image.position_m, image.rotation)
-    return rest_hidden_bottoms(objects, world.scene.table, view, resting)
+    return rest_hidden_bottoms(objects, table, view, resting)
 
 
 def perceive(
@@ -237,11 +237,13 @@ def perceive(
                   for k, name in enumerate(segments.names)}
         viewpoint_m = cloud.viewpoint_m
     results, skipped = fit_segment_results(points, viewpoint_m, rng, parameters)
-    objects = rest_fits({name: r.object for name, r in results.items()}, world, image, resting)
+    objects = rest_fits({name: r.object for name, r in results.items()}, world.scene.table, image,
+                        resting)
     max_inlier = None
     if max_inlier_fits:
         max_inlier = MappingProxyType(rest_fits(
-            {name: r.max_inlier_object() for name, r in results.items()}, world, image, resting))
+            {name: r.max_inlier_object() for name, r in results.items()}, world.scene.table, image,
+            resting))
     return Perception(image, MappingProxyType(objects), skipped, segmentation, segments,
                       MappingProxyType(matches), max_inlier)
 

@@ -10,15 +10,19 @@ from perception.errors import InputError
 from perception.scene import Scene
 from perception.support import GeometryDistribution
 from perception.support_graph import SupportGraph
-from planner.grounding import EffectCheck
+from planner.grounding import NOTHING_HIDDEN, EffectCheck, HiddenState
 from planner.refinement import CandidateEvaluation, RefinedAction, TaskRefinement
 from planner.scenario import Scenario
 from planner.symbolic import GroundAction
 
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
-           "ActionRefused", "RunOptions", "RunResult", "RunStatus", "RunStopped"]
+           "ActionRefused", "RunOptions", "RunResult", "RunScore", "RunStatus", "RunStopped"]
 
-EXECUTORS = ("auto", "robot", "hand")
+EXECUTORS = ("robot", "hand")
+PERCEPTIONS = ("robot", "oracle")
+"""`robot`: the robot's own perception (auto segmentation, colour identity, estimated
+physics); `oracle`: the renderer's object ids and the true masses, frictions and centres
+of mass (an ablation, named in every report)."""
 
 
 class RunStatus(Enum):
@@ -46,11 +50,16 @@ class RunOptions:
     model_path: Path | None = None
     samples_per_action: int | None = None
     """None: the scenario's planner.samples_per_action."""
-    executor: str = "auto"
-    """auto: the robot's push skill where it reaches, else the floating hand (not for a
-    push the robot reaches but refuses after its drawn dry runs); robot: the
-    robot only (a push it cannot reach fails the action); hand: the floating hand only."""
+    executor: str = "robot"
+    """robot: every action by the robot's arms (a push none of whose valid candidates it
+    can do is refused and replanned); hand: the floating paddle pushes (an ablation for
+    prediction experiments, never a fallback)."""
+    perception: str = "robot"
+    """`PERCEPTIONS`: the robot's own perception, or the oracle ablation."""
     time_limit_s: float = 600.0
+    goal_margin_m: float = 0.01
+    """A goal decision that moving one goal object this far would flip is looked at again
+    (`planner.belief.goal_is_close`)."""
     follow_tolerance_m: float = 0.02
     """Pushes refined ahead are kept while every perceived object is this close to the
     predicted pose (and turned less than `follow_tolerance_rad`)."""
@@ -72,6 +81,9 @@ class RunOptions:
         if self.executor not in EXECUTORS:
             raise InputError(f"--executor: found {self.executor!r}, expected one of: "
                              f"{', '.join(EXECUTORS)}")
+        if self.perception not in PERCEPTIONS:
+            raise InputError(f"--perception: found {self.perception!r}, expected one of: "
+                             f"{', '.join(PERCEPTIONS)}")
         if not self.time_limit_s > 0:
             raise InputError(f"--time-limit: found {self.time_limit_s}, expected seconds > 0")
         if self.samples_per_action is not None and self.samples_per_action < 1:
@@ -97,7 +109,8 @@ class PerceptionRecord:
     """Number of actions executed before."""
     mode: str
     scene: Scene = field(repr=False)
-    """The perceived scene (mean primitives; masses and friction as the scenario's)."""
+    """The perceived scene: mean primitives; masses, friction and centres of mass estimated
+    from the physics priors (`perception.physics_priors`), or true with the oracle."""
     support: SupportGraph = field(repr=False)
     skipped: tuple[str, ...]
     warnings: tuple[str, ...]
@@ -105,6 +118,8 @@ class PerceptionRecord:
     time_s: float
     distributions: Mapping[str, GeometryDistribution] = field(default_factory=dict, repr=False)
     """Each perceived object's geometry distribution (what P(SUPP) was estimated from)."""
+    identity: tuple[str, ...] = ()
+    """How segments were named: splits, joins, look-alikes, unknown obstacles, not seen."""
 
 
 @dataclass(frozen=True)
@@ -140,6 +155,10 @@ class PushExecution:
     """Lifts: the refined prediction (the scene without the lifted object)."""
     fall: str | None = None
     """Secured actions: what the securing hand's force sensor said (Algorithm 5)."""
+    arm: str | None = None
+    """The arm that pushed (robot pushes)."""
+    yaw_rad: float | None = None
+    """The hand's yaw relative to the push direction (robot pushes)."""
 
     @property
     def executor_text(self) -> str:
@@ -167,17 +186,35 @@ class ExecutionRecord:
     action: GroundAction
     refined: RefinedAction = field(repr=False)
     execution: PushExecution
-    before: Scene = field(repr=False)
-    """The simulated (true) scene before the push."""
-    after: Scene = field(repr=False)
-    """The simulated scene after it."""
     perception: PerceptionRecord = field(repr=False)
     effects: EffectCheck
     """The action's effects in the perceived scene after the push."""
-    goal_holds: bool
-    """In the simulated world."""
+    believed_done: bool
+    """The goal holds in the perceived scene (what the robot believed)."""
     verdict: str
     """What the executive did next, in plain language."""
+    hidden: HiddenState = field(default=NOTHING_HIDDEN, repr=False)
+    """What the robot recorded of unobservable facts after the action."""
+    before: Scene | None = field(default=None, repr=False)
+    """The true scene before the action (`planner.scorer`, after the run)."""
+    after: Scene | None = field(default=None, repr=False)
+    """The true scene after it (the scorer's)."""
+    goal_holds: bool = False
+    """In the true world after the action (the scorer's)."""
+
+
+@dataclass(frozen=True)
+class RunScore:
+    """What was true: the scorer's verdict on one run."""
+
+    goal_holds: bool
+    """At the end, in the true world (clear-table: no object left on the table)."""
+    detail: str
+
+    @property
+    def text(self) -> str:
+        return ("the goal holds in the true world" if self.goal_holds
+                else f"the goal does not hold in the true world: {self.detail}")
 
 
 @dataclass(frozen=True)
@@ -193,9 +230,9 @@ class RunResult:
     samples_per_action: int
     executor_note: str
     """Which executor the run could use, and why."""
-    initial_scene: Scene = field(repr=False)
-    """The simulated scene after settling."""
-    final_scene: Scene = field(repr=False)
+    initial_scene: Scene | None = field(repr=False)
+    """The true scene after settling (the scorer's)."""
+    final_scene: Scene | None = field(repr=False)
     perceptions: tuple[PerceptionRecord, ...]
     rounds: tuple[PlanningRound, ...]
     """Planning and refinement rounds, in order."""
@@ -207,10 +244,29 @@ class RunResult:
     time_s: float
     refusals: tuple[tuple[int, str], ...] = ()
     """(actions executed before, why) for each action the robot refused (`ActionRefused`)."""
+    score: RunScore | None = None
+    """The scorer's verdict in the true world (`planner.scorer`)."""
+    identity_notes: tuple[str, ...] = ()
+    """What loading noted about telling the objects apart (look-alikes, default colours)."""
+
+    @property
+    def believed_done(self) -> bool:
+        """The robot stopped because it saw the goal hold."""
+        return self.status is RunStatus.SUCCEEDED
 
     @property
     def succeeded(self) -> bool:
-        return self.status is RunStatus.SUCCEEDED
+        """The goal holds in the true world (the scorer's verdict)."""
+        return self.believed_done and self.score is not None and self.score.goal_holds
+
+    @property
+    def outcome(self) -> str:
+        """succeeded; believed done, but false; or the status that ended the run."""
+        if self.succeeded:
+            return "succeeded"
+        if self.believed_done:
+            return "believed done, but false"
+        return self.status.value
 
 
 class ActionRefused(Exception):

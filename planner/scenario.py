@@ -85,6 +85,8 @@ class Scenario:
     task: TaskConfig | None
     planner: PlannerConfig
     source_path: Path
+    default_coloured: tuple[str, ...] = ()
+    """Objects the file gave no colour; each got a distinct one from `PALETTE`."""
 
 
 def available_domains() -> list[str]:
@@ -129,8 +131,31 @@ def _scene_object(index: int, item: ObjectFile, table: Table, source: YamlSource
         friction=item.friction if item.friction is not None else DEFAULT_FRICTION,
         com_offset_m=tuple(item.com_offset),
         rgba=tuple(item.color) + (1.0,) * (4 - len(item.color)) if item.color
-        else PALETTE[index % len(PALETTE)],
+        else PALETTE[index % len(PALETTE)],  # replaced by a distinct one: _default_colours
     )
+
+
+def _default_colours(objects: tuple[SceneObject, ...], parsed: ScenarioFile
+                     ) -> tuple[tuple[SceneObject, ...], tuple[str, ...]]:
+    """Objects without a colour get the first palette colour no other object has (the
+    robot tells objects apart by colour), cycling when the palette runs out; and their
+    names."""
+    import dataclasses
+
+    from perception.identity import chromaticity
+
+    used = [obj.rgba for obj, item in zip(objects, parsed.objects, strict=True) if item.color]
+    named, result = [], []
+    for obj, item in zip(objects, parsed.objects, strict=True):
+        if not item.color:
+            free = [c for c in PALETTE if all(
+                np.linalg.norm(chromaticity(c[:3]) - chromaticity(u[:3])) > 0.06 for u in used)]
+            colour = free[0] if free else PALETTE[len(named) % len(PALETTE)]
+            obj = dataclasses.replace(obj, rgba=colour)
+            used.append(colour)
+            named.append(obj.name)
+        result.append(obj)
+    return tuple(result), tuple(named)
 
 
 def _check_names(parsed: ScenarioFile, source: YamlSource) -> None:
@@ -300,6 +325,7 @@ def load_scenario(path: str | Path) -> Scenario:
     t = parsed.table
     table = Table(size_m=tuple(t.size), top_z_m=t.top_z, center_xy_m=tuple(t.pos))
     objects = tuple(_scene_object(i, item, table, source) for i, item in enumerate(parsed.objects))
+    objects, default_coloured = _default_colours(objects, parsed)
     scene = Scene(table=table, objects=objects)
     _check_on_table(scene, source)
     _check_overlaps(scene, source)
@@ -309,6 +335,7 @@ def load_scenario(path: str | Path) -> Scenario:
         task=_task(parsed, scene, source),
         planner=PlannerConfig(**parsed.planner.model_dump()),
         source_path=source.path,
+        default_coloured=default_coloured,
     )
 
 

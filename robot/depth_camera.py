@@ -85,10 +85,15 @@ class DepthImage:
     """Camera position in the world (3,)."""
     rotation: np.ndarray
     """Camera-to-world rotation (3, 3); the camera looks along its −z axis."""
+    colour: np.ndarray | None = None
+    """(H, W, 3) RGB in [0, 1] from the same camera (an RGB-D sensor's registered colour),
+    lateral noise applied as to the depth; None where only depth was rendered."""
 
     def __post_init__(self) -> None:
         for name in ("depth_m", "labels", "position_m", "rotation"):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
+        if self.colour is not None:
+            object.__setattr__(self, "colour", _frozen(self.colour))
 
     def point_cloud(self, keep_table: bool = True) -> "PointCloud":
         """World-frame points of every labelled pixel with a depth (background dropped)."""
@@ -179,6 +184,7 @@ def render_depth(
         renderer.update_scene(data, camera=view.name if isinstance(view, NamedCamera) else -1)
         if isinstance(view, FreeCamera):
             _set_gl_camera(renderer.scene, view)
+        colour = renderer.render().astype(float) / 255.0
         renderer.enable_depth_rendering()
         depth = renderer.render().astype(float)
         renderer.disable_depth_rendering()
@@ -191,4 +197,5 @@ def render_depth(
     if noise is not None:
         noisy = apply_depth_noise(depth, intrinsics, rng, noise)
         depth, labels = noisy.depth_m, labels.ravel()[noisy.source_index]
-    return DepthImage(depth, labels, names, intrinsics, position, rotation)
+        colour = colour.reshape(-1, 3)[noisy.source_index]
+    return DepthImage(depth, labels, names, intrinsics, position, rotation, colour)

@@ -12,7 +12,7 @@ from planner.commands.common import (
     load,
     output_folder,
 )
-from planner.effect_models import EFFECT_MODELS, resolve_effects
+from planner.effect_models import EFFECT_MODELS
 from planner.scenario import task_text
 
 EXIT_SUCCESS = 0
@@ -48,15 +48,18 @@ def run(args: argparse.Namespace) -> int:
 
     options = RunOptions(seed=args.seed, effects=args.effects, model_path=args.model,
                          samples_per_action=args.samples, executor=args.executor,
-                         time_limit_s=args.time_limit, check_top_k=args.check,
-                         drawn_scenes=args.drawn_scenes)
+                         perception=args.perception, time_limit_s=args.time_limit,
+                         check_top_k=args.check, drawn_scenes=args.drawn_scenes)
     scenario = load(args)
     out = console()
-    effects, why = resolve_effects(args.effects, scenario.scene)
+    from planner.object_descriptions import identity_notes
+
     out.print(f"[bold]{scenario.name}[/bold]: {task_text(scenario)} "
               f"({scenario.source_path.name}, seed "
-              f"{scenario.seed if args.seed is None else args.seed}, effects {effects}"
-              f"{'' if why == 'as asked' else ' (' + why + ')'})")
+              f"{scenario.seed if args.seed is None else args.seed}; perception "
+              f"{_perception_text(args.perception, scenario)}; executor {args.executor})")
+    for note in identity_notes(scenario):
+        out.print(f"[yellow]warning[/yellow]: {note}")
     try:
         result = run_scenario(scenario, options)
     except (InputError, StacktampError, KeyboardInterrupt):
@@ -76,6 +79,14 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_SUCCESS if result.succeeded else EXIT_FAILURE
 
 
+def _perception_text(perception: str, scenario) -> str:
+    if scenario.perception.mode == "ground_truth":
+        return "ORACLE: the true geometry and physics (perception.mode: ground_truth)"
+    if perception == "oracle":
+        return "ORACLE: renderer ids and true physics (--perception oracle)"
+    return "the robot's own (auto segmentation, colour identity, estimated physics)"
+
+
 def _summary(result) -> list[str]:
     lines = []
     refusals = list(result.refusals)
@@ -93,8 +104,16 @@ def _summary(result) -> list[str]:
     refused_until(len(result.executions) + 1)
     colour = "green" if result.succeeded else "red"
     replans = f"{result.replans} replan{'' if result.replans == 1 else 's'}"
-    lines.append(f"[{colour}]{result.status.value}[/{colour}]: {result.reason} "
-                 f"({result.time_s:.1f} s, {replans} after execution)")
+    by = {}
+    for record in result.executions:
+        by[record.execution.executor] = by.get(record.execution.executor, 0) + 1
+    actors = ", ".join(f"{n} by the {'robot' if who == 'robot' else 'floating hand'}"
+                       for who, n in sorted(by.items())) or "no action"
+    lines.append(f"robot believed: {result.status.value}: {result.reason} "
+                 f"({result.time_s:.1f} s, {replans} after execution; effects "
+                 f"{result.effects_model}; {actors})")
+    if result.score is not None:
+        lines.append(f"[{colour}]scored: {result.outcome}[/{colour}] — {result.score.text}")
     return lines
 
 
@@ -103,18 +122,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "run", help="perceive, plan, refine and execute a scenario's task in simulation",
         description=(
             "Builds the scenario's world with its robot and lets it settle, perceives it "
-            "(perception.mode), grounds the symbolic state, plans with pyperplan, chooses "
-            "each push by sampling candidates and predicting their effects (thesis Algorithm "
-            "6, with backtracking and replanning), executes the pushes with the robot's push "
-            "skill (or a floating hand where no arm reaches or the robot's dry run of its "
-            "push fails) and the lifts with its grasp skill (a lift the arms cannot do is "
+            "with its own RGB-D camera (auto segmentation, objects named by colour and size, "
+            "physics estimated from priors), grounds the symbolic state, plans with "
+            "pyperplan, chooses each push by sampling candidates and predicting their "
+            "effects (thesis Algorithm 6, with backtracking and replanning), executes the "
+            "pushes with the robot's push skill, planned in its model of the perceived "
+            "scene and dry-run there first (a push it cannot do is forbidden and the run "
+            "replans), and the lifts with its grasp skill (a lift the arms cannot do is "
             "forbidden and the run replans, e.g. handing a held object over), securing an "
             "object that may fall with the second hand when the plan says so (Algorithm 5, "
             "with the wrist force fall detector), perceives again and "
             "replans when the effects do not hold. A task with clear_table: true takes every "
-            "object off the table in the safe order (thesis §5.1.1). Exit status 0 when the "
-            "goal holds in the simulated world at the end, 1 when the run fails (the reason "
-            "is printed), 2 on bad input."
+            "object off the table in the safe order (thesis §5.1.1). The robot decides from "
+            "what it senses; after the run a scorer judges the goal in the true world, and "
+            "both are printed. Exit status 0 when the robot believed the goal reached and "
+            "the scorer agrees, 1 otherwise (the reason is printed), 2 on bad input."
         ),
     )
     add_scenario_argument(parser, optional=True)
@@ -128,11 +150,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--samples", type=_samples, default=None,
                         help="push candidates per action (default: the scenario's "
                         "planner.samples_per_action)")
-    parser.add_argument("--executor", choices=("auto", "robot", "hand"), default="auto",
-                        help="who pushes: the robot's push skill where an arm reaches, else "
-                        "the floating hand (auto, default; a push the robot reaches but "
-                        "refuses after --drawn-scenes is not handed over: the run replans "
-                        "without it); the robot only; the hand only (no dry runs)")
+    parser.add_argument("--executor", choices=("robot", "hand"), default="robot",
+                        help="who pushes: the robot's own arms (default; a push none of whose "
+                        "candidates it can do is refused and the run replans without it), or "
+                        "a floating hand (an ablation for prediction experiments: it pushes "
+                        "anywhere, without dry runs; reports name it)")
+    parser.add_argument("--perception", choices=("robot", "oracle"), default="robot",
+                        help="the robot's own perception (default: auto segmentation, objects "
+                        "named by colour and size, masses and frictions estimated from "
+                        "priors), or the oracle ablation (the renderer's object ids and the "
+                        "true physics; reports name it)")
     parser.add_argument("--time-limit", type=float, default=600.0, metavar="S",
                         help="wall-clock limit of the run in seconds (default: 600)")
     parser.set_defaults(func=run)

@@ -315,9 +315,13 @@ def execute_bimanual(
     supporting: str,
     graph: SupportGraph,
     options: BimanualOptions = BIMANUAL,
+    model: tuple[World, mujoco.MjData] | None = None,
 ) -> BimanualOutcome:
-    """Algorithm 5: secure `supporting`, lift `target`, detect a fall, correct `graph`."""
-    plan, status, reason = plan_bimanual(robot, world, data, target, supporting, options)
+    """Algorithm 5: secure `supporting`, lift `target`, detect a fall, correct `graph`;
+    planned in `model` (the robot's model of the scene, posed as `data`) when given."""
+    plan_world, plan_data = model or (world, data)
+    plan, status, reason = plan_bimanual(robot, plan_world, plan_data, target, supporting,
+                                         options)
     if plan is None:
         return BimanualOutcome(status, None, None, reason)
     return execute_bimanual_plan(world, data, robot, target, supporting, graph, plan, options)

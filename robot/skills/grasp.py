@@ -195,9 +195,12 @@ def execute_grasp(
     arms: tuple[Side, ...] = SIDES,
     options: GraspOptions = GRASP,
     kinds: tuple[GraspKind, ...] = (GraspKind.TOP, GraspKind.SIDE),
+    model: tuple[World, mujoco.MjData] | None = None,
 ) -> GraspOutcome:
-    """Plan and execute grasp-and-lift of `object_name` in `data` (a robot world's data)."""
-    plan, reason = plan_grasp(robot, world, data, object_name, arms, options, kinds)
+    """Plan and execute grasp-and-lift of `object_name` in `data` (a robot world's data);
+    planned in `model` (the robot's model of the scene, posed as `data`) when given."""
+    plan_world, plan_data = model or (world, data)
+    plan, reason = plan_grasp(robot, plan_world, plan_data, object_name, arms, options, kinds)
     if plan is None:
         status = GraspStatus.NO_GRASP if reason.startswith("no top or side") else \
             GraspStatus.NO_TRAJECTORY
@@ -218,7 +221,6 @@ def execute_grasp_plan(
     model, motion = world.model, options.motion
     handles = RobotHandles.from_model(model, robot)
     side, kind = plan.candidate.arm, plan.candidate.kind
-    z0 = float(world.object_poses(data)[object_name].position_m[2])
     set_gripper(data, handles, side, 0.0)
     q_now = handles.q_of(data, plan.joint_names)
     track(world, data, handles, plan.joint_names, q_now, plan.joint_waypoints[0],
@@ -238,12 +240,15 @@ def execute_grasp_plan(
            plan.waypoints_m[g:], options.speed_m_s, motion, on_step)
     hold_on_target(world, data, handles, plan.joint_names, plan.joint_waypoints[-1],
                    options.hold_s, motion, on_step)
+    # the robot knows it holds the object by its fingers, not by where the object is: a
+    # gripper that closes fully after the lift has lost it
+    travel = gripper_travel_m(model, data, side)
     poses = world.object_poses(data)
-    lift = float(poses[object_name].position_m[2] - z0)
-    held = fingers_touching(model, data, side, object_name)
-    if lift < options.lifted_fraction * options.lift_m or not held:
-        return GraspOutcome(False, GraspStatus.DROPPED, side, kind, poses, lift,
-                            f"object rose {lift:.3f} m, fingers touching: {held}")
+    if travel > HAND_GEOMETRY[robot].stroke_m - options.missed_margin_m:
+        return GraspOutcome(False, GraspStatus.DROPPED, side, kind, poses, 0.0,
+                            f"the {side} gripper closed ({travel:.3f} m travel) during the "
+                            "lift: the object slipped out")
+    lift = options.lift_m
     arm = load_robot_data(robot).arm_joints(side)
     torso = " and the torso" if set(plan.joint_names) - set(arm) else ""
     return GraspOutcome(True, GraspStatus.SUCCEEDED, side, kind, poses, lift,

@@ -288,12 +288,17 @@ def execute_push(
     options: PushOptions = PUSH,
     arms: tuple[Side, ...] = SIDES,
     on_step=None,
+    model: tuple[World, mujoco.MjData] | None = None,
 ) -> PushOutcome:
     """Plan (§5.2.3) and execute a push of `object_name` in `data` (a robot world's data)
-    with one of `arms`; `on_step(data)` each control period."""
+    with one of `arms`; `on_step(data)` each control period. The motion is planned in
+    `model` (the robot's own model of the scene, its posture that of `data`) when given,
+    else in `world` itself (a simulation that is its own model)."""
     handles = RobotHandles.from_model(world.model, robot)
-    obj = world.current_scene(data).object(object_name)
-    plan = plan_push(robot, world, obj, direction, end_m, handles.posture(data), options, arms)
+    plan_world, plan_data = model or (world, data)
+    obj = plan_world.current_scene(plan_data).object(object_name)
+    plan = plan_push(robot, plan_world, obj, direction, end_m, handles.posture(data), options,
+                     arms)
     return execute_push_plan(world, data, robot, plan, options, on_step)
 
 

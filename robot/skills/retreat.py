@@ -78,7 +78,7 @@ def execute_retreat(
     model = world.model
     handles = RobotHandles.from_model(model, robot)
     robot_data = load_robot_data(robot)
-    scene = world.current_scene(data)
+    scene = world.scene  # the IK model needs only the table, which does not move
     for side, direction in (back_out or {}).items():
         site = data.site(f"tcp_{side}")
         start, rotation = site.xpos.copy(), site.xmat.reshape(3, 3).copy()

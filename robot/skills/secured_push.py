@@ -77,24 +77,27 @@ def execute_secured_push(
     end_m,
     graph: SupportGraph,
     options: SecuredPushOptions = SECURED_PUSH,
+    model: tuple[World, mujoco.MjData] | None = None,
 ) -> BimanualOutcome:
     """Secure `secured` with one hand, push `target` along `direction` to `end_m` with the
-    other, detect a fall into the securing hand and correct `graph` (Algorithm 5)."""
+    other, detect a fall into the securing hand and correct `graph` (Algorithm 5); planned
+    in `model` (the robot's model of the scene, posed as `data`) when given."""
     handles = RobotHandles.from_model(world.model, robot)
-    scene = world.current_scene(data)
+    plan_world, plan_data = model or (world, data)
+    scene = plan_world.current_scene(plan_data)
     misses = []
     for action_hand, securing_hand in _hand_orders(scene.object(target).pose.position_m):
-        push = plan_push(robot, world, scene.object(target), direction, end_m,
+        push = plan_push(robot, plan_world, scene.object(target), direction, end_m,
                          handles.posture(data), options.push, arms=(action_hand,))
         if push is None:
             misses.append(f"the {action_hand} arm reaches no push trajectory")
             continue
-        if not _move_clear(world, data, handles, push, options):
+        if not _move_clear(plan_world, plan_data, handles, push, options):
             # no dry run precedes a secured push: a move that sweeps the arm through the
             # pile flings objects off the table
             misses.append(f"the {action_hand} arm's move to the push start would hit the pile")
             continue
-        secure, _status, why = plan_secure(robot, world, data, securing_hand, secured,
+        secure, _status, why = plan_secure(robot, plan_world, plan_data, securing_hand, secured,
                                            options.secure, with_torso=False)
         if secure is None:
             misses.append(f"the {securing_hand} hand cannot secure {secured}: {why}")

@@ -1,0 +1,195 @@
+"""The robot as the executive has it: a camera, joint encoders, and commands to its body.
+
+`RobotBody` is the one boundary between the deciding code and the simulated world. It has
+no method that returns where an object truly is. Its camera renders depth and colour; its
+motions are planned in the robot's own model of the scene (a MuJoCo world built from the
+*perceived* scene, the arm posed as its encoders read) and then followed, joint by joint,
+in the world; its skills feel contacts and forces through the hand, as a robot does. What
+an action did to the objects the executive learns only by looking again. The true state
+is read after the run by `planner.scorer`, never here.
+
+A push's motion is planned once, in the model of the perceived scene, and that same plan is
+followed in every dry run (the perceived scene and scenes drawn from its uncertainty) and
+then in the world: the dry runs show what the real execution will do.
+"""
+
+from dataclasses import replace
+
+import mujoco
+import numpy as np
+
+from perception.scene import Scene
+from perception.support_graph import SupportGraph
+from planner.push_sampling import PushCandidate
+from planner.sim_world import SimWorld
+from planner.symbolic import GroundAction
+from robot.depth_camera import DepthImage, View
+from robot.world import World
+
+__all__ = ["RobotBody"]
+
+
+class RobotBody:
+    """Sensors and commands of the robot in `world`; nothing else of the world."""
+
+    def __init__(self, world: SimWorld) -> None:
+        self._world = world
+
+    # --- what the robot knows of itself ---------------------------------------------------
+
+    @property
+    def robot(self) -> str | None:
+        """The robot's name, None when only the floating hand acts (`--executor hand`)."""
+        return self._world.robot
+
+    @property
+    def note(self) -> str:
+        return self._world.note
+
+    @property
+    def held(self) -> dict[str, str]:
+        """Object -> hand for what the robot's hands hold (it closed them on it)."""
+        return dict(self._world.held)
+
+    @property
+    def handed_over(self) -> tuple[str, ...]:
+        """What the robot handed over, in that order."""
+        return tuple(self._world.put_away_names)
+
+    def held_name(self, pddl_name: str) -> str:
+        """The scene name of the held object `pddl_name` (PDDL names are lower case)."""
+        return next(name for name in self._world.held if name.lower() == pddl_name.lower())
+
+    def with_hands_used(self, lift: GroundAction) -> GroundAction:
+        """The done `lift` (or `lift-secured`) with the hands the robot used: its grasp
+        planner chooses the arm, not the plan."""
+        hand = self._world.held[self.held_name(lift.args[0])]
+        if lift.args[2] == hand:
+            return lift
+        if lift.name == "lift":
+            return GroundAction(lift.name, (*lift.args[:2], hand))
+        return GroundAction(lift.name, (*lift.args[:2], lift.args[3], lift.args[2]))
+
+    # --- sensing --------------------------------------------------------------------------
+
+    def look(self, view: View | None, noise: str, rng: np.random.Generator) -> DepthImage:
+        """One RGB-D image from the head camera (or the scenario's `view`)."""
+        return self._world.render(view, noise, rng)
+
+    def camera_table(self):
+        """The table as the scenario describes it (its plane is also what segmentation
+        finds): the frame the camera's points are expressed against."""
+        return self._world.scenario.scene.table
+
+    # --- the robot's model of the scene ---------------------------------------------------
+
+    def model_of(self, perceived: Scene) -> tuple[World, mujoco.MjData]:
+        """A world built from `perceived` with the robot in it, posed as its encoders read."""
+        from robot.scene_world import RobotHandles, build_robot_world, new_robot_data
+
+        model = build_robot_world(perceived, self.robot)
+        data = new_robot_data(model)
+        if self._world.data is not None and self.robot is not None:
+            real = RobotHandles.from_model(self._world.world.model, self.robot)
+            mine = RobotHandles.from_model(model.model, self.robot)
+            data.qpos[mine.qpos_addresses] = real.q(self._world.data)
+            mujoco.mj_forward(model.model, data)
+        return model, data
+
+    def push_end_m(self, candidate: PushCandidate, perceived: Scene) -> np.ndarray:
+        """The TCP endpoint for `candidate`, from the perceived geometry."""
+        from robot.skills.push import PUSH, push_tcp_height_m
+
+        d = np.asarray(candidate.push.direction)
+        obj = perceived.object(candidate.moved)
+        end = np.asarray(candidate.push.end_m) - d * PUSH.hand_half_width_m
+        end[2] = obj.bottom_z_m + push_tcp_height_m(self.robot)
+        return end
+
+    def plan_push(self, candidate: PushCandidate, perceived: Scene):
+        """The push skill's arm motion for `candidate` (§5.2.3), planned in the model of
+        `perceived`; None when no arm and hand yaw reach the whole trajectory."""
+        from robot.scene_world import RobotHandles
+        from robot.skills.push import PUSH, plan_push
+
+        model, data = self.model_of(perceived)
+        posture = RobotHandles.from_model(model.model, self.robot).posture(data)
+        return plan_push(self.robot, model, perceived.object(candidate.moved),
+                         np.asarray(candidate.push.direction),
+                         self.push_end_m(candidate, perceived), posture, PUSH)
+
+    def dry_run(self, plan, imagined: Scene):
+        """`plan` followed in a world built from `imagined` (the perceived scene, or one
+        drawn from its uncertainty): (`imagined` settled, skill outcome, resulting scene).
+        Imagination only: the world is not touched."""
+        from robot.scene_world import build_robot_world, new_robot_data
+        from robot.settle import RestCriteria, settle
+        from robot.skills.push import execute_push_plan
+
+        world = build_robot_world(imagined, self.robot)
+        data = new_robot_data(world)
+        settle(world, data, RestCriteria(max_time_s=1.0))
+        start = world.current_scene(data)
+        outcome = execute_push_plan(world, data, self.robot, plan)
+        return start, outcome, world.current_scene(data)
+
+    # --- acting ---------------------------------------------------------------------------
+
+    def push(self, plan):
+        """Follows the planned push in the world. The outcome says how the arm did (its
+        tracking), not where the objects went: that takes a look."""
+        from robot.skills.push import execute_push_plan
+
+        outcome = execute_push_plan(self._world.world, self._world.data, self.robot, plan)
+        return replace(outcome, object_poses={})
+
+    def push_with_hand(self, candidate: PushCandidate) -> str:
+        """The floating paddle of `--executor hand` (an ablation, never a fallback)."""
+        return self._world.push_with_hand(candidate)
+
+    def push_secured(self, candidate: PushCandidate, perceived: Scene, secured: str,
+                     graph: SupportGraph):
+        """Algorithm 5 with the push `candidate`, the second hand securing `secured`,
+        planned in the model of `perceived`."""
+        from robot.skills.secured_push import execute_secured_push
+
+        outcome = execute_secured_push(
+            self._world.world, self._world.data, self.robot, candidate.moved, secured,
+            np.asarray(candidate.push.direction), self.push_end_m(candidate, perceived), graph,
+            model=self.model_of(perceived))
+        return outcome
+
+    def lift(self, name: str, perceived: Scene):
+        """Grasp-and-lift of `name` with an arm that holds nothing, planned in the model of
+        `perceived`."""
+        from robot.models.robot_data import SIDES
+        from robot.skills.grasp import execute_grasp
+
+        busy = {hand.removesuffix("_hand") for hand in self._world.held.values()}
+        outcome = execute_grasp(self._world.world, self._world.data, self.robot, name,
+                                tuple(side for side in SIDES if side not in busy),
+                                model=self.model_of(perceived))
+        if outcome.success:
+            self._world.held[name] = f"{outcome.arm}_hand"
+        return replace(outcome, object_poses={})
+
+    def lift_secured(self, name: str, secured: str, graph: SupportGraph, perceived: Scene):
+        """Algorithm 5: lift `name` while the second hand secures `secured`."""
+        from robot.skills.bimanual import execute_bimanual
+
+        outcome = execute_bimanual(self._world.world, self._world.data, self.robot, name,
+                                   secured, graph, model=self.model_of(perceived))
+        if outcome.grasp is not None and outcome.grasp.success:
+            self._world.held[name] = f"{outcome.action_hand}_hand"
+        return outcome
+
+    def mark_step(self) -> None:
+        """Tells the run's recorder that an action ended (the scorer reads the world then;
+        nothing comes back here)."""
+        self._world.acted()
+
+    def hand_over(self, name: str) -> str:
+        """Gives the held `name` away (a person takes it); the hand that held it."""
+        hand = self._world.held[name]
+        self._world.put_away(name)
+        return hand

@@ -1,0 +1,61 @@
+"""Judging a run after it ended, in the true simulated world: the one reader of the truth.
+
+The executive decides from what the robot senses (`planner.robot_body`). Only here, after
+the run, is the world's true state read: the scene after settling, after every executed
+action and at the end, and whether the goal really holds. The run's result keeps both,
+what the robot believed and what was true, so that "believed done, but the goal does not
+hold" is counted on its own.
+
+Facts a camera cannot show (`(lifted a)`, `(pushed a)`, which hand is busy) are judged as
+the robot's record of its own actions, except `lifted`, which the world shows (the object
+is in a hand or was handed over).
+"""
+
+import dataclasses
+
+from perception.scene import Scene
+from planner.grounding import HiddenState
+from planner.refinement import goal_holds
+from planner.refinement_types import RefinementContext
+from planner.run_records import RunResult, RunScore
+from planner.sim_world import SimWorld
+
+__all__ = ["RunScore", "score_run"]
+
+
+def _true_hidden(world: SimWorld, believed: HiddenState) -> HiddenState:
+    """The robot's record of unobservable facts, `lifted` as the world has it."""
+    lifted = {("lifted", name.lower()) for name in (*world.held, *world.put_away_names)}
+    facts = {atom for atom in believed.facts if atom[0] != "lifted"} | lifted
+    return HiddenState(frozenset(facts), believed.busy_hands)
+
+
+def _on_table(scene: Scene, gone: set[str]) -> Scene:
+    return Scene(scene.table, tuple(o for o in scene.objects if o.name not in gone))
+
+
+def score_run(world: SimWorld, result: RunResult, context: RefinementContext | None,
+              hidden: HiddenState) -> RunResult:
+    """`result` with the true scenes filled in (initial, after each action, final), each
+    action's true goal verdict, and the run's `RunScore`."""
+    gone = set(world.held) | set(world.put_away_names)
+    final = world.scene()
+    trace = world.trace
+    executions = []
+    for record in result.executions:
+        after = trace[min(record.step, len(trace) - 1)]
+        before = trace[min(record.step - 1, len(trace) - 1)]
+        holds = context is not None and goal_holds(
+            context, _on_table(after, gone), hidden=_true_hidden(world, record.hidden))
+        executions.append(dataclasses.replace(record, before=before, after=after,
+                                              goal_holds=holds))
+    if result.scenario.task is not None and result.scenario.task.clear_table:
+        left = [o.name for o in _on_table(final, gone).objects]
+        score = RunScore(not left, f"{', '.join(left)} still on the table" if left else "")
+    elif context is None:
+        score = RunScore(False, "the run ended before it planned")
+    else:
+        holds = goal_holds(context, _on_table(final, gone), hidden=_true_hidden(world, hidden))
+        score = RunScore(holds, "" if holds else "the final scene does not satisfy it")
+    return dataclasses.replace(result, initial_scene=trace[0], final_scene=final,
+                               executions=tuple(executions), score=score)
