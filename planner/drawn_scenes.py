@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perception.physics_priors import PhysicsPriors
 from perception.scene import Scene
 from perception.support import GeometryDistribution, draw_scene_samples
 from perception.support_graph import SupportGraph
@@ -49,9 +50,11 @@ def scenes_close(expected: Scene, observed: Scene, tolerance_m: float,
 
 
 def drawn_scenes(perceived: Scene, distributions: Mapping[str, GeometryDistribution],
-                 rng: np.random.Generator, count: int) -> list[Scene]:
+                 rng: np.random.Generator, count: int,
+                 priors: PhysicsPriors | None = None) -> list[Scene]:
     """`count` scenes like `perceived`, each object's primitive and pose drawn from its
-    distribution (masses and friction stay; objects without one stay as perceived)."""
+    distribution (objects without one stay as perceived), and with `priors` its mass (for
+    the drawn size) and friction drawn from them; without, masses and friction stay."""
     known = {name: d for name, d in distributions.items()
              if name in {obj.name for obj in perceived.objects}}
     if count < 1 or not known:
@@ -60,23 +63,30 @@ def drawn_scenes(perceived: Scene, distributions: Mapping[str, GeometryDistribut
     scenes = []
     for k in range(count):
         drawn = {name: samples.geometry[i][k] for i, name in enumerate(samples.names)}
-        scenes.append(Scene(perceived.table, tuple(
-            dataclasses.replace(obj, primitive=drawn[obj.name].primitive,
-                                pose=drawn[obj.name].pose) if obj.name in drawn else obj
-            for obj in perceived.objects)))
+        objects = []
+        for obj in perceived.objects:
+            if obj.name in drawn:
+                obj = dataclasses.replace(obj, primitive=drawn[obj.name].primitive,
+                                          pose=drawn[obj.name].pose)
+            if priors is not None:
+                obj = dataclasses.replace(obj, mass_kg=priors.sample_mass_kg(obj.primitive, rng),
+                                          friction=priors.sample_friction(rng))
+            objects.append(obj)
+        scenes.append(Scene(perceived.table, tuple(objects)))
     return scenes
 
 
 def resting_drawn_scenes(perceived: Scene, distributions: Mapping[str, GeometryDistribution],
                          rng: np.random.Generator, count: int, tolerance_m: float,
-                         tolerance_rad: float) -> tuple[Scene, ...]:
+                         tolerance_rad: float, priors: PhysicsPriors | None = None
+                         ) -> tuple[Scene, ...]:
     """Of `count` drawn scenes, those that settle (in MuJoCo, without the robot) within
     the tolerances of where they were drawn, as settled."""
     from robot.settle import RestCriteria, settle
     from robot.world import build_world
 
     kept = []
-    for scene in drawn_scenes(perceived, distributions, rng, count):
+    for scene in drawn_scenes(perceived, distributions, rng, count, priors):
         world = build_world(scene)
         data = world.new_data()
         settle(world, data, RestCriteria(max_time_s=1.0))

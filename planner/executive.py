@@ -49,6 +49,7 @@ import time
 import numpy as np
 
 from perception.errors import InputError
+from perception.physics_priors import PHYSICS_PRIORS
 from perception.scene import Scene
 from planner.action_execution import execute_action
 from planner.belief import goal_is_close
@@ -180,7 +181,8 @@ class _Run:
             scenes = resting_drawn_scenes(perception.scene, perception.distributions, rng,
                                           self.options.drawn_scenes,
                                           self.options.follow_tolerance_m,
-                                          self.options.follow_tolerance_rad)
+                                          self.options.follow_tolerance_rad,
+                                          None if self.oracle is not None else PHYSICS_PRIORS)
             self._drawn = (perception, scenes)
         return self._drawn[1]
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import statistics
 from pathlib import Path
@@ -29,12 +30,20 @@ def _record(result) -> dict:
     return {
         "scenario": result.scenario.name, "seed": result.seed,
         "status": result.status.value, "succeeded": result.succeeded,
+        "outcome": result.outcome, "believed_done": result.believed_done,
+        "goal_holds_true": bool(result.score and result.score.goal_holds),
         "reason": result.reason, "actions": [str(x.action) for x in result.executions],
+        "executed_by": [{"action": str(x.action), "executor": x.execution.executor,
+                         "arm": x.execution.arm, "yaw_deg": None if x.execution.yaw_rad is None
+                         else round(math.degrees(x.execution.yaw_rad), 1)}
+                        for x in result.executions],
         "secured": secured, "replans": result.replans,
         "planning_s": planning, "refinement_per_action_s": refinement,
         "time_s": round(result.time_s, 2),
         "options": {"effects": result.options.effects, "check_top_k": result.options.check_top_k,
-                    "drawn_scenes": result.options.drawn_scenes},
+                    "drawn_scenes": result.options.drawn_scenes,
+                    "executor": result.options.executor,
+                    "perception": result.options.perception},
     }
 
 
@@ -71,6 +80,11 @@ def summary(path: Path) -> list[dict]:
         table.append({
             "scenario": name, "runs": len(entries),
             "succeeded": sum(e["succeeded"] for e in entries),
+            "believed_done_but_false": sum(e.get("outcome") == "believed done, but false"
+                                           for e in entries),
+            "actions_by": {who: sum(x["executor"] == who for e in entries
+                                    for x in e.get("executed_by", ()))
+                           for who in ("robot", "hand")},
             "secured_runs": sum(bool(e["secured"]) for e in entries),
             "median_planning_s": round(statistics.median(planning), 3) if planning else None,
             "median_refinement_per_action_s":
@@ -97,11 +111,13 @@ def run_bench(args: argparse.Namespace) -> int:
             result = run_scenario(scenario, RunOptions(seed=seed, effects=args.effects,
                                                        time_limit_s=args.time_limit,
                                                        check_top_k=args.check,
-                                                       drawn_scenes=args.drawn_scenes))
+                                                       drawn_scenes=args.drawn_scenes,
+                                                       executor=args.executor,
+                                                       perception=args.perception))
             entry = {"scenario_file": path.stem} | _record(result)
             _append(args.out, entry)
             if not args.json:
-                print(f"{path.stem} seed {seed}: {entry['status']} ({entry['time_s']} s)"
+                print(f"{path.stem} seed {seed}: {entry['outcome']} ({entry['time_s']} s)"
                       f"{'' if entry['succeeded'] else ': ' + entry['reason'][:160]}",
                       flush=True)
     table = summary(args.out)
@@ -109,7 +125,10 @@ def run_bench(args: argparse.Namespace) -> int:
         print(json.dumps(table))
     else:
         for row in table:
-            print(f"{row['scenario']}: {row['succeeded']}/{row['runs']} succeeded, secured in "
+            actors = row["actions_by"]
+            print(f"{row['scenario']}: {row['succeeded']}/{row['runs']} succeeded (scored), "
+                  f"{row['believed_done_but_false']} believed done but false, actions "
+                  f"{actors['robot']} robot / {actors['hand']} hand, secured in "
                   f"{row['secured_runs']}, planning {row['median_planning_s']} s, refinement "
                   f"{row['median_refinement_per_action_s']} s/action, replans "
                   f"{row['mean_replans']}, run {row['median_run_s']} s (medians)")
@@ -129,6 +148,10 @@ def register_run_bench(benches) -> None:
     parser.add_argument("--seeds", type=int, default=10, help="seeds per scenario (default 10)")
     parser.add_argument("--first-seed", type=int, default=0)
     add_effects_arguments(parser)
+    parser.add_argument("--executor", choices=("robot", "hand"), default="robot",
+                        help="the robot's arms (default) or the floating-hand ablation")
+    parser.add_argument("--perception", choices=("robot", "oracle"), default="robot",
+                        help="the robot's own perception (default) or the oracle ablation")
     parser.add_argument("--time-limit", type=float, default=600.0,
                         help="wall-clock limit per run, s")
     parser.add_argument("--out", type=output_file, default=str(DEFAULT_OUT),
