@@ -56,8 +56,11 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
         "padding:.2em .5em;text-align:right}th{background:#f3f3f3}td.l{text-align:left}"
         "li{margin:.2em 0}</style></head><body>",
         f"<h1>stacktamp run: {e(result.scenario.name)}</h1>",
-        f"<p style='font-size:1.2em;color:{colour}'><b>{e(result.status.value)}</b>: "
-        f"{e(result.reason)}</p>",
+        f"<p style='font-size:1.2em;color:{colour}'><b>{e(result.outcome)}</b> (scored in "
+        f"the true world: {e(result.score.text if result.score else 'not scored')})</p>",
+        f"<p>The robot believed: <b>{e(result.status.value)}</b>: {e(result.reason)}. "
+        f"Perception: <b>{e(data['options']['perception'])}</b> · executor "
+        f"<b>{e(result.options.executor)}</b></p>",
         f"<p>Goal <code>{e(task_text(result.scenario))}</code> · seed {result.seed} · effect "
         f"model <b>{e(result.effects_model)}</b> ({e(result.effects_reason)}) · "
         f"executor: {e(result.executor_note)} · "

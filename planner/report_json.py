@@ -1,6 +1,8 @@
 """`report.json` of a `stacktamp run`: every number the HTML report shows, and the
 plain-language account of each decision."""
 
+import math
+
 import numpy as np
 
 from perception.scene import Scene
@@ -90,6 +92,9 @@ def _execution_json(record: ExecutionRecord) -> dict:
         "step": record.step, "round": record.round, "plan_index": record.plan_index,
         "action": str(record.action), "executor": record.execution.executor,
         "executor_detail": record.execution.detail, "executor_success": record.execution.success,
+        "arm": record.execution.arm, "hand_yaw_deg": None if record.execution.yaw_rad is None
+        else _r(math.degrees(record.execution.yaw_rad), 1),
+        "believed_done": record.believed_done,
         "execution_time_s": _r(record.execution.time_s, 3),
         "refinement": None if attempt is None else _attempt_json(attempt, True),
         "chosen": None if record.refined.chosen is None else record.refined.chosen.to_json(),
@@ -249,6 +254,10 @@ def report_json(result: RunResult) -> dict:
                      "goal": task_text(scenario), "perception": scenario.perception.mode},
         "seed": result.seed,
         "status": result.status.value, "succeeded": result.succeeded, "reason": result.reason,
+        "outcome": result.outcome, "believed_done": result.believed_done,
+        "score": None if result.score is None else {
+            "goal_holds": result.score.goal_holds, "text": result.score.text},
+        "identity_notes": list(result.identity_notes),
         "failed_at": result.failed_at,
         "options": {"effects": result.effects_model,
                     "effects_reason": result.effects_reason,
@@ -256,6 +265,8 @@ def report_json(result: RunResult) -> dict:
                     "learned" else 0,
                     "samples_per_action": result.samples_per_action,
                     "executor": result.options.executor,
+                    "perception": ("oracle (ground_truth)" if scenario.perception.mode ==
+                                   "ground_truth" else result.options.perception),
                     "drawn_scenes": result.options.drawn_scenes,
                     "time_limit_s": result.options.time_limit_s},
         "executor": result.executor_note,
@@ -268,7 +279,11 @@ def report_json(result: RunResult) -> dict:
         "perceptions": [{
             "step": p.step, "mode": p.mode, "time_s": _r(p.time_s, 3),
             "objects": _scene_json(p.scene), "skipped": list(p.skipped),
-            "warnings": list(p.warnings), "support": p.support.to_json(),
+            "warnings": list(p.warnings), "identity": list(p.identity),
+            "estimated_physics": {o.name: {"mass_kg": _r(o.mass_kg, 3),
+                                           "friction": _r(o.friction, 2)}
+                                  for o in p.scene.objects},
+            "support": p.support.to_json(),
         } for p in result.perceptions],
         "rounds": _rounds_json(result),
         "executions": [_execution_json(e) for e in result.executions],
