@@ -40,8 +40,7 @@ from prediction.graphs import (
 )
 from prediction.push_model import PushGNN, fold_batch_norm
 from prediction.push_training import load_weights
-
-DEFAULT_WEIGHTS = Path(__file__).parent / "weights" / "push_gnn.pt"
+from prediction.shipped import DEFAULT_WEIGHTS
 
 
 def bounding_size_m(obj) -> np.ndarray:

@@ -1,18 +1,22 @@
 """Helpers shared by the subcommands: argument types and printed summaries."""
 
+from __future__ import annotations
+
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rich.console import Console
 from rich.table import Table as RichTable
 
-from perception.scene import Scene
-from perception.support_graph import SupportGraph
 from planner.scenario import DEFAULT_SCENARIO, Scenario, load_scenario
-from planner.support_benchmark.evaluate import DETERMINISTIC_FITS
-from robot.settle import SettleResult
+
+if TYPE_CHECKING:  # not at run time: each command's help imports this module, not MuJoCo
+    from perception.scene import Scene
+    from perception.support_graph import SupportGraph
+    from robot.settle import SettleResult
 
 
 def add_scenario_argument(parser: argparse.ArgumentParser, optional: bool = False) -> None:
@@ -137,6 +141,8 @@ def output_file(text: str) -> Path:
 
 def add_deterministic_fits_argument(parser: argparse.ArgumentParser) -> None:
     """`--deterministic-fits`: what perceived geometry the deterministic strategies see."""
+    from planner.support_benchmark.evaluate import DETERMINISTIC_FITS
+
     parser.add_argument("--deterministic-fits", choices=DETERMINISTIC_FITS,
                         default=DETERMINISTIC_FITS[0],
                         help="--perceive, deterministic strategies: max-inlier, each object's "

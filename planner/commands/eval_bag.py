@@ -15,7 +15,7 @@ from pathlib import Path
 from rich.table import Table as RichTable
 
 from planner.commands.common import console, output_file, output_folder
-from prediction.predictor import DEFAULT_WEIGHTS
+from prediction.shipped import DEFAULT_WEIGHTS
 
 
 def run(args: argparse.Namespace) -> int:

@@ -18,7 +18,7 @@ from rich.table import Table as RichTable
 
 from perception.errors import InputError
 from planner.commands.common import console
-from prediction.predictor import DEFAULT_WEIGHTS
+from prediction.shipped import DEFAULT_WEIGHTS
 
 
 def _errors_row(model, data, index) -> dict:

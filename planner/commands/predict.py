@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from planner.commands.common import output_file
-from prediction.predictor import DEFAULT_WEIGHTS
+from prediction.shipped import DEFAULT_WEIGHTS
 
 
 def run(args: argparse.Namespace) -> int:

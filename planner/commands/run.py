@@ -1,10 +1,8 @@
 """`stacktamp run`: the whole pipeline on a scenario (docs/DESIGN.md §4), with a report."""
 
 import argparse
-import sys
 from pathlib import Path
 
-from perception.errors import InputError, StacktampError
 from planner.commands.common import (
     add_scenario_argument,
     console,
@@ -57,14 +55,7 @@ def run(args: argparse.Namespace) -> int:
               f"({scenario.source_path.name}, seed "
               f"{scenario.seed if args.seed is None else args.seed}, effects {effects}"
               f"{'' if why == 'as asked' else ' (' + why + ')'})")
-    try:
-        result = run_scenario(scenario, options)
-    except (InputError, StacktampError, KeyboardInterrupt):
-        raise
-    except Exception as error:  # a bug: say so in one line instead of a traceback
-        print(f"stacktamp run: internal error ({type(error).__name__}: {error}); please "
-              "report it with the scenario and seed", file=sys.stderr)
-        return EXIT_FAILURE
+    result = run_scenario(scenario, options)  # a bug: planner.cli says so in one line
     for line in _summary(result):
         out.print(line)
     if args.out is not None:

@@ -9,7 +9,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from perception.errors import InputError
 from planner.commands.common import console, object_count_range, output_file, output_folder
-from prediction.predictor import DEFAULT_WEIGHTS
+from prediction.shipped import DEFAULT_WEIGHTS
 
 TRAINED_WEIGHTS_DIR = Path("data/models")
 """Where training writes by default: git-ignored, so a run never replaces shipped weights."""

@@ -227,10 +227,8 @@ def test_results_are_frozen_and_actions_print_as_pddl():
 
 
 @pytest.fixture
-def run_cli(monkeypatch, capsys):
-    """planner.cli.main with only the plan command registered (the other commands
-    import the simulator, which these tests do not need)."""
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("planner.commands.plan",))
+def run_cli(capsys):
+    """planner.cli.main on `stacktamp plan ARGV`."""
 
     def run(*argv: str) -> tuple[int, str, str]:
         status = cli.main(["plan", *map(str, argv)])
