@@ -124,8 +124,9 @@ class PushPredictor:
                            sizes_m: np.ndarray, directions: np.ndarray, ends: np.ndarray
                            ) -> tuple[np.ndarray, np.ndarray]:
         """As `predict_poses`, but push i starts from its own object poses: positions
-        (N, K, 3), quaternions (N, K, 4); `sizes_m` (K, 3) are the objects' box extents."""
-        n, k = len(directions), len(sizes_m)
+        (N, K, 3), quaternions (N, K, 4); `sizes_m` (K, 3), or (N, K, 3) per push, are the
+        objects' box extents."""
+        n, k = len(directions), np.shape(sizes_m)[-2]
         with torch.inference_mode():
             position = torch.tensor(np.asarray(positions_m), dtype=torch.float32)
             rotation = quat_to_rotation(torch.tensor(np.asarray(quats_wxyz),
@@ -168,6 +169,32 @@ class PushPredictor:
         return [scene.with_poses({name: Pose(p, q) for name, p, q in zip(names, ps, qs,
                                                                          strict=True)})
                 for ps, qs in zip(positions, quats, strict=True)]
+
+
+    def predict_each(self, scenes: Sequence[Scene], pushes: Sequence[tuple[ArrayLike, ArrayLike]]
+                     ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Object positions (K, 3) and quaternions (K, 4) after push i in scene i, for scenes
+        of any sizes: one batched pass for all the scenes of the same object count."""
+        if len(scenes) != len(pushes):
+            raise InputError(f"expected one push per scene, got {len(pushes)} pushes for "
+                             f"{len(scenes)} scenes")
+        for scene in scenes:
+            validate_scene(scene)
+        directions, ends = validate_pushes(pushes)
+        by_count: dict[int, list[int]] = {}
+        for i, scene in enumerate(scenes):
+            by_count.setdefault(len(scene.objects), []).append(i)
+        poses: list[tuple[np.ndarray, np.ndarray]] = [None] * len(scenes)  # type: ignore
+        for index in by_count.values():
+            group = [scenes[i].objects for i in index]
+            positions, quats = self.predict_poses_from(
+                np.array([[o.pose.position_m for o in objects] for objects in group]),
+                np.array([[o.pose.quat_wxyz for o in objects] for objects in group]),
+                np.array([[bounding_size_m(o) for o in objects] for objects in group]),
+                directions[index], ends[index])
+            for i, position, quat in zip(index, positions, quats, strict=True):
+                poses[i] = (position, quat)
+        return poses
 
 
 def benchmark_predict(model_path: Path | None, n_objects: int = 5, n_pushes: int = 1000,

@@ -15,12 +15,10 @@ def run(args: argparse.Namespace) -> int:
 
     cases = list(read_pushes(args.pushes))  # validate every line before predicting any
     predictor = PushPredictor.load(args.model)
-    lines = []
-    for case in cases:
-        (after,) = predictor.predict(case.scene, [(case.action.direction, case.action.end_m)])
-        qpos = np.array([np.concatenate([o.pose.position_m, o.pose.quat_wxyz])
-                         for o in after.objects])
-        lines.append(result_line(case.scene, qpos))
+    poses = predictor.predict_each([case.scene for case in cases],
+                                   [(case.action.direction, case.action.end_m) for case in cases])
+    lines = [result_line(case.scene, np.concatenate([positions, quats], axis=1))
+             for case, (positions, quats) in zip(cases, poses, strict=True)]
     write_result_lines(lines, args.output)
     return 0
 

@@ -78,6 +78,25 @@ def test_one_predicted_scene_per_push_in_order(predictor: PushPredictor) -> None
     assert predictor.predict(scene, []) == []
 
 
+def test_pushes_in_scenes_of_different_sizes_are_predicted_as_one_by_one(
+        predictor: PushPredictor) -> None:
+    full = _scene()
+    scenes = [Scene(full.table, full.objects[:k]) for k in (3, 1, 2, 3, 1, 2, 2)]
+    scenes[3] = _scene(yaw=0.7, shift=(0.1, -0.05))  # same size, other poses, same batch
+    pushes = _pushes()
+    poses = predictor.predict_each(scenes, pushes)
+    assert [len(positions) for positions, _ in poses] == [len(s.objects) for s in scenes]
+    for scene, push, (positions, quats) in zip(scenes, pushes, poses, strict=True):
+        (single,) = predictor.predict(scene, [push])
+        for obj, position, quat in zip(single.objects, positions, quats, strict=True):
+            np.testing.assert_allclose(position, obj.pose.position_m, atol=1e-5)
+            np.testing.assert_allclose(Pose(position, quat).rotation, obj.pose.rotation,
+                                       atol=1e-5)
+    assert predictor.predict_each([], []) == []
+    with pytest.raises(InputError, match="one push per scene"):
+        predictor.predict_each(scenes, pushes[:2])
+
+
 def test_predictions_follow_the_scene_when_it_is_rotated_and_moved(
         predictor: PushPredictor) -> None:
     yaw, shift = 1.1, (-0.3, 0.4)
