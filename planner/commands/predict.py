@@ -5,14 +5,17 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.commands.common import output_file
+from planner.commands.common import integer_at_least, output_file
 from prediction.shipped import DEFAULT_WEIGHTS
 
 
 def run(args: argparse.Namespace) -> int:
+    import torch
+
     from prediction.predictor import PushPredictor
     from prediction.push.jsonl import read_pushes, result_line, write_result_lines
 
+    torch.set_num_threads(args.threads)
     cases = list(read_pushes(args.pushes))  # validate every line before predicting any
     predictor = PushPredictor.load(args.model)
     poses = predictor.predict_each([case.scene for case in cases],
@@ -39,4 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="weights file (default: the shipped prediction/weights/push_gnn.pt)")
     parser.add_argument("-o", "--output", type=output_file, metavar="OUT.jsonl",
                         help="write the results here instead of to standard output")
+    parser.add_argument("--threads", type=integer_at_least(1), default=1, metavar="N",
+                        help="torch CPU threads (default 1: on a CPU shared with other jobs, "
+                        "two threads that wait for each other stall)")
     parser.set_defaults(func=run)
