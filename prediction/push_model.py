@@ -30,10 +30,10 @@ from dataclasses import dataclass
 
 import torch
 from torch import Tensor, nn
-from torch_geometric.utils import scatter
 
 from prediction.graphs import EDGE_FEATURES, NODE_FEATURES, POSE_FEATURES, SceneGraphs
 from prediction.orthogonalize import orthogonalize
+from prediction.scatter import scatter
 
 
 @dataclass(frozen=True)

@@ -11,19 +11,20 @@ from planner.commands.common import (
     settle_line,
     support_table,
 )
-from robot.render import render_world, save_picture
-from robot.settle import build_and_settle
-from robot.support_truth import support_by_removal
+from planner.scenario import task_text
 
 
 def run(args: argparse.Namespace) -> int:
+    from robot.render import render_world, save_picture
+    from robot.settle import build_and_settle
+    from robot.support_truth import support_by_removal
+
     scenario = load(args)
     out = console()
     out.print(f"[bold]{scenario.name}[/bold]  ({scenario.source_path}, robot {scenario.robot}, "
               f"seed {scenario.seed})")
     if scenario.task is not None:
-        out.print(f"task: {scenario.task.goal or scenario.task.problem_path} "
-                  f"(domain {scenario.task.domain_path.name})")
+        out.print(f"task: {task_text(scenario)} (domain {scenario.task.domain_path.name})")
     world, data, result = build_and_settle(scenario.scene)
     out.print(settle_line(result))
     settled = world.current_scene(data)

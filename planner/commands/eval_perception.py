@@ -98,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register_eval(kinds: argparse._SubParsersAction) -> None:
     parser = kinds.add_parser(
-        "perception", help="perception on generated single-view scenes (issue 4)",
+        "perception", help="perception on generated single-view scenes",
         description=(
             "Generates table-top scenes (boxes, upright cylinders and spheres of household "
             "sizes; scene k has 1 + k mod 8 objects, some touching), settles them in MuJoCo, "

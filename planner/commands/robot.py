@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-import mujoco
-
 from perception.errors import InputError
 from planner.commands.common import output_file
 from robot.models.robot_data import ROBOT_NAMES
@@ -22,6 +20,8 @@ def register(subparsers) -> None:
 
 
 def run_export(args: argparse.Namespace) -> int:
+    import mujoco
+
     from robot.models.mjcf_builder import export_robot_xml
 
     if args.robot not in ROBOT_NAMES:

@@ -3,12 +3,13 @@
 import argparse
 
 from planner.commands.common import add_scenario_argument, console, load, output_file, settle_line
-from robot.render import render_world, save_picture
-from robot.settle import build_and_settle, settle
-from robot.world import OVERVIEW_CAMERA, SIDE_CAMERA
 
 
 def run(args: argparse.Namespace) -> int:
+    from robot.render import render_world, save_picture
+    from robot.settle import build_and_settle, settle
+    from robot.world import OVERVIEW_CAMERA, SIDE_CAMERA
+
     scenario = load(args)
     if args.robot:
         from robot.scene_world import build_robot_world, new_robot_data
@@ -36,8 +37,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "show", help="render the settled scene to a PNG",
         description="Builds the scenario's world, lets it settle in MuJoCo and renders it "
-        "offscreen (set MUJOCO_GL=egl on headless machines). Object names are drawn at their "
-        "centres.",
+        "offscreen (without a display, with MUJOCO_GL=egl unless it is set). Object names "
+        "are drawn at their centres.",
     )
     add_scenario_argument(parser)
     parser.add_argument("-o", "--output", type=output_file, default="scene.png",
