@@ -5,22 +5,23 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.commands.common import output_file
-from prediction.predictor import DEFAULT_WEIGHTS
+from planner.commands.common import integer_at_least, output_file
+from prediction.shipped import DEFAULT_WEIGHTS
 
 
 def run(args: argparse.Namespace) -> int:
+    import torch
+
     from prediction.predictor import PushPredictor
     from prediction.push.jsonl import read_pushes, result_line, write_result_lines
 
+    torch.set_num_threads(args.threads)
     cases = list(read_pushes(args.pushes))  # validate every line before predicting any
     predictor = PushPredictor.load(args.model)
-    lines = []
-    for case in cases:
-        (after,) = predictor.predict(case.scene, [(case.action.direction, case.action.end_m)])
-        qpos = np.array([np.concatenate([o.pose.position_m, o.pose.quat_wxyz])
-                         for o in after.objects])
-        lines.append(result_line(case.scene, qpos))
+    poses = predictor.predict_each([case.scene for case in cases],
+                                   [(case.action.direction, case.action.end_m) for case in cases])
+    lines = [result_line(case.scene, np.concatenate([positions, quats], axis=1))
+             for case, (positions, quats) in zip(cases, poses, strict=True)]
     write_result_lines(lines, args.output)
     return 0
 
@@ -41,4 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="weights file (default: the shipped prediction/weights/push_gnn.pt)")
     parser.add_argument("-o", "--output", type=output_file, metavar="OUT.jsonl",
                         help="write the results here instead of to standard output")
+    parser.add_argument("--threads", type=integer_at_least(1), default=1, metavar="N",
+                        help="torch CPU threads (default 1: on a CPU shared with other jobs, "
+                        "two threads that wait for each other stall)")
     parser.set_defaults(func=run)
