@@ -10,6 +10,13 @@ from perception.errors import InputError
 from perception.pose import Pose, quat_from_yaw, rotation_from_quat
 from perception.primitives import primitive_from_size
 from perception.scene import DEFAULT_FRICTION, TABLE, Scene, SceneObject, Table
+from planner.scenario_bounds import (
+    check_com_offset,
+    check_height,
+    check_size,
+    check_table,
+    unit_quat,
+)
 from planner.scenario_schema import ObjectFile, ScenarioFile
 from planner.schema_errors import describe_validation_error
 from planner.sexpr import SExprError, domain_predicates, goal_atoms, parse_sexpr, render
@@ -30,13 +37,6 @@ PALETTE = (
     (0.15, 0.40, 0.75, 1.0), (0.25, 0.60, 0.30, 1.0), (0.55, 0.30, 0.60, 1.0),
     (0.95, 0.55, 0.15, 1.0), (0.45, 0.45, 0.45, 1.0),
 )
-
-_SIZE_MEANING = {
-    "box": (3, "box extents along its x, y, z in m"),
-    "cylinder": (2, "cylinder [radius, height] in m"),
-    "sphere": (1, "sphere [radius] in m"),
-}
-
 
 @dataclass(frozen=True)
 class CameraPose:
@@ -96,14 +96,11 @@ def _object_pose(index: int, item: ObjectFile, table: Table, source: YamlSource)
     if item.yaw is not None and item.quat is not None:
         raise source.error((*here, "yaw"), "found both yaw and quat, expected one of them")
     if item.quat is not None:
-        quat = np.asarray(item.quat)
-        if not np.isfinite(quat).all() or np.linalg.norm(quat) < 1e-9:
-            raise source.error((*here, "quat"), f"found {item.quat}, expected a nonzero "
-                               "quaternion [w, x, y, z]")
+        quat = unit_quat(index, item, source)
     else:
         quat = quat_from_yaw(item.yaw or 0.0)
-    quat = quat / np.linalg.norm(quat)
     if len(item.pos) == 3:
+        check_height(index, item.pos[2], table.top_z_m, source)
         position = np.asarray(item.pos)
     else:
         primitive = primitive_from_size(item.shape, item.size)
@@ -115,15 +112,12 @@ def _object_pose(index: int, item: ObjectFile, table: Table, source: YamlSource)
 
 
 def _scene_object(index: int, item: ObjectFile, table: Table, source: YamlSource) -> SceneObject:
-    count, meaning = _SIZE_MEANING[item.shape]
-    if len(item.size) != count or min(item.size) <= 0:
-        raise source.error(
-            ("objects", index, "size"),
-            f"found {item.size}, expected {count} number{'s' * (count > 1)} > 0 ({meaning})",
-        )
+    check_size(index, item, source)
+    primitive = primitive_from_size(item.shape, item.size)
+    check_com_offset(index, item, np.asarray(primitive.bounding_size_m) / 2, source)
     return SceneObject(
         name=item.name,
-        primitive=primitive_from_size(item.shape, item.size),
+        primitive=primitive,
         pose=_object_pose(index, item, table, source),
         mass_kg=item.mass,
         friction=item.friction if item.friction is not None else DEFAULT_FRICTION,
@@ -189,11 +183,19 @@ def _check_overlaps(scene: Scene, source: YamlSource) -> None:
             )
 
 
+def _is_file(path: Path) -> bool:
+    """Whether `path` is a file; a name the OS cannot look up (too long) is none."""
+    try:
+        return path.is_file()
+    except OSError:
+        return False
+
+
 def _domain_path(domain: str, source: YamlSource) -> Path:
     candidates = [DOMAINS_DIR / f"{domain}.pddl", DOMAINS_DIR / domain,
                   source.path.parent / domain, Path(domain)]
     for candidate in candidates:
-        if candidate.is_file():
+        if _is_file(candidate):
             return candidate
     raise source.error(
         ("task", "domain"),
@@ -256,7 +258,7 @@ def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig 
     problem_path = None
     if task.problem is not None:
         problem_path = (source.path.parent / task.problem)
-        if not problem_path.is_file():
+        if not _is_file(problem_path):
             raise source.error(("task", "problem"), f"found {task.problem!r}: file not found "
                                f"(looked at {problem_path})")
     if task.goal is not None:
@@ -298,6 +300,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise describe_validation_error(error, source, ScenarioFile) from None
     _check_names(parsed, source)
     t = parsed.table
+    check_table(t, source)
     table = Table(size_m=tuple(t.size), top_z_m=t.top_z, center_xy_m=tuple(t.pos))
     objects = tuple(_scene_object(i, item, table, source) for i, item in enumerate(parsed.objects))
     scene = Scene(table=table, objects=objects)

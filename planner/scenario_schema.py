@@ -8,44 +8,77 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+# The bounds of docs/DESIGN.md §3: generous for a table-top scene, tight enough that no
+# value reaches MuJoCo that it cannot build or simulate sensibly.
+MAX_SEED = 2**32 - 1
+"""numpy, torch and MuJoCo all take a seed this large."""
+TABLE_EXTENT_M = (0.3, 5.0)
+TABLE_THICKNESS_M = (0.005, 0.3)
+TABLE_TOP_Z_M = (0.1, 2.0)
+MIN_LEG_M = 0.05
+"""The legs under the top (top_z - thickness) are at least this long."""
+MAX_TABLE_OFFSET_M = 10.0
+OBJECT_EXTENT_M = (0.002, 2.0)
+"""Each box extent, cylinder radius and height, sphere radius."""
+MASS_KG = (0.001, 100.0)
+FRICTION = (0.01, 5.0)
+MAX_YAW_RAD = 6.2832
+"""One turn either way: a larger yaw is most likely degrees."""
+MAX_HEIGHT_ABOVE_TABLE_M = 2.0
+MAX_CAMERA_DISTANCE_M = 20.0
+MAX_SAMPLES = 100_000
+MAX_REPLANS = 100
+
+
+def _between(bounds: tuple[float, float]) -> object:
+    return Annotated[float, Field(ge=bounds[0], le=bounds[1])]
+
+
 PositiveFloat = Annotated[float, Field(gt=0)]
 UnitFloat = Annotated[float, Field(ge=0, le=1)]
+Coordinate = Annotated[float, Field(ge=-MAX_TABLE_OFFSET_M, le=MAX_TABLE_OFFSET_M)]
+CameraCoordinate = Annotated[float, Field(ge=-MAX_CAMERA_DISTANCE_M, le=MAX_CAMERA_DISTANCE_M)]
+Extent = _between(OBJECT_EXTENT_M)
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
 
 class TableFile(_Strict):
     size: Annotated[list[PositiveFloat], Field(min_length=3, max_length=3)] = [1.2, 1.6, 0.04]
-    """Full extents along world x and y, and the top's thickness (m)."""
-    top_z: PositiveFloat = 0.85
-    pos: Annotated[list[float], Field(min_length=2, max_length=2)] = [0.75, 0.0]
+    """Full extents along world x and y, and the top's thickness (m); bounds checked in
+    `planner.scenario` (per entry, with the legs' length)."""
+    top_z: _between(TABLE_TOP_Z_M) = 0.85
+    pos: Annotated[list[Coordinate], Field(min_length=2, max_length=2)] = [0.75, 0.0]
 
 
 class ObjectFile(_Strict):
     name: Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_-]*$")]
     shape: Literal["box", "cylinder", "sphere"]
     size: Annotated[list[float], Field(min_length=1, max_length=3)]
-    pos: Annotated[list[float], Field(min_length=2, max_length=3)]
-    yaw: float | None = None
-    quat: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
-    mass: PositiveFloat
-    friction: PositiveFloat | None = None
+    """Bounds checked in `planner.scenario`, where the shape says what each entry means."""
+    pos: Annotated[list[Coordinate], Field(min_length=2, max_length=3)]
+    yaw: Annotated[float, Field(ge=-MAX_YAW_RAD, le=MAX_YAW_RAD)] | None = None
+    quat: Annotated[list[Annotated[float, Field(ge=-1.01, le=1.01)]],
+                    Field(min_length=4, max_length=4)] | None = None
+    mass: _between(MASS_KG)
+    friction: _between(FRICTION) | None = None
     com_offset: Annotated[list[float], Field(min_length=3, max_length=3)] = [0.0, 0.0, 0.0]
+    """In the object frame; checked to lie inside the object's bounding box."""
     color: Annotated[list[UnitFloat], Field(min_length=3, max_length=4)] | None = None
 
 
 class CameraFile(_Strict):
-    eye: Annotated[list[float], Field(min_length=3, max_length=3)]
-    target: Annotated[list[float], Field(min_length=3, max_length=3)]
+    eye: Annotated[list[CameraCoordinate], Field(min_length=3, max_length=3)]
+    target: Annotated[list[CameraCoordinate], Field(min_length=3, max_length=3)]
     fovy: Annotated[float, Field(gt=0, lt=180)] = 45.0
 
 
 class PerceptionFile(_Strict):
     mode: Literal["camera", "ground_truth"] = "camera"
     noise: Literal["none", "kinect"] = "kinect"
-    support_samples: Annotated[int, Field(ge=1)] = 100
+    support_samples: Annotated[int, Field(ge=1, le=MAX_SAMPLES)] = 100
     camera: CameraFile | None = None
     """A free depth-camera pose; without it the head-like default view is used."""
 
@@ -60,14 +93,14 @@ class TaskFile(_Strict):
 
 
 class PlannerFile(_Strict):
-    samples_per_action: Annotated[int, Field(ge=1)] = 256
-    max_replans: Annotated[int, Field(ge=0)] = 3
+    samples_per_action: Annotated[int, Field(ge=1, le=MAX_SAMPLES)] = 256
+    max_replans: Annotated[int, Field(ge=0, le=MAX_REPLANS)] = 3
 
 
 class ScenarioFile(_Strict):
     name: str
     robot: Literal["armar6", "armar3"] = "armar6"
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
     table: TableFile = TableFile()
     objects: Annotated[list[ObjectFile], Field(min_length=1)]
     perception: PerceptionFile = PerceptionFile()

@@ -9,6 +9,9 @@ from perception.errors import InputError
 
 KeyPath = tuple[str | int, ...]
 
+MAX_DEPTH = 32
+"""Deepest nesting of lists and mappings read; a scenario needs 4 (the composer recurses)."""
+
 
 def format_key_path(path: KeyPath) -> str:
     """('objects', 2, 'size') -> 'objects[2].size'."""
@@ -53,6 +56,28 @@ def _index_lines(node: yaml.Node, prefix: KeyPath, lines: dict[KeyPath, int]) ->
             _index_lines(item, (*prefix, index), lines)
 
 
+def _check_plain(text: str, path: Path) -> None:
+    """Refuses anchors, aliases and deep nesting, from the event stream (which does not recurse):
+    an alias may refer to itself (`&a [*a]`) or grow a document exponentially."""
+    depth = 0
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        mark = event.start_mark
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}"
+        if isinstance(event, yaml.AliasEvent):
+            raise InputError(f"{where}: found the alias *{event.anchor}; expected plain YAML "
+                             "without anchors and aliases (write the value out)")
+        if getattr(event, "anchor", None) is not None:
+            raise InputError(f"{where}: found the anchor &{event.anchor}; expected plain YAML "
+                             "without anchors and aliases (write the value out)")
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise InputError(f"{where}: found lists or mappings nested more than "
+                                 f"{MAX_DEPTH} deep; expected a scenario's few levels")
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
+
+
 def read_yaml(path: Path) -> YamlSource:
     """Parses a YAML file; a missing file or a syntax error is an InputError with its line."""
     try:
@@ -64,6 +89,7 @@ def read_yaml(path: Path) -> YamlSource:
     except (OSError, UnicodeDecodeError) as error:
         raise InputError(f"{path}: cannot read the file ({error})") from None
     try:
+        _check_plain(text, path)
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
     except yaml.MarkedYAMLError as error:
