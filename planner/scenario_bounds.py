@@ -7,10 +7,10 @@ centres of mass are checked, each refusal naming the key path and the bound.
 
 import numpy as np
 
+from perception.limits import OBJECT_EXTENT_M
 from planner.scenario_schema import (
     MAX_HEIGHT_ABOVE_TABLE_M,
     MIN_LEG_M,
-    OBJECT_EXTENT_M,
     TABLE_EXTENT_M,
     TABLE_THICKNESS_M,
     ObjectFile,

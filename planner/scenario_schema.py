@@ -8,6 +8,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from perception.limits import FRICTION, MASS_KG, MAX_COORDINATE_M
+
 # The bounds of docs/DESIGN.md §3: generous for a table-top scene, tight enough that no
 # value reaches MuJoCo that it cannot build or simulate sensibly.
 MAX_SEED = 2**32 - 1
@@ -17,11 +19,6 @@ TABLE_THICKNESS_M = (0.005, 0.3)
 TABLE_TOP_Z_M = (0.1, 2.0)
 MIN_LEG_M = 0.05
 """The legs under the top (top_z - thickness) are at least this long."""
-MAX_TABLE_OFFSET_M = 10.0
-OBJECT_EXTENT_M = (0.002, 2.0)
-"""Each box extent, cylinder radius and height, sphere radius."""
-MASS_KG = (0.001, 100.0)
-FRICTION = (0.01, 5.0)
 MAX_YAW_RAD = 6.2832
 """One turn either way: a larger yaw is most likely degrees."""
 MAX_HEIGHT_ABOVE_TABLE_M = 2.0
@@ -36,9 +33,8 @@ def _between(bounds: tuple[float, float]) -> object:
 
 PositiveFloat = Annotated[float, Field(gt=0)]
 UnitFloat = Annotated[float, Field(ge=0, le=1)]
-Coordinate = Annotated[float, Field(ge=-MAX_TABLE_OFFSET_M, le=MAX_TABLE_OFFSET_M)]
+Coordinate = Annotated[float, Field(ge=-MAX_COORDINATE_M, le=MAX_COORDINATE_M)]
 CameraCoordinate = Annotated[float, Field(ge=-MAX_CAMERA_DISTANCE_M, le=MAX_CAMERA_DISTANCE_M)]
-Extent = _between(OBJECT_EXTENT_M)
 
 
 class _Strict(BaseModel):

@@ -19,6 +19,7 @@ import numpy as np
 from shapely.ops import unary_union
 
 from perception.errors import InputError
+from perception.limits import FRICTION, MASS_KG, MAX_COORDINATE_M, OBJECT_EXTENT_M
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import SHAPES, primitive_from_size
 from perception.scene import DEFAULT_FRICTION, Scene, SceneObject, Table
@@ -28,6 +29,11 @@ SIZE_LENGTHS = {"box": 3, "cylinder": 2, "sphere": 1}
 TABLE_MARGIN_M = 0.5
 """The table reaches this far beyond the objects and the push endpoint on every side."""
 TABLE_THICKNESS_M = 0.04
+QUAT_NORM_TOLERANCE = 0.01
+"""A quaternion this close to unit norm is normalised; one further off is refused."""
+COORDINATES = (-MAX_COORDINATE_M, MAX_COORDINATE_M)
+TABLE_TOLERANCE_M = 0.002
+"""How far an object may reach below `table.top_z` (rounded figures)."""
 
 _LINE_KEYS = {"objects", "push", "table"}
 _OBJECT_KEYS = {"name", "shape", "size", "pos", "quat", "yaw", "mass", "friction", "com_offset"}
@@ -62,18 +68,28 @@ class _Line:
             raise self.fail(field, f"missing key(s) {missing}")
         return value
 
-    def number(self, value: Any, field: str, positive: bool = False) -> float:
+    def number(self, value: Any, field: str,
+               bounds: tuple[float, float] = COORDINATES) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float) or \
                 not math.isfinite(value):
             raise self.fail(field, f"expected a finite number, got {json.dumps(value)}")
-        if positive and value <= 0:
-            raise self.fail(field, f"expected a positive number, got {value}")
+        if not bounds[0] <= value <= bounds[1]:
+            raise self.fail(field, f"expected a number in [{bounds[0]:g}, {bounds[1]:g}], "
+                            f"got {value}")
         return float(value)
 
-    def vector(self, value: Any, field: str, length: int, positive: bool = False) -> np.ndarray:
+    def vector(self, value: Any, field: str, length: int,
+               bounds: tuple[float, float] = COORDINATES) -> np.ndarray:
         if not isinstance(value, list) or len(value) != length:
             raise self.fail(field, f"expected a list of {length} numbers, got {json.dumps(value)}")
-        return np.array([self.number(v, f"{field}[{i}]", positive) for i, v in enumerate(value)])
+        return np.array([self.number(v, f"{field}[{i}]", bounds) for i, v in enumerate(value)])
+
+    def unit_quat(self, value: Any, field: str) -> np.ndarray:
+        quat = self.vector(value, field, 4)
+        norm = float(np.linalg.norm(quat))
+        if abs(norm - 1.0) > QUAT_NORM_TOLERANCE:
+            raise self.fail(field, f"expected a unit quaternion [w, x, y, z], got norm {norm:.4g}")
+        return quat / norm
 
 
 def _parse_object(reader: _Line, value: Any, field: str) -> SceneObject:
@@ -85,24 +101,27 @@ def _parse_object(reader: _Line, value: Any, field: str) -> SceneObject:
     if shape not in SHAPES:
         raise reader.fail(f"{field}.shape",
                           f"unknown shape {json.dumps(shape)}; expected one of {', '.join(SHAPES)}")
-    size = reader.vector(obj["size"], f"{field}.size", SIZE_LENGTHS[shape], positive=True)
+    size = reader.vector(obj["size"], f"{field}.size", SIZE_LENGTHS[shape], OBJECT_EXTENT_M)
     position = reader.vector(obj["pos"], f"{field}.pos", 3)
     if "quat" in obj and "yaw" in obj:
         raise reader.fail(field, "give either quat or yaw, not both")
     if "quat" in obj:
-        quat = reader.vector(obj["quat"], f"{field}.quat", 4)
-        if np.linalg.norm(quat) < 1e-9:
-            raise reader.fail(f"{field}.quat", "must not be zero")
+        quat = reader.unit_quat(obj["quat"], f"{field}.quat")
     else:
         quat = quat_from_yaw(reader.number(obj.get("yaw", 0.0), f"{field}.yaw"))
+    primitive = primitive_from_size(shape, list(size))
+    half = np.asarray(primitive.bounding_size_m) / 2
+    com_offset = reader.vector(obj.get("com_offset", [0.0, 0.0, 0.0]), f"{field}.com_offset", 3)
+    if (np.abs(com_offset) > half + 1e-9).any():
+        raise reader.fail(f"{field}.com_offset", "expected a point inside the object, |x|, |y|, "
+                          f"|z| <= {[round(float(h), 4) for h in half]}, got {com_offset.tolist()}")
     friction = obj.get("friction")
     return SceneObject(
-        name=name, primitive=primitive_from_size(shape, list(size)), pose=Pose(position, quat),
-        mass_kg=reader.number(obj["mass"], f"{field}.mass", positive=True),
+        name=name, primitive=primitive, pose=Pose(position, quat),
+        mass_kg=reader.number(obj["mass"], f"{field}.mass", MASS_KG),
         friction=DEFAULT_FRICTION if friction is None
-        else reader.number(friction, f"{field}.friction", positive=True),
-        com_offset_m=tuple(reader.vector(obj.get("com_offset", [0.0, 0.0, 0.0]),
-                                         f"{field}.com_offset", 3)),
+        else reader.number(friction, f"{field}.friction", FRICTION),
+        com_offset_m=tuple(com_offset),
     )
 
 
@@ -130,6 +149,10 @@ def parse_push_line(text: str, where: str, line: int = 0) -> PushCase:
     if "table" in value:
         table = reader.mapping(value["table"], "table", {"top_z"}, {"top_z"})
         top_z = reader.number(table["top_z"], "table.top_z")
+        low = [o.name for o in objects if o.bottom_z_m < top_z - TABLE_TOLERANCE_M]
+        if low:
+            raise reader.fail("table.top_z", f"found {top_z}, above the bottom of {low}; "
+                              "expected objects on or above the table")
     else:
         top_z = min(o.bottom_z_m for o in objects)
     return PushCase(line, Scene(_table_under(objects, end, top_z), tuple(objects)),
