@@ -38,32 +38,47 @@ def _record(result) -> dict:
     }
 
 
+def _entries(path: Path) -> list[dict]:
+    """The runs recorded in `path`; a line that does not read is an InputError naming it."""
+    entries = []
+    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            entry = json.loads(line)
+        except json.JSONDecodeError:
+            entry = None
+        if not (isinstance(entry, dict) and {"scenario_file", "seed"} <= entry.keys()):
+            raise InputError(f"{path}:{number}: not a run record of stacktamp bench run; "
+                             "expected the file an earlier run wrote, or a new --out")
+        entries.append(entry)
+    return entries
+
+
 def _done(path: Path) -> set[tuple[str, int]]:
     if not path.exists():
         return set()
-    done = set()
-    for line in path.read_text(encoding="utf-8").splitlines():
-        if line.strip():
-            entry = json.loads(line)
-            done.add((entry["scenario_file"], entry["seed"]))
-    return done
+    return {(entry["scenario_file"], entry["seed"]) for entry in _entries(path)}
 
 
 def _append(path: Path, entry: dict) -> None:
+    """Adds one line by rewriting the file atomically: a kill at any moment leaves the old
+    file or the new one, never a torn last line."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("a", encoding="utf-8") as handle:  # one line per run: a crash loses one run
-        handle.write(json.dumps(entry) + "\n")
+    old = path.read_text(encoding="utf-8") if path.exists() else ""
+    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
+    with temporary.open("w", encoding="utf-8") as handle:
+        handle.write(old + json.dumps(entry) + "\n")
         handle.flush()
         os.fsync(handle.fileno())
+    os.replace(temporary, path)
 
 
 def summary(path: Path) -> list[dict]:
     """Per scenario: runs, successes, median planning and refinement time, replans."""
     rows: dict[str, list[dict]] = {}
-    for line in path.read_text(encoding="utf-8").splitlines():
-        if line.strip():
-            entry = json.loads(line)
-            rows.setdefault(entry["scenario_file"], []).append(entry)
+    for entry in _entries(path):
+        rows.setdefault(entry["scenario_file"], []).append(entry)
     table = []
     for name, entries in rows.items():
         refinement = [t for e in entries for t in e["refinement_per_action_s"]]

@@ -1,0 +1,64 @@
+"""Running `stacktamp` in a child process and killing it with SIGKILL at a random moment, for
+the kill-and-resume tests (issue 23)."""
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPOSITORY = Path(__file__).resolve().parents[1]
+CLI = [sys.executable, "-c", "import sys; from planner.cli import main; sys.exit(main())"]
+
+
+def _environment() -> dict[str, str]:
+    path = os.environ.get("PYTHONPATH")
+    return {**os.environ, "PYTHONPATH": f"{REPOSITORY}{os.pathsep}{path}" if path
+            else str(REPOSITORY), "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
+
+
+def run_cli(arguments: list[str], cwd: Path, timeout_s: float = 600) -> float:
+    """Runs `stacktamp ARGUMENTS` to the end (asserting exit 0); returns its wall time."""
+    start = time.monotonic()
+    done = subprocess.run([*CLI, *arguments], cwd=cwd, env=_environment(), timeout=timeout_s,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return time.monotonic() - start
+
+
+def kill_at(arguments: list[str], cwd: Path, after_s: float) -> bool:
+    """Starts `stacktamp ARGUMENTS` and SIGKILLs it `after_s` seconds later; whether it was
+    still running then (False: it finished first, exit 0 asserted)."""
+    child = subprocess.Popen([*CLI, *arguments], cwd=cwd, env=_environment(),
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        child.wait(timeout=after_s)
+    except subprocess.TimeoutExpired:
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+        return True
+    assert child.returncode == 0, child.stderr.read()[-3000:] if child.stderr else ""
+    return False
+
+
+def killed_then_resumed(arguments: list[str], cwd: Path, full_run_s: float, seed: int,
+                        kills: int = 1) -> list[float]:
+    """Kills the command `kills` times at random moments between its start-up and the end of
+    a full run (`full_run_s`), then reruns it to the end; returns the moments."""
+    rng = random.Random(seed)
+    moments = []
+    for _ in range(kills):
+        moment = rng.uniform(0.3, 0.9) * full_run_s
+        moments.append(round(moment, 2))
+        if not kill_at(arguments, cwd, moment):
+            break
+    run_cli(arguments, cwd)
+    return moments
+
+
+def files_of(folder: Path) -> dict[str, bytes]:
+    """Every file under `folder` by its relative path, with its bytes."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file()}
