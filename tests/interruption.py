@@ -13,17 +13,21 @@ REPOSITORY = Path(__file__).resolve().parents[1]
 CLI = [sys.executable, "-c", "import sys; from planner.cli import main; sys.exit(main())"]
 
 
-def _environment() -> dict[str, str]:
+def _environment(one_thread: bool = True) -> dict[str, str]:
+    """This repository first on the path; one BLAS/torch thread unless told otherwise (the
+    test machine's cores are shared)."""
     path = os.environ.get("PYTHONPATH")
+    threads = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"} if one_thread else {}
     return {**os.environ, "PYTHONPATH": f"{REPOSITORY}{os.pathsep}{path}" if path
-            else str(REPOSITORY), "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
+            else str(REPOSITORY), "MUJOCO_GL": "egl", **threads}
 
 
-def run_cli(arguments: list[str], cwd: Path, timeout_s: float = 600) -> float:
+def run_cli(arguments: list[str], cwd: Path, timeout_s: float = 600,
+            one_thread: bool = True) -> float:
     """Runs `stacktamp ARGUMENTS` to the end (asserting exit 0); returns its wall time."""
     start = time.monotonic()
-    done = subprocess.run([*CLI, *arguments], cwd=cwd, env=_environment(), timeout=timeout_s,
-                          capture_output=True, text=True)
+    done = subprocess.run([*CLI, *arguments], cwd=cwd, env=_environment(one_thread),
+                          timeout=timeout_s, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-3000:]
     return time.monotonic() - start
 
@@ -49,10 +53,12 @@ def killed_then_resumed(arguments: list[str], cwd: Path, full_run_s: float, seed
     a full run (`full_run_s`), then reruns it to the end; returns the moments."""
     rng = random.Random(seed)
     moments = []
-    for _ in range(kills):
+    for kill in range(kills):
         moment = rng.uniform(0.3, 0.9) * full_run_s
         moments.append(round(moment, 2))
-        if not kill_at(arguments, cwd, moment):
+        killed = kill_at(arguments, cwd, moment)
+        assert killed or kill > 0, f"finished before the kill at {moment:.1f} s"
+        if not killed:  # a later kill came after the work was done: nothing left to resume
             break
     run_cli(arguments, cwd)
     return moments

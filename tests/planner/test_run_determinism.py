@@ -2,6 +2,7 @@
 report.json apart from wall times."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -12,13 +13,15 @@ ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
 
 
 def without_timings(data: object) -> object:
-    """The report with wall times (keys ending in `time_s`, `timings_s`) left out, and the
-    decisions' text, which quotes them."""
+    """The report with wall times left out: keys ending in `time_s` or `timings_s`, and the
+    durations the decisions quote ("planned with pyperplan in 1.0 s")."""
     if isinstance(data, dict):
         return {k: without_timings(v) for k, v in data.items()
-                if not (k.endswith("time_s") or k.endswith("timings_s") or k == "decisions")}
+                if not (k.endswith("time_s") or k.endswith("timings_s"))}
     if isinstance(data, list):
         return [without_timings(v) for v in data]
+    if isinstance(data, str):
+        return re.sub(r"\b\d+(\.\d+)? s\b", "<time> s", data)
     return data
 
 
@@ -39,8 +42,9 @@ def _first_difference(a: object, b: object, path: str = "") -> str | None:
 def test_two_runs_with_the_same_seed_write_the_same_report(tmp_path: Path) -> None:
     reports = []
     for name in ("first", "second"):
-        run_cli(["run", str(ONE_PUSH), "--seed", "3", "--out", str(tmp_path / name)], tmp_path)
+        run_cli(["run", str(ONE_PUSH), "--seed", "3", "--out", str(tmp_path / name)], tmp_path,
+                one_thread=False)  # the threads a user's run gets
         reports.append(json.loads((tmp_path / name / "report.json").read_text()))
     first, second = (without_timings(report) for report in reports)
-    assert first["status"] == "succeeded"
+    assert first["status"] == "succeeded" and first["decisions"]
     assert _first_difference(first, second) is None
