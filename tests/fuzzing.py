@@ -35,7 +35,7 @@ ODD_VALUES = st.one_of(
     st.integers(min_value=-(10**40), max_value=10**40),
     st.text(max_size=12),
     st.lists(st.floats(allow_nan=True), max_size=5),
-)
+).map(copy.deepcopy)  # a later mutation may change a drawn list: never the shared original
 """Values that are wrong somewhere: wrong type, not finite, huge, negative, empty."""
 
 
@@ -103,10 +103,12 @@ def mutated_text(draw: st.DrawFn, text: str, max_edits: int = 4) -> str:
 class Outcomes(Counter):
     """Counts of accepted and refused inputs; anything else is let through to fail the test."""
 
-    def run(self, function: Callable[[], object]) -> None:
+    def run(self, function: Callable[[], object], names: str = "") -> None:
+        """Calls `function`; a refusal's message must start with `names` (the file)."""
         try:
             function()
-        except InputError:
+        except InputError as error:
+            assert str(error).startswith(names), str(error)
             self["refused"] += 1
         else:
             self["accepted"] += 1

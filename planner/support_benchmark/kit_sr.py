@@ -72,6 +72,8 @@ def read_support_csv(path: Path) -> list[tuple[str, str]]:
             rows = [row for row in csv.reader(file) if row and any(cell.strip() for cell in row)]
     except OSError as error:
         raise InputError(f"{path}: cannot read ({error.strerror})") from None
+    except (UnicodeDecodeError, csv.Error) as error:
+        raise InputError(f"{path}: not a CSV text file ({error})") from None
     if not rows:
         raise InputError(f"{path}: empty; expected a header source,target")
     header = [cell.strip().lower() for cell in rows[0]]

@@ -51,6 +51,25 @@ def _header(path: Path, raw: bytes) -> tuple[dict[str, list[str]], int]:
     raise InputError(f"{path}: no DATA line; not a PCD file")
 
 
+def _count(path: Path, key: str, text: str) -> int:
+    """A header number that counts something (SIZE, COUNT, WIDTH, HEIGHT, POINTS): an
+    integer >= 0, or an InputError naming it."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise InputError(f"{path}: PCD header {key} {text!r}; expected an integer >= 0")
+    return value
+
+
+def _points_announced(path: Path, entries: dict[str, list[str]]) -> int:
+    if "POINTS" in entries:
+        return _count(path, "POINTS", (entries["POINTS"] or ["?"])[0])
+    width = _count(path, "WIDTH", (entries.get("WIDTH") or ["?"])[0])
+    return width * _count(path, "HEIGHT", (entries.get("HEIGHT") or ["1"])[0])
+
+
 def _dtype(path: Path, entries: dict[str, list[str]]) -> np.dtype:
     fields = entries.get("FIELDS")
     if not fields:
@@ -63,13 +82,19 @@ def _dtype(path: Path, entries: dict[str, list[str]]) -> np.dtype:
     layout = []
     for index, (name, size, kind, count) in enumerate(zip(fields, sizes, types, counts,
                                                           strict=True)):
-        key = (kind.upper(), int(size))
+        key = (kind.upper(), _count(path, "SIZE", size))
         if key not in _TYPES:
             raise InputError(f"{path}: field {name!r} has TYPE {kind} SIZE {size}; supported: "
                              f"{sorted(f'{t}{s}' for t, s in _TYPES)}")
         unique = f"{name.lower()}#{index}" if name == "_" else name.lower()
-        layout.append((unique, _TYPES[key], (int(count),) if int(count) > 1 else ()))
-    return np.dtype(layout)
+        width = _count(path, "COUNT", count)
+        if not 1 <= width <= 64:
+            raise InputError(f"{path}: field {name!r} has COUNT {count}; expected 1 to 64")
+        layout.append((unique, _TYPES[key], (width,) if width > 1 else ()))
+    try:
+        return np.dtype(layout)
+    except (ValueError, TypeError) as error:  # e.g. a field named twice
+        raise InputError(f"{path}: PCD FIELDS {fields} do not make a record ({error})") from None
 
 
 def read_labeled_pcd(path: Path) -> LabeledCloud:
@@ -87,8 +112,7 @@ def read_labeled_pcd(path: Path) -> LabeledCloud:
         raise InputError(f"{path}: PCD fields {list(names)} lack "
                          f"{missing + ([] if label_field else ['label'])}; expected x y z and "
                          "label (e.g. PCL's XYZRGBL)")
-    count = int(entries.get("POINTS", [0])[0]) if "POINTS" in entries else (
-        int(entries["WIDTH"][0]) * int(entries.get("HEIGHT", ["1"])[0]))
+    count = _points_announced(path, entries)
     mode = entries["DATA"][0].lower() if entries["DATA"] else ""
     if mode == "binary":
         if len(raw) - offset < count * dtype.itemsize:
@@ -120,8 +144,12 @@ def _ascii_rows(path: Path, text: bytes, dtype: np.dtype, count: int) -> np.ndar
     column = 0
     for name, width in zip(dtype.names or (), widths, strict=True):
         kind = dtype[name].base
-        block = values[:, column:column + width].astype(float)
-        table[name] = block.reshape(table[name].shape).astype(kind)
+        try:
+            block = values[:, column:column + width].astype(float)
+        except ValueError as error:
+            raise InputError(f"{path}: field {name!r}: {error}; expected numbers") from None
+        with np.errstate(invalid="ignore", over="ignore"):  # NaN labels: dropped with their point
+            table[name] = block.reshape(table[name].shape).astype(kind)
         column += width
     return table
 

@@ -68,7 +68,7 @@ def _fuzz_loader(tmp_path: Path, cases) -> Outcomes:
     @given(scenario_files())
     def check(text: str) -> None:
         path.write_text(text, encoding="utf-8")
-        outcomes.run(lambda: load_scenario(path))
+        outcomes.run(lambda: load_scenario(path), names=f"{path}")
 
     check()
     return outcomes
