@@ -1,5 +1,5 @@
-"""The run's simulated world: a dry run of the robot's push happens in a world of its own,
-and predicts the push the robot then does in the world."""
+"""The robot's body in the run's world: a push planned in the robot's model of the scene and
+dry-run there leaves the world as it was, and predicts the push the robot then does."""
 
 from pathlib import Path
 
@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from planner.push_sampling import PushCandidate
+from planner.robot_body import RobotBody
 from planner.scenario import load_scenario
 from planner.sim_world import SimWorld
 from prediction.push.trajectory import PushAction
@@ -30,17 +31,22 @@ def _sponge_push(world: SimWorld, travel_m: float = 0.06) -> PushCandidate:
 
 
 def test_a_dry_run_leaves_the_world_as_it_was_and_predicts_the_push(world: SimWorld) -> None:
-    perceived = world.visible_scene()
+    perceived = world.visible_scene()  # here the truth stands in for a perfect perception
     candidate = _sponge_push(world)
+    body = RobotBody(world)
     qpos = world.data.qpos.copy()
-    start, outcome, after = world.dry_run_in(candidate, perceived, perceived)
+    plan = body.plan_push(candidate, perceived)
+    assert plan is not None
+    start, outcome, after = body.dry_run(plan, perceived)
     np.testing.assert_array_equal(world.data.qpos, qpos)
     assert outcome.success, outcome.reason
     moved_m = (np.asarray(after.object("sponge").pose.position_m)
                - np.asarray(start.object("sponge").pose.position_m))
     assert moved_m[0] > 0.02 and abs(moved_m[1]) < 0.03, moved_m
-    # the robot's push in the world the dry run was built like ends where the dry run did
-    real = world.push_with_robot(candidate, perceived)
+    # the same plan followed in the world ends where the dry run did; the outcome the
+    # executive gets says nothing of where the objects went
+    real = body.push(plan)
     assert real.success, real.reason
+    assert real.object_poses == {}
     np.testing.assert_allclose(world.visible_scene().object("sponge").pose.position_m,
                                after.object("sponge").pose.position_m, atol=0.01)
