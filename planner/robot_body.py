@@ -34,6 +34,9 @@ class RobotBody:
 
     def __init__(self, world: SimWorld) -> None:
         self._world = world
+        self._compiled: dict[int, tuple[Scene, World, mujoco.MjData]] = {}
+        """id(scene) -> (scene, its robot world, data settled at the start posture): each
+        imagined scene is compiled once (0.3-0.6 s) and its settled data copied per use."""
 
     # --- what the robot knows of itself ---------------------------------------------------
 
@@ -83,12 +86,31 @@ class RobotBody:
 
     # --- the robot's model of the scene ---------------------------------------------------
 
+    def _imagined(self, scene: Scene, settled: bool) -> tuple[World, mujoco.MjData]:
+        """The robot world of `scene` (compiled once) and a fresh copy of its data at the
+        start posture, settled or as placed."""
+        import copy
+
+        from robot.scene_world import build_robot_world, new_robot_data
+        from robot.settle import RestCriteria, settle
+
+        key = (id(scene), settled)
+        if key not in self._compiled:
+            if len(self._compiled) > 32:  # scenes of earlier looks are not asked for again
+                self._compiled.clear()
+            world = build_robot_world(scene, self.robot)
+            data = new_robot_data(world)
+            if settled:
+                settle(world, data, RestCriteria(max_time_s=1.0))
+            self._compiled[key] = (scene, world, data)
+        _, world, data = self._compiled[key]
+        return world, copy.deepcopy(data)
+
     def model_of(self, perceived: Scene) -> tuple[World, mujoco.MjData]:
         """A world built from `perceived` with the robot in it, posed as its encoders read."""
-        from robot.scene_world import RobotHandles, build_robot_world, new_robot_data
+        from robot.scene_world import RobotHandles
 
-        model = build_robot_world(perceived, self.robot)
-        data = new_robot_data(model)
+        model, data = self._imagined(perceived, settled=False)
         if self._world.data is not None and self.robot is not None:
             real = RobotHandles.from_model(self._world.world.model, self.robot)
             mine = RobotHandles.from_model(model.model, self.robot)
@@ -108,27 +130,37 @@ class RobotBody:
 
     def plan_push(self, candidate: PushCandidate, perceived: Scene):
         """The push skill's arm motion for `candidate` (§5.2.3), planned in the model of
-        `perceived`; None when no arm and hand yaw reach the whole trajectory."""
+        `perceived`: of the arms whose whole motion keeps off the other perceived objects
+        (the move to the start, the push and the retreat), the one with the largest
+        Δq_min; failing that the best plan of either arm (its dry run will judge it); None
+        when no arm and hand yaw reach the whole trajectory."""
+        from robot.models.robot_data import SIDES
         from robot.scene_world import RobotHandles
         from robot.skills.push import PUSH, plan_push
 
         model, data = self.model_of(perceived)
-        posture = RobotHandles.from_model(model.model, self.robot).posture(data)
-        return plan_push(self.robot, model, perceived.object(candidate.moved),
-                         np.asarray(candidate.push.direction),
-                         self.push_end_m(candidate, perceived), posture, PUSH)
+        handles = RobotHandles.from_model(model.model, self.robot)
+        posture = handles.posture(data)
+        plans = [plan_push(self.robot, model, perceived.object(candidate.moved),
+                           np.asarray(candidate.push.direction),
+                           self.push_end_m(candidate, perceived), posture, PUSH, arms=(arm,))
+                 for arm in SIDES]
+        plans = sorted((p for p in plans if p is not None),
+                       key=lambda p: -p.min_limit_distance_rad)
+        if not plans:
+            return None
+        for plan in plans:
+            if _sweeps_nothing(model, data, handles, plan, candidate.moved):
+                return plan
+        return plans[0]
 
     def dry_run(self, plan, imagined: Scene):
         """`plan` followed in a world built from `imagined` (the perceived scene, or one
         drawn from its uncertainty): (`imagined` settled, skill outcome, resulting scene).
         Imagination only: the world is not touched."""
-        from robot.scene_world import build_robot_world, new_robot_data
-        from robot.settle import RestCriteria, settle
         from robot.skills.push import execute_push_plan
 
-        world = build_robot_world(imagined, self.robot)
-        data = new_robot_data(world)
-        settle(world, data, RestCriteria(max_time_s=1.0))
+        world, data = self._imagined(imagined, settled=True)
         start = world.current_scene(data)
         outcome = execute_push_plan(world, data, self.robot, plan)
         return start, outcome, world.current_scene(data)
@@ -193,3 +225,23 @@ class RobotBody:
         hand = self._world.held[name]
         self._world.put_away(name)
         return hand
+
+
+SWEEP_CHECK_STEPS = 40
+"""Configurations checked along the move from the posture to the push start."""
+
+
+def _sweeps_nothing(model: World, data: mujoco.MjData, handles, plan, moved: str) -> bool:
+    """Whether the arm, following `plan` in the model, stays off every object but the pushed
+    one (the table aside: the hand slides over it): along the joint-space move to the first
+    waypoint and at every waypoint of the push and retreat."""
+    from perception.scene import TABLE
+    from robot.skills.motion import WorldClearance
+
+    clearance = WorldClearance(model, handles, ignore=(moved, TABLE))
+    q_now = handles.q_of(data, plan.joint_names)
+    if not clearance.joint_move_clear(data, plan.joint_names, q_now, plan.joint_waypoints[0],
+                                      SWEEP_CHECK_STEPS):
+        return False
+    return not any(clearance.contacts(data, dict(zip(plan.joint_names, q, strict=True)))
+                   for q in plan.joint_waypoints)

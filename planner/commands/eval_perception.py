@@ -53,6 +53,8 @@ def report_rows(summary: dict, config: PerceptionEvalConfig) -> list[tuple[str, 
         ("over-segmented objects", _rate(summary["over_segmented"]), ""),
         ("under-segmented objects", _rate(summary["under_segmented"]), ""),
         ("most probable type correct, auto segments", _rate(summary["auto_type_accuracy"]), ""),
+        (f"named right by colour and size (auto segments, >= {config.min_points} points)",
+         _rate(summary["identity_named"]), ">= 97%"),
         ("Henze–Zirkler HZ_β, mean ± std", f"{hz['statistic'].get('mean', float('nan')):.3f} ± "
          f"{hz['statistic'].get('std', float('nan')):.3f} (n = {hz['statistic']['n']})",
          "thesis: 0.957 ± 0.051"),

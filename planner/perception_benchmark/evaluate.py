@@ -115,8 +115,9 @@ def evaluate_scene(index: int, config: PerceptionEvalConfig) -> dict:
     """Records of one generated scene: its objects (oracle fits, auto-segmentation overlap
     and auto fits of the matched segments) and timings."""
     n_objects = 1 + index % MAX_OBJECTS
-    scene = generate_scene(n_objects, np.random.default_rng([config.seed, index]),
-                           config.generator)
+    scene = with_colours(generate_scene(n_objects, np.random.default_rng([config.seed, index]),
+                                        config.generator),
+                         np.random.default_rng([config.seed, index, 5]))
     world, data, _ = build_and_settle(scene)
     settled = world.current_scene(data)
     touching = touching_pairs(world, data)
@@ -141,6 +142,7 @@ def evaluate_scene(index: int, config: PerceptionEvalConfig) -> dict:
                    for k, s in enumerate(segmentation.names)}
     auto, _ = fit_all(auto_points, full.viewpoint_m,
                       np.random.default_rng([config.seed, index, 4]), config.fit)
+    named = identified_objects(scene, full, image, segmentation)
     best_iou, over, under = match.best_iou(), match.over_segmented(), match.under_segmented()
     best_segment = match.best_segment()
     records = []
@@ -152,6 +154,7 @@ def evaluate_scene(index: int, config: PerceptionEvalConfig) -> dict:
             "iou": float(best_iou[column]),
             "over_segmented": bool(over[column]),
             "under_segmented": bool(under[column]),
+            "identity_correct": named.get(name, False),
         })
         segment = segmentation.names[best_segment[column]] if best_segment[column] >= 0 else None
         if segment is not None and matches.get(segment) == name and segment in auto:
@@ -162,6 +165,36 @@ def evaluate_scene(index: int, config: PerceptionEvalConfig) -> dict:
         "fit_time_s": fit_time_s, "segmentation_time_s": segmentation_time_s,
         "segments": segmentation.count, "records": records,
     }
+
+
+def with_colours(scene: Scene, rng: np.random.Generator) -> Scene:
+    """`scene` with each object's colour drawn (with replacement) from the scenario palette:
+    some scenes hold look-alike colours, which size must then tell apart."""
+    import dataclasses
+
+    from planner.scenario import PALETTE
+
+    return Scene(scene.table, tuple(
+        dataclasses.replace(obj, rgba=PALETTE[int(rng.integers(len(PALETTE)))])
+        for obj in scene.objects))
+
+
+def identified_objects(scene: Scene, cloud, image, segmentation) -> dict[str, bool]:
+    """Object name -> whether colour identity (`perception.identity`) named the auto
+    segments holding most of its points after it, judged by the renderer's labels."""
+    from perception.identity import ObjectDescription, identify
+
+    descriptions = [ObjectDescription(o.name, o.primitive.shape, tuple(o.rgba[:3]),
+                                      tuple(o.primitive.bounding_size_m)) for o in scene.objects]
+    colours = image.colour[np.isfinite(image.depth_m)]
+    named = identify(cloud.points_m, colours, segmentation.labels, descriptions,
+                     scene.table.top_z_m)
+    result = {}
+    for name, indices in named.objects.items():
+        labels = cloud.labels[indices]
+        own = image.label_names.index(name)
+        result[name] = bool(len(labels)) and float(np.mean(labels == own)) > 0.5
+    return result
 
 
 def evaluate_perception(
@@ -235,6 +268,7 @@ def summarize(scenes: list[dict], config: PerceptionEvalConfig) -> dict:
         "over_segmented": _rate([r["over_segmented"] for r in scored]),
         "under_segmented": _rate([r["under_segmented"] for r in scored]),
         "auto_type_accuracy": _rate([r["auto_predicted"] == r["shape"] for r in auto]),
+        "identity_named": _rate([r.get("identity_correct", False) for r in scored]),
         "henze_zirkler": {
             "statistic": _stats([r["hz"] for r in normal]),
             "p_value": _stats([r["hz_p"] for r in normal]),
