@@ -116,3 +116,15 @@ def test_the_executive_holds_no_true_state_accessor():
 
     public = {name for name in dir(RobotBody) if not name.startswith("_")}
     assert not public & {"scene", "visible_scene", "world", "data", "trace", "object_poses"}
+
+
+def test_the_robot_acts_and_perceives_by_itself_unless_told_otherwise():
+    from planner.cli import build_parser
+
+    assert RunOptions().executor == "robot" and RunOptions().perception == "robot"
+    args = build_parser().parse_args(["run", str(ONE_PUSH)])
+    assert args.executor == "robot" and args.perception == "robot"
+    bench = build_parser().parse_args(["bench", "run"])
+    assert bench.executor == "robot" and bench.perception == "robot"
+    with pytest.raises(Exception, match="--executor"):
+        RunOptions(executor="auto")  # the old fallback to the floating hand is gone
