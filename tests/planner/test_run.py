@@ -159,15 +159,17 @@ def test_default_scenario_end_to_end(tmp_path):
     assert (tmp_path / "report.html").is_file()
 
 
-@pytest.mark.xfail(strict=False, reason=HONEST_LOOP)
 @pytest.mark.slow
 @pytest.mark.parametrize("path, falls", [
     (SCENARIOS_DIR / "coffee-filters-top-down.yaml", True),
-    (SCENARIOS_DIR / "experiments" / "coffee-filters-hidden-mass.yaml", False),
+    pytest.param(SCENARIOS_DIR / "experiments" / "coffee-filters-hidden-mass.yaml", False,
+                 marks=pytest.mark.xfail(strict=False, reason=(
+                     "with the honest loop the container fell into the securing hand "
+                     "(0.53 N) though its hidden mass should hold it: not yet diagnosed"))),
 ], ids=["top-down", "hidden-mass"])
 def test_coffee_filters_are_lifted_with_the_second_hand_securing(path, falls):
     result = run_scenario(load_scenario(path))
-    assert result.status is RunStatus.SUCCEEDED, result.reason
+    assert result.succeeded, result.reason
     (record,) = result.executions
     assert record.action.name == "lift-secured" and record.action.args[:2] == (
         "coffee_filters", "container")
@@ -175,13 +177,12 @@ def test_coffee_filters_are_lifted_with_the_second_hand_securing(path, falls):
     assert "coffee_filters" in result.final_scene.names
 
 
-@pytest.mark.xfail(strict=False, reason=HONEST_LOOP)
 @pytest.mark.slow
 def test_visibly_supported_container_lets_one_hand_lift_the_filters():
     """The base box turned by 45° carries the container past its centre: the camera sees
     it, so the planner lifts with one hand (ARMAR-III needs its torso to reach)."""
     result = run_scenario(load_scenario(SCENARIOS_DIR / "coffee-filters-no-support.yaml"))
-    assert result.status is RunStatus.SUCCEEDED, result.reason
+    assert result.succeeded, result.reason
     (record,) = result.executions
     assert record.action.name == "lift" and record.action.args[0] == "coffee_filters"
     assert "torso" in record.execution.detail
