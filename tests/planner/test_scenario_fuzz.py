@@ -80,9 +80,10 @@ def test_fuzzed_scenarios_load_or_are_refused(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_many_fuzzed_scenarios_load_or_are_refused(tmp_path: Path) -> None:
+def test_many_fuzzed_scenarios_load_or_are_refused(tmp_path: Path, capsys) -> None:
     outcomes = _fuzz_loader(tmp_path, slow())
-    outcomes.report(f"{FUZZ_CASES} fuzzed scenario files")
+    with capsys.disabled():
+        outcomes.report(f"{FUZZ_CASES} fuzzed scenario files")
     assert outcomes["accepted"] and outcomes["refused"]
 
 
