@@ -32,13 +32,20 @@ def run_cli(arguments: list[str], cwd: Path, timeout_s: float = 600,
     return time.monotonic() - start
 
 
-def kill_at(arguments: list[str], cwd: Path, after_s: float) -> bool:
-    """Starts `stacktamp ARGUMENTS` and SIGKILLs it `after_s` seconds later; whether it was
-    still running then (False: it finished first, exit 0 asserted)."""
+def kill_at(arguments: list[str], cwd: Path, full_run_s: float, fraction: float,
+            progress: str | None = None) -> bool:
+    """Starts `stacktamp ARGUMENTS` and SIGKILLs it after `fraction` of a full run's time
+    (`full_run_s`), or, with `progress`, after `fraction` of what remains of it once a file
+    matching that glob (under `cwd`) appears. Whether it was still running then (False: it
+    finished first, exit 0 asserted)."""
+    start = time.monotonic()
     child = subprocess.Popen([*CLI, *arguments], cwd=cwd, env=_environment(),
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    while progress and child.poll() is None and not any(cwd.glob(progress)):
+        time.sleep(0.02)
+    elapsed = time.monotonic() - start if progress else 0.0
     try:
-        child.wait(timeout=after_s)
+        child.wait(timeout=fraction * max(full_run_s - elapsed, 0.0))
     except subprocess.TimeoutExpired:
         child.send_signal(signal.SIGKILL)
         child.wait()
@@ -48,16 +55,18 @@ def kill_at(arguments: list[str], cwd: Path, after_s: float) -> bool:
 
 
 def killed_then_resumed(arguments: list[str], cwd: Path, full_run_s: float, seed: int,
-                        kills: int = 1) -> list[float]:
-    """Kills the command `kills` times at random moments between its start-up and the end of
-    a full run (`full_run_s`), then reruns it to the end; returns the moments."""
+                        kills: int = 1, progress: str | None = None) -> list[float]:
+    """Kills the command `kills` times at random moments, then reruns it to the end; returns
+    the moments as fractions. Without `progress` a kill falls between 30 % and 90 % of a full
+    run (`full_run_s`); with it, in the first half of what remains of a full run once the
+    first partial result (a file matching `progress`) is there."""
     rng = random.Random(seed)
     moments = []
     for kill in range(kills):
-        moment = rng.uniform(0.3, 0.9) * full_run_s
-        moments.append(round(moment, 2))
-        killed = kill_at(arguments, cwd, moment)
-        assert killed or kill > 0, f"finished before the kill at {moment:.1f} s"
+        fraction = rng.uniform(0.0, 0.5) if progress else rng.uniform(0.3, 0.9)
+        moments.append(round(fraction, 3))
+        killed = kill_at(arguments, cwd, full_run_s, fraction, progress)
+        assert killed or kill > 0, f"finished before the kill at {fraction:.2f} of a run"
         if not killed:  # a later kill came after the work was done: nothing left to resume
             break
     run_cli(arguments, cwd)

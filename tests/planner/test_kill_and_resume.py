@@ -16,31 +16,35 @@ PUSH_DATAGEN = ["datagen", "push", "--scenes", "8", "--pushes-per-scene", "15",
 
 
 def _same_folders_after_a_kill(tmp_path: Path, arguments: list[str], seed: int,
-                               kills: int = 2) -> None:
+                               progress: str, kills: int = 2) -> None:
+    """A straight run into `straight/` and a killed and resumed one into `resumed/`, killed
+    first once a file matching `resumed/PROGRESS` shows that part of the work is saved."""
     straight, resumed = tmp_path / "straight", tmp_path / "resumed"
     full_s = run_cli([*arguments, "--out", str(straight)], tmp_path)
     moments = killed_then_resumed([*arguments, "--out", str(resumed)], tmp_path, full_s, seed,
-                                  kills)
+                                  kills, progress=f"resumed/{progress}")
     expected, found = files_of(straight), files_of(resumed)
     assert sorted(found) == sorted(expected), moments
     for name, content in expected.items():
         assert found[name] == content, (name, moments)
 
 
+@pytest.mark.slow
 def test_datagen_push_resumes_to_identical_shards(tmp_path: Path) -> None:
-    _same_folders_after_a_kill(tmp_path, PUSH_DATAGEN, seed=1)
+    _same_folders_after_a_kill(tmp_path, PUSH_DATAGEN, seed=1, progress="push-*.h5")
 
 
 @pytest.mark.slow
 def test_datagen_support_resumes_to_identical_scenes(tmp_path: Path) -> None:
     _same_folders_after_a_kill(tmp_path, ["datagen", "support", "--per-group", "1", "--osd",
-                                          "1", "--quiet"], seed=2)
+                                          "1", "--quiet"], seed=2, progress="*/*/support.csv")
 
 
 @pytest.mark.slow
 def test_datagen_bag_resumes_to_identical_files(tmp_path: Path) -> None:
     _same_folders_after_a_kill(tmp_path, ["datagen", "bag", "--trajectories", "3", "--tasks",
-                                          "1,9", "--per-part", "1", "--quiet"], seed=3)
+                                          "1,9", "--per-part", "1", "--quiet"], seed=3,
+                               progress="*.parts/part-*.h5")
 
 
 @pytest.mark.slow
@@ -55,7 +59,7 @@ def test_train_push_resumes_to_the_same_weights(tmp_path: Path) -> None:
     straight, resumed = tmp_path / "straight.pt", tmp_path / "resumed.pt"
     full_s = run_cli([*arguments, "--out", str(straight)], tmp_path)
     moments = killed_then_resumed([*arguments, "--out", str(resumed)], tmp_path, full_s, 4,
-                                  kills=2)
+                                  kills=2, progress="resumed.pt.ckpt")
     (expected, expected_meta), (found, found_meta) = load_weights(straight), load_weights(resumed)
     assert found_meta["epochs"] == expected_meta["epochs"], moments
     for key, value in expected.state_dict().items():
@@ -77,6 +81,6 @@ def test_bench_run_resumes_to_the_same_records(tmp_path: Path) -> None:
     straight, resumed = tmp_path / "straight.jsonl", tmp_path / "resumed.jsonl"
     full_s = run_cli([*arguments, "--out", str(straight)], tmp_path)
     moments = killed_then_resumed([*arguments, "--out", str(resumed)], tmp_path, full_s, 5,
-                                  kills=2)
+                                  kills=2, progress="resumed.jsonl")
     assert _records(resumed) == _records(straight), moments
     assert not list(tmp_path.glob("*.tmp-*"))
