@@ -6,6 +6,7 @@ number; a key removed or added) and the raw text (characters deleted, inserted, 
 """
 
 import copy
+import functools
 import math
 import os
 from collections import Counter
@@ -23,6 +24,11 @@ FAST = settings(max_examples=25, deadline=None, derandomize=True, database=None,
                 suppress_health_check=list(HealthCheck))
 
 
+floats = functools.partial(st.floats, allow_subnormal=False)
+"""Hypothesis's floats without subnormals: torch.set_flush_denormal(True), which predict and
+train call, leaves none, and hypothesis then fails while drawing one."""
+
+
 def slow(cases: int = FUZZ_CASES) -> settings:
     return settings(FAST, max_examples=cases)
 
@@ -31,10 +37,10 @@ ODD_VALUES = st.one_of(
     st.sampled_from([math.nan, math.inf, -math.inf, 0, -1, -0.5, 1e300, -1e300, 10**30, 4,
                      1e-300, True, None, "", "x", "nan", [], {}, [1, 2], {"a": 1},
                      [math.nan] * 3, [1e9] * 3, [0.1] * 7, "((", "(on-side a)"]),
-    st.floats(allow_nan=True, allow_infinity=True),
+    floats(allow_nan=True, allow_infinity=True),
     st.integers(min_value=-(10**40), max_value=10**40),
     st.text(max_size=12),
-    st.lists(st.floats(allow_nan=True), max_size=5),
+    st.lists(floats(allow_nan=True), max_size=5),
 ).map(copy.deepcopy)  # a later mutation may change a drawn list: never the shared original
 """Values that are wrong somewhere: wrong type, not finite, huge, negative, empty."""
 

@@ -10,7 +10,15 @@ from hypothesis import strategies as st
 
 from planner.cli import main
 from planner.scenario import SCENARIOS_DIR, load_scenario
-from tests.fuzzing import FAST, FUZZ_CASES, Outcomes, mutated_text, mutated_tree, slow
+from tests.fuzzing import (
+    FAST,
+    FUZZ_CASES,
+    Outcomes,
+    floats,
+    mutated_text,
+    mutated_tree,
+    slow,
+)
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
 SHIPPED = sorted(SCENARIOS_DIR.rglob("*.yaml")) + [ONE_PUSH]
@@ -24,29 +32,29 @@ GOALS = ["(on-side {a} {b} right)", "(and (on-side {a} {b} left) (not (on {b} {a
 @st.composite
 def scenario_documents(draw: st.DrawFn) -> dict:
     """Scenario trees from scratch: plausible fields, sometimes out of range."""
-    number = st.floats(-0.2, 1.5) | st.sampled_from([0.0, 1e-9, 5.0, 1e6])
+    number = floats(-0.2, 1.5) | st.sampled_from([0.0, 1e-9, 5.0, 1e6])
     objects = []
     for index in range(draw(st.integers(1, 4))):
         shape = draw(st.sampled_from(["box", "cylinder", "sphere"]))
         item = {"name": f"o{index}", "shape": shape,
-                "size": draw(st.lists(st.floats(0.0, 0.4) | number, min_size=1, max_size=3)),
-                "pos": [draw(st.floats(0.2, 1.3)), draw(st.floats(-0.7, 0.7))]
-                + draw(st.lists(st.floats(0.8, 1.5), max_size=1)),
-                "mass": draw(st.floats(0.01, 2.0) | number)}
+                "size": draw(st.lists(floats(0.0, 0.4) | number, min_size=1, max_size=3)),
+                "pos": [draw(floats(0.2, 1.3)), draw(floats(-0.7, 0.7))]
+                + draw(st.lists(floats(0.8, 1.5), max_size=1)),
+                "mass": draw(floats(0.01, 2.0) | number)}
         if draw(st.booleans()):
-            item["yaw"] = draw(st.floats(-4, 4) | number)
+            item["yaw"] = draw(floats(-4, 4) | number)
         if draw(st.booleans()):
-            item["quat"] = draw(st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4))
+            item["quat"] = draw(st.lists(floats(-1.0, 1.0), min_size=4, max_size=4))
         if draw(st.booleans()):
-            item["com_offset"] = draw(st.lists(st.floats(-0.1, 0.1), min_size=3, max_size=3))
+            item["com_offset"] = draw(st.lists(floats(-0.1, 0.1), min_size=3, max_size=3))
         objects.append(item)
     names = [o["name"] for o in objects] + ["table", "ghost"]
     goal = draw(st.sampled_from(GOALS)).format(a=draw(st.sampled_from(names)),
                                                 b=draw(st.sampled_from(names)))
     return {"name": "generated", "seed": draw(st.integers(0, 10)),
-            "table": {"size": [draw(st.floats(0.2, 3.0)), draw(st.floats(0.2, 3.0)),
-                               draw(st.floats(0.0, 1.0))],
-                      "top_z": draw(st.floats(0.0, 1.5)), "pos": [0.75, 0.0]},
+            "table": {"size": [draw(floats(0.2, 3.0)), draw(floats(0.2, 3.0)),
+                               draw(floats(0.0, 1.0))],
+                      "top_z": draw(floats(0.0, 1.5)), "pos": [0.75, 0.0]},
             "objects": objects,
             "perception": {"mode": "ground_truth", "noise": "none", "support_samples": 10},
             "task": {"domain": draw(st.sampled_from(["push-planning", "robot-actions", "x"])),
