@@ -56,26 +56,56 @@ def _index_lines(node: yaml.Node, prefix: KeyPath, lines: dict[KeyPath, int]) ->
             _index_lines(item, (*prefix, index), lines)
 
 
+@dataclass
+class _Open:
+    """A list or mapping open in the event stream, and where in it the next node goes."""
+
+    mapping: bool
+    index: int = 0
+    key: str | int = "?"
+    wants_key: bool = True
+
+    def done(self, scalar: object) -> None:
+        """A child node ended (`scalar`: its value, if it was one)."""
+        if not self.mapping:
+            self.index += 1
+        elif self.wants_key:
+            self.key, self.wants_key = scalar if isinstance(scalar, str) else "?", False
+        else:
+            self.wants_key = True
+
+
+def _event_path(stack: list[_Open]) -> KeyPath:
+    """Key path of the node that starts next (a mapping's key: the mapping's path)."""
+    parts = [frame.key if frame.mapping else frame.index for frame in stack]
+    if stack and stack[-1].mapping and stack[-1].wants_key:
+        parts.pop()
+    return tuple(parts)
+
+
 def _check_plain(text: str, path: Path) -> None:
     """Refuses anchors, aliases and deep nesting, from the event stream (which does not recurse):
     an alias may refer to itself (`&a [*a]`) or grow a document exponentially."""
-    depth = 0
+    stack: list[_Open] = []
     for event in yaml.parse(text, Loader=yaml.SafeLoader):
         mark = event.start_mark
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}"
+        where = f"{path}:{mark.line + 1}: {format_key_path(_event_path(stack))}"
+        plain = "expected plain YAML without anchors and aliases (write the value out)"
         if isinstance(event, yaml.AliasEvent):
-            raise InputError(f"{where}: found the alias *{event.anchor}; expected plain YAML "
-                             "without anchors and aliases (write the value out)")
+            raise InputError(f"{where}: found the alias *{event.anchor}; {plain}")
         if getattr(event, "anchor", None) is not None:
-            raise InputError(f"{where}: found the anchor &{event.anchor}; expected plain YAML "
-                             "without anchors and aliases (write the value out)")
+            raise InputError(f"{where}: found the anchor &{event.anchor}; {plain}")
         if isinstance(event, yaml.CollectionStartEvent):
-            depth += 1
-            if depth > MAX_DEPTH:
+            if len(stack) >= MAX_DEPTH:
                 raise InputError(f"{where}: found lists or mappings nested more than "
                                  f"{MAX_DEPTH} deep; expected a scenario's few levels")
+            stack.append(_Open(mapping=isinstance(event, yaml.MappingStartEvent)))
         elif isinstance(event, yaml.CollectionEndEvent):
-            depth -= 1
+            stack.pop()
+            if stack:
+                stack[-1].done(None)
+        elif isinstance(event, yaml.ScalarEvent) and stack:
+            stack[-1].done(event.value)
 
 
 def read_yaml(path: Path) -> YamlSource:

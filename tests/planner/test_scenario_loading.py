@@ -100,8 +100,9 @@ def test_every_shipped_scenario_loads(path: Path) -> None:
         ("mass: 0.3", "mass: 300", ["objects[0].mass", "found 300", "<= 100"]),
         ("pos: [0.6, 0.0]", "pos: [0.6, 0.0]\n    yaw: 45", ["objects[0].yaw", "<= 6.28"]),
         ("pos: [0.6, 0.0]", "pos: [0.6, 0.0, 9.0]", ["objects[0].pos", "above the table"]),
-        ("size: [0.1, 0.1, 0.1]", "size: &s [0.1, 0.1, 0.1]", [":7:", "anchor &s", "aliases"]),
-        ("objects:\n", "loop: &a [*a]\nobjects:\n", ["anchor &a", "aliases"]),
+        ("size: [0.1, 0.1, 0.1]", "size: &s [0.1, 0.1, 0.1]",
+         [":7: objects[0].size", "anchor &s", "aliases"]),
+        ("objects:\n", "loop: &a [*a]\nobjects:\n", ["loop: found the anchor &a", "aliases"]),
         ("robot: armar6\n", "robot: armar6\nseed: -3\n", ["seed", "found -3", ">= 0"]),
     ],
     ids=[
