@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from planner.cli import main
 from planner.sexpr import parse_sexpr, render
-from tests.fuzzing import FAST, Outcomes, mutated_text, slow
+from tests.fuzzing import Outcomes, mutated_text, slow
 
 BENCHMARKS = Path(__file__).parent / "pddl-benchmarks"
 PAIRS = [(path.parent / "domain.pddl", path)
@@ -80,7 +80,7 @@ def _fuzz(tmp_path: Path, cases, capsys) -> Outcomes:
 
 
 def test_fuzzed_problems_plan_or_are_refused(tmp_path: Path, capsys) -> None:
-    outcomes = _fuzz(tmp_path, FAST, capsys)
+    outcomes = _fuzz(tmp_path, slow(10), capsys)  # planning takes 0.2-0.5 s per problem
     assert outcomes["accepted"] and outcomes["refused"]
 
 
