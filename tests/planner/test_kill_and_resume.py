@@ -84,3 +84,12 @@ def test_bench_run_resumes_to_the_same_records(tmp_path: Path) -> None:
                                   kills=2, progress="resumed.jsonl")
     assert _records(resumed) == _records(straight), moments
     assert not list(tmp_path.glob("*.tmp-*"))
+
+
+def test_bench_run_refuses_a_torn_record_file(tmp_path: Path, capsys) -> None:
+    from planner.cli import main
+
+    out = tmp_path / "bench.jsonl"
+    out.write_text('{"scenario_file": "one-push", "seed": 0}\n{"scenario_file": "one-p')
+    assert main(["bench", "run", str(ONE_PUSH), "--seeds", "1", "--out", str(out)]) == 2
+    assert f"{out}:2: not a run record" in capsys.readouterr().err
