@@ -34,12 +34,14 @@ def test_datagen_push_resumes_to_identical_shards(tmp_path: Path) -> None:
     _same_folders_after_a_kill(tmp_path, PUSH_DATAGEN, seed=1, progress="push-*.h5")
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_datagen_support_resumes_to_identical_scenes(tmp_path: Path) -> None:
     _same_folders_after_a_kill(tmp_path, ["datagen", "support", "--per-group", "1", "--osd",
                                           "1", "--quiet"], seed=2, progress="*/*/support.csv")
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_datagen_bag_resumes_to_identical_files(tmp_path: Path) -> None:
     _same_folders_after_a_kill(tmp_path, ["datagen", "bag", "--trajectories", "3", "--tasks",
@@ -75,6 +77,7 @@ def _records(path: Path) -> list[dict]:
             for line in path.read_text(encoding="utf-8").splitlines()]
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_bench_run_resumes_to_the_same_records(tmp_path: Path) -> None:
     arguments = ["bench", "run", str(ONE_PUSH), "--seeds", "2", "--json"]

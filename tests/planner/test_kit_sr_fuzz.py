@@ -108,6 +108,7 @@ def test_fuzzed_kit_sr_folders_evaluate_or_are_refused(tmp_path: Path, capsys) -
     assert sum(outcomes.values()) >= 8
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_many_fuzzed_kit_sr_folders_evaluate_or_are_refused(tmp_path: Path, capsys) -> None:
     outcomes = _fuzz(tmp_path, slow(200), capsys)

@@ -84,6 +84,7 @@ def test_fuzzed_problems_plan_or_are_refused(tmp_path: Path, capsys) -> None:
     assert outcomes["accepted"] and outcomes["refused"]
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_many_fuzzed_problems_plan_or_are_refused(tmp_path: Path, capsys) -> None:
     outcomes = _fuzz(tmp_path, slow(2000), capsys)

@@ -148,6 +148,7 @@ def test_default_scenario_is_the_default():
 
 
 @pytest.mark.xfail(strict=False, reason=HONEST_LOOP)
+@pytest.mark.long
 @pytest.mark.slow
 def test_default_scenario_end_to_end(tmp_path):
     """The thesis's §5.2.4 scene with the camera and the robot: the sponge is pushed off
@@ -206,6 +207,7 @@ def test_a_knife_edge_push_is_not_chosen_and_the_stack_stays_standing():
 
 
 @pytest.mark.xfail(strict=False, reason=HONEST_LOOP)
+@pytest.mark.long
 @pytest.mark.slow
 def test_the_arm_a_load_leaves_free_is_refused_and_the_load_handed_over(tmp_path):
     """The clear-table pile with the goal (lifted board): the left hand lifts the cup off

@@ -87,6 +87,7 @@ def test_fuzzed_scenarios_load_or_are_refused(tmp_path: Path) -> None:
     assert outcomes["accepted"] and outcomes["refused"]
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_many_fuzzed_scenarios_load_or_are_refused(tmp_path: Path, capsys) -> None:
     outcomes = _fuzz_loader(tmp_path, slow())
@@ -117,6 +118,7 @@ def test_support_truth_on_fuzzed_scenarios_exits_0_or_2(tmp_path: Path, capsys) 
     assert sum(outcomes.values()) == 4
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_support_truth_on_many_fuzzed_scenarios_exits_0_or_2(tmp_path: Path, capsys) -> None:
     outcomes = _fuzz_support_truth(tmp_path, slow(100))

@@ -54,6 +54,7 @@ def test_fuzzed_pushes_simulate_predict_or_are_refused(tmp_path: Path) -> None:
     assert outcomes["accepted"] and outcomes["refused"]
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_many_fuzzed_pushes_simulate_predict_or_are_refused(tmp_path: Path, capsys) -> None:
     outcomes = _fuzz(tmp_path, slow(2000), ("simulate", "predict"))
