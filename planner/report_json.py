@@ -238,10 +238,12 @@ def decisions(result: RunResult) -> list[str]:
                 lines.append(
                     f"Push {record.step}: {record.action} by {record.execution.executor_text} "
                     f"({record.execution.detail}); {moved} predicted at ({predicted[0]:.2f}, "
-                    f"{predicted[1]:.2f}){dry_text}, ended at ({observed[0]:.2f}, "
+                    f"{predicted[1]:.2f}){dry_text}, truly ended at ({observed[0]:.2f}, "
                     f"{observed[1]:.2f}) ({100 * error:.1f} cm from the prediction). "
                     f"{record.verdict[0].upper()}{record.verdict[1:]}.")
-    lines.append(f"Result: {result.status.value}: {result.reason}.")
+    lines.append(f"The robot believed: {result.status.value}: {result.reason}.")
+    if result.score is not None:
+        lines.append(f"Scored after the run: {result.outcome} ({result.score.text}).")
     return lines
 
 

@@ -1,6 +1,7 @@
 """`stacktamp run`: the whole pipeline on a scenario (docs/DESIGN.md §4), with a report."""
 
 import argparse
+import math
 from pathlib import Path
 
 from planner.commands.common import (
@@ -90,8 +91,13 @@ def _summary(result) -> list[str]:
     for record in result.executions:
         refused_until(record.step)
         secured = f"; {record.execution.fall}" if record.execution.fall else ""
+        how = ""
+        if getattr(record.execution, "arm", None):
+            yaw = record.execution.yaw_rad
+            how = (f" ({record.execution.arm} arm"
+                   + (f", hand yaw {math.degrees(yaw):.0f}°" if yaw is not None else "") + ")")
         lines.append(f"action {record.step}: {record.action} by "
-                     f"{record.execution.executor_text}{secured} — {record.verdict}")
+                     f"{record.execution.executor_text}{how}{secured} — {record.verdict}")
     refused_until(len(result.executions) + 1)
     colour = "green" if result.succeeded else "red"
     replans = f"{result.replans} replan{'' if result.replans == 1 else 's'}"
