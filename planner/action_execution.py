@@ -58,7 +58,8 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
         number = f"#{evaluation.candidate.index}"
         plan = body.plan_push(evaluation.candidate, perceived)
         if plan is None:
-            misses.append(f"{number}: no arm reaches the whole trajectory")
+            misses.append(f"{number}: no arm reaches the whole trajectory without sweeping "
+                          "another object")
             continue
         _, _, dry_scene = body.dry_run(plan, perceived)
         dry = judge_candidate(evaluation.candidate, dry_scene, perceived,

@@ -131,9 +131,10 @@ class RobotBody:
     def plan_push(self, candidate: PushCandidate, perceived: Scene):
         """The push skill's arm motion for `candidate` (§5.2.3), planned in the model of
         `perceived`: of the arms whose whole motion keeps off the other perceived objects
-        (the move to the start, the push and the retreat), the one with the largest
-        Δq_min; failing that the best plan of either arm (its dry run will judge it); None
-        when no arm and hand yaw reach the whole trajectory."""
+        (the move to the start, the push and retreat, the move back to the posture), the
+        one with the largest Δq_min (§5.2.3). None when no arm and hand yaw reach the whole
+        trajectory, or every arm's motion would sweep another object: a push the arm cannot
+        do without shoving something else is not the robot's to do (issue 18)."""
         from robot.models.robot_data import SIDES
         from robot.scene_world import RobotHandles
         from robot.skills.push import PUSH, plan_push
@@ -147,12 +148,8 @@ class RobotBody:
                  for arm in SIDES]
         plans = sorted((p for p in plans if p is not None),
                        key=lambda p: -p.min_limit_distance_rad)
-        if not plans:
-            return None
-        for plan in plans:
-            if _sweeps_nothing(model, data, handles, plan, candidate.moved):
-                return plan
-        return plans[0]
+        return next((plan for plan in plans
+                     if _sweeps_nothing(model, data, handles, plan, candidate.moved)), None)
 
     def dry_run(self, plan, imagined: Scene):
         """`plan` followed in a world built from `imagined` (the perceived scene, or one
@@ -233,15 +230,17 @@ SWEEP_CHECK_STEPS = 40
 
 def _sweeps_nothing(model: World, data: mujoco.MjData, handles, plan, moved: str) -> bool:
     """Whether the arm, following `plan` in the model, stays off every object but the pushed
-    one (the table aside: the hand slides over it): along the joint-space move to the first
-    waypoint and at every waypoint of the push and retreat."""
+    one (the table aside: the hand slides over it): along the joint-space moves from the
+    posture to the first waypoint and from the last back, and at every waypoint of the push
+    and retreat."""
     from perception.scene import TABLE
     from robot.skills.motion import WorldClearance
 
     clearance = WorldClearance(model, handles, ignore=(moved, TABLE))
     q_now = handles.q_of(data, plan.joint_names)
-    if not clearance.joint_move_clear(data, plan.joint_names, q_now, plan.joint_waypoints[0],
-                                      SWEEP_CHECK_STEPS):
-        return False
+    for start, end in ((q_now, plan.joint_waypoints[0]), (plan.joint_waypoints[-1], q_now)):
+        if not clearance.joint_move_clear(data, plan.joint_names, start, end,
+                                          SWEEP_CHECK_STEPS):
+            return False
     return not any(clearance.contacts(data, dict(zip(plan.joint_names, q, strict=True)))
                    for q in plan.joint_waypoints)
