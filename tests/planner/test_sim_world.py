@@ -50,3 +50,25 @@ def test_a_dry_run_leaves_the_world_as_it_was_and_predicts_the_push(world: SimWo
     assert real.object_poses == {}
     np.testing.assert_allclose(world.visible_scene().object("sponge").pose.position_m,
                                after.object("sponge").pose.position_m, atol=0.01)
+
+
+def test_a_push_whose_arm_would_sweep_another_object_is_not_planned(world: SimWorld) -> None:
+    """The sweep check sees an object in the arm's way: the same push is planned in the
+    scene as it is and refused once a box stands where the hand passes."""
+    import dataclasses
+
+    from perception.pose import Pose
+    from perception.primitives import Box
+    from perception.scene import Scene, SceneObject
+
+    perceived = world.visible_scene()
+    candidate = _sponge_push(world)
+    body = RobotBody(world)
+    plan = body.plan_push(candidate, perceived)
+    assert plan is not None
+    where = np.asarray(plan.waypoints_m[0], dtype=float)  # the hand's first pose
+    block = SceneObject("block", Box((0.04, 0.04, 0.04)),
+                        Pose(np.array([where[0], where[1], where[2]]), np.array([1, 0, 0, 0.0])),
+                        0.1)
+    blocked = Scene(perceived.table, (*perceived.objects, block))
+    assert body.plan_push(candidate, dataclasses.replace(blocked)) is None
