@@ -189,7 +189,6 @@ def test_visibly_supported_container_lets_one_hand_lift_the_filters():
     assert "torso" in record.execution.detail
 
 
-@pytest.mark.xfail(strict=False, reason=HONEST_LOOP)
 @pytest.mark.slow
 def test_a_knife_edge_push_is_not_chosen_and_the_stack_stays_standing():
     """cereal-push-supported, seed 2: the one push of 256 valid in the perceived scene
@@ -198,7 +197,7 @@ def test_a_knife_edge_push_is_not_chosen_and_the_stack_stays_standing():
     pushes that keep everything standing (~20 s)."""
     scenario = load_scenario(SCENARIOS_DIR / "cereal-push-supported.yaml")
     result = run_scenario(scenario, RunOptions(seed=2))
-    assert result.status is RunStatus.SUCCEEDED, result.reason
+    assert result.succeeded, result.reason
     (record,) = result.executions
     assert any(e.in_drawn_scene for e in record.refined.attempt.evaluations)
     table_top_m = scenario.scene.table.top_z_m
