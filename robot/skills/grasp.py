@@ -82,7 +82,8 @@ class GraspOutcome:
     object_poses: dict[str, Pose]
     """Every object at the end (the grasped one still in the hand on success)."""
     lift_m: float
-    """How far the object's centre rose from before the grasp to the end of the hold."""
+    """How far the hand lifted the object (the planned lift; 0 when it was not held). The
+    robot knows it holds the object by its gripper's travel, not by where the object is."""
     reason: str
 
 

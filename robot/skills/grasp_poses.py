@@ -72,8 +72,6 @@ class GraspOptions:
     move_check_steps: int = 12
     """Configurations of the joint-space move to the pre-grasp checked for clearance."""
     ik_limit_margin_rad: float = 0.05
-    lifted_fraction: float = 0.9
-    """A grasp succeeded when the object rose at least this fraction of `lift_m`."""
     motion: MotionOptions = field(default_factory=lambda: MotionOptions(waypoint_spacing_m=0.02))
 
 
