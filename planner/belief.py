@@ -1,6 +1,7 @@
 """How sure the robot is of a goal decision it makes from one noisy look."""
 
 import dataclasses
+import re
 
 import numpy as np
 
@@ -10,9 +11,14 @@ from planner.grounding import HiddenState
 from planner.refinement import goal_holds
 from planner.refinement_types import RefinementContext
 
-__all__ = ["goal_is_close"]
+__all__ = ["goal_is_close", "goal_words"]
 
 _SHIFTS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+
+
+def goal_words(goal_text: str) -> set[str]:
+    """The lower-case names a PDDL goal mentions (predicates and objects alike)."""
+    return set(re.findall(r"[\w-]+", goal_text.lower()))
 
 
 def goal_is_close(context: RefinementContext, scene: Scene, hidden: HiddenState,
@@ -20,8 +26,7 @@ def goal_is_close(context: RefinementContext, scene: Scene, hidden: HiddenState,
     """Whether moving one object the goal names by `margin_m` along x or y flips the goal's
     verdict in `scene`: an object within a centimetre of a region's border, say."""
     holds = goal_holds(context, scene, hidden=hidden)
-    named = {word for word in context.goal_text.lower().replace("(", " ").replace(")", " ")
-             .split()}
+    named = goal_words(context.goal_text)
     for k, obj in enumerate(scene.objects):
         if obj.name.lower() not in named:
             continue

@@ -43,7 +43,6 @@ refinement, and the planner's timeout is bounded by it.
 """
 
 import dataclasses
-import re
 import time
 
 import numpy as np
@@ -52,7 +51,7 @@ from perception.errors import InputError
 from perception.physics_priors import PHYSICS_PRIORS
 from perception.scene import Scene
 from planner.action_execution import execute_action
-from planner.belief import goal_is_close
+from planner.belief import goal_is_close, goal_words
 from planner.drawn_scenes import resting_drawn_scenes, scenes_close
 from planner.effect_models import checker_for, effect_model, resolve_effects
 from planner.forbid import ForbiddenAction, action_context
@@ -205,8 +204,7 @@ class _Run:
         depth image)."""
         known = {d.name.lower() for d in self.descriptions}
         gone = {name.lower() for name in (*self.body.held, *self.body.handed_over)}
-        goal_words = set(re.findall(r"[\w-]+", (self.context.goal_text if self.context
-                                                 else self.goal_text).lower()))
+        named = goal_words(self.context.goal_text if self.context else self.goal_text)
         for _ in range(looks):
             self.check_time("perceiving")
             previous = self.perceptions[-1].scene if self.perceptions else None
@@ -215,7 +213,7 @@ class _Run:
                                     self.expected or previous)
             self.perceptions.append(record)
             seen = {obj.name.lower() for obj in record.scene.objects} | gone
-            missing = sorted(w for w in goal_words if w in known and w not in seen)
+            missing = sorted(w for w in named if w in known and w not in seen)
             if not missing:
                 return record
         raise _Stop(RunStatus.PERCEPTION_FAILED, f"the camera did not see "

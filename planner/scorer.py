@@ -13,7 +13,6 @@ is in a hand or was handed over).
 
 import dataclasses
 
-from perception.scene import Scene
 from planner.grounding import HiddenState
 from planner.refinement import goal_holds
 from planner.refinement_types import RefinementContext
@@ -30,32 +29,27 @@ def _true_hidden(world: SimWorld, believed: HiddenState) -> HiddenState:
     return HiddenState(frozenset(facts), believed.busy_hands)
 
 
-def _on_table(scene: Scene, gone: set[str]) -> Scene:
-    return Scene(scene.table, tuple(o for o in scene.objects if o.name not in gone))
-
-
 def score_run(world: SimWorld, result: RunResult, context: RefinementContext | None,
               hidden: HiddenState) -> RunResult:
     """`result` with the true scenes filled in (initial, after each action, final), each
     action's true goal verdict, and the run's `RunScore`."""
-    gone = set(world.held) | set(world.put_away_names)
-    final = world.scene()
+    final = world.visible_scene()  # what is left on the table
     trace = world.trace
     executions = []
     for record in result.executions:
         after = trace[min(record.step, len(trace) - 1)]
         before = trace[min(record.step - 1, len(trace) - 1)]
         holds = context is not None and goal_holds(
-            context, _on_table(after, gone), hidden=_true_hidden(world, record.hidden))
+            context, after, hidden=_true_hidden(world, record.hidden))
         executions.append(dataclasses.replace(record, before=before, after=after,
                                               goal_holds=holds))
     if result.scenario.task is not None and result.scenario.task.clear_table:
-        left = [o.name for o in _on_table(final, gone).objects]
+        left = [o.name for o in final.objects]
         score = RunScore(not left, f"{', '.join(left)} still on the table" if left else "")
     elif context is None:
         score = RunScore(False, "the run ended before it planned")
     else:
-        holds = goal_holds(context, _on_table(final, gone), hidden=_true_hidden(world, hidden))
+        holds = goal_holds(context, final, hidden=_true_hidden(world, hidden))
         score = RunScore(holds, "" if holds else "the final scene does not satisfy it")
-    return dataclasses.replace(result, initial_scene=trace[0], final_scene=final,
+    return dataclasses.replace(result, initial_scene=trace[0], final_scene=world.scene(),
                                executions=tuple(executions), score=score)

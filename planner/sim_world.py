@@ -124,8 +124,9 @@ class SimWorld:
                             noise_model(noise), rng)
 
     def acted(self) -> None:
-        """Records the true scene after a command of the robot's body, for the scorer."""
-        self.trace.append(self.scene())
+        """Records the true scene on the table after a command of the robot's body, for the
+        scorer."""
+        self.trace.append(self.visible_scene())
 
     def put_away(self, name: str) -> None:
         """Hands the held `name` over: it floats far from the table; the hand opens and the
