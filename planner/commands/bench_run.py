@@ -112,29 +112,28 @@ def summary(path: Path) -> list[dict]:
 
 
 def run_bench(args: argparse.Namespace) -> int:
-    from planner.executive import RunOptions, run_scenario
+    from planner.executive import RunOptions
+    from planner.run_pool import RunJob, run_jobs
 
     if args.seeds < 1:
         raise InputError(f"--seeds: expected >= 1, got {args.seeds}")
     files = args.scenarios or sorted(SCENARIOS_DIR.glob("*.yaml"))
-    scenarios = [(Path(f), load_scenario(Path(f))) for f in files]
+    for f in files:
+        load_scenario(Path(f))  # every file read before any run starts
     done = _done(args.out)
-    for path, scenario in scenarios:
-        for seed in range(args.first_seed, args.first_seed + args.seeds):
-            if (path.stem, seed) in done:
-                continue
-            result = run_scenario(scenario, RunOptions(seed=seed, effects=args.effects,
-                                                       time_limit_s=args.time_limit,
-                                                       check_top_k=args.check,
-                                                       drawn_scenes=args.drawn_scenes,
-                                                       executor=args.executor,
-                                                       perception=args.perception))
-            entry = {"scenario_file": path.stem} | _record(result)
-            _append(args.out, entry)
-            if not args.json:
-                print(f"{path.stem} seed {seed}: {entry['outcome']} ({entry['time_s']} s)"
-                      f"{'' if entry['succeeded'] else ': ' + entry['reason'][:160]}",
-                      flush=True)
+    jobs = [RunJob(Path(f), RunOptions(seed=seed, effects=args.effects,
+                                       time_limit_s=args.time_limit, check_top_k=args.check,
+                                       drawn_scenes=args.drawn_scenes,
+                                       executor=args.executor, perception=args.perception))
+            for f in files for seed in range(args.first_seed, args.first_seed + args.seeds)
+            if (Path(f).stem, seed) not in done]
+    for job, record in run_jobs(jobs, _record, args.workers, args.ray_address):
+        entry = {"scenario_file": job.scenario_path.stem} | record
+        _append(args.out, entry)
+        if not args.json:
+            print(f"{job.scenario_path.stem} seed {job.options.seed}: {entry['outcome']} "
+                  f"({entry['time_s']} s)"
+                  f"{'' if entry['succeeded'] else ': ' + entry['reason'][:160]}", flush=True)
     table = summary(args.out)
     if args.json:
         print(json.dumps(table))
@@ -171,6 +170,14 @@ def register_run_bench(benches) -> None:
                         help="wall-clock limit per run, s")
     parser.add_argument("--out", type=output_file, default=str(DEFAULT_OUT),
                         help=f"JSON lines of the runs (default {DEFAULT_OUT})")
+    parser.add_argument("--workers", type=integer_at_least(1), default=1, metavar="W",
+                        help="runs side by side in W processes (default 1); each run gives "
+                        "the same record as alone, the lines land in the order runs end")
+    parser.add_argument("--ray-address", metavar="ADDRESS",
+                        help="run each (scenario, seed) as a Ray task: auto, HOST:PORT, "
+                        "ray://HOST:10001, or local (an instance of --workers CPUs); the "
+                        "scenario files must be at the same paths on every node; needs pip "
+                        "install 'stacktamp[ray]'")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.set_defaults(func=run_bench)
 

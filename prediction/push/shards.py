@@ -251,7 +251,7 @@ def _auto_address(ray: ModuleType) -> str | None:
 
 
 @contextmanager
-def _ray_session(address: str, local_cpus: int) -> Iterator[ModuleType]:
+def ray_session(address: str, local_cpus: int) -> Iterator[ModuleType]:
     """Ray connected to `address` for the block ("local": a new instance of `local_cpus` CPUs).
 
     A process that is already connected (its own `ray.init`) keeps its connection.
@@ -282,7 +282,7 @@ def _ray_results(out_dir: Path, spec: DatasetSpec, todo: list[int], address: str
     """
     if not todo:
         return
-    with _ray_session(address, local_cpus) as ray:
+    with ray_session(address, local_cpus) as ray:
         task = ray.remote(make_shard)
         running = [task.remote(spec, shard) for shard in todo]
         while running:

@@ -1,0 +1,82 @@
+"""Runs of `stacktamp run` side by side: worker processes here, or Ray tasks on a cluster.
+
+    jobs = [RunJob(Path("scenarios/default.yaml"), seed, options) for seed in range(10)]
+    for job, entry in run_jobs(jobs, workers=2):
+        ...                                   # in the order the runs end
+
+Each run is independent and seeded (`RunOptions.seed`), so a run gives the same record in a
+worker as in this process (the learned model computes on one torch thread either way,
+`planner.effect_models`); only the order in which the runs end differs. The records come
+back to this process, which alone writes them (`planner.commands.bench_run`).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from planner.run_records import RunOptions
+
+__all__ = ["RunJob", "run_jobs"]
+
+
+@dataclass(frozen=True)
+class RunJob:
+    """One run of a scenario file under `options` (its seed among them)."""
+
+    scenario_path: Path
+    options: RunOptions
+
+
+def run_one(job: RunJob, record: Callable) -> dict:
+    """The record (`record(result)`) of `job`'s run, in this process."""
+    from planner.executive import run_scenario
+    from planner.scenario import load_scenario
+
+    return record(run_scenario(load_scenario(job.scenario_path), job.options))
+
+
+def _work(arguments: tuple[RunJob, Callable]) -> tuple[RunJob, dict]:
+    job, record = arguments
+    return job, run_one(job, record)
+
+
+def run_jobs(jobs: Sequence[RunJob], record: Callable, workers: int = 1,
+             ray_address: str | None = None) -> Iterator[tuple[RunJob, dict]]:
+    """(job, record) for each of `jobs` as its run ends: one after another in this process
+    (`workers` 1), in `workers` local processes, or as Ray tasks (`ray_address`, as
+    `stacktamp datagen push` takes it; "local" starts an instance of `workers` CPUs).
+    `record` must be a module-level function (it travels to the workers)."""
+    if ray_address is not None:
+        yield from _ray_runs(jobs, record, ray_address, workers)
+        return
+    if workers == 1 or len(jobs) <= 1:
+        for job in jobs:
+            yield job, run_one(job, record)
+        return
+    # spawn: a fresh interpreter per worker, nothing inherited from this one's threads; an
+    # executor's workers (unlike a Pool's daemons) may start the planner's child process
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context) as pool:
+        futures = [pool.submit(_work, (job, record)) for job in jobs]
+        for future in as_completed(futures):
+            yield future.result()
+
+
+def _ray_runs(jobs: Sequence[RunJob], record: Callable, address: str,
+              local_cpus: int) -> Iterator[tuple[RunJob, dict]]:
+    """One Ray task per run; the records come back here."""
+    from prediction.push.shards import check_ray_address, ray_session
+
+    check_ray_address(address)
+    if not jobs:
+        return
+    with ray_session(address, local_cpus) as ray:
+        task = ray.remote(_work)
+        running = [task.remote((job, record)) for job in jobs]
+        while running:
+            ready, running = ray.wait(running, num_returns=1)
+            yield ray.get(ready[0])
