@@ -85,13 +85,7 @@ class SimulatedEffects:
             return []
         simulator = ReachingPushSimulator(scene, hand=self.hand, motion=self.motion, held=held)
         settle(simulator.world, simulator.data, PUSH_REST)
-        start = simulator.object_qpos()
-        predicted = []
-        for push in pushes:
-            simulator.reset(start)
-            simulator.push(push)
-            predicted.append(simulator.scene)
-        return predicted
+        return simulator.pushes_from(simulator.object_qpos(), pushes)
 
 
 class LearnedEffects:

@@ -26,6 +26,22 @@ def _draw_footprint(axes, obj, **style) -> None:
     axes.add_patch(Patch(xy, closed=True, **style))
 
 
+def _draw_pushes(axes, evaluations: list[CandidateEvaluation], colour: str,
+                 alpha: float) -> None:
+    """The pushes of `evaluations` as arrows from where the hand meets the object to the
+    push's end, in one call: a few hundred annotations take seconds to draw."""
+    if not evaluations:
+        return
+    ends = np.array([e.candidate.push.end_m[:2] for e in evaluations], dtype=float)
+    directions = np.array([e.candidate.push.direction[:2] for e in evaluations], dtype=float)
+    travel = np.array([max(e.candidate.travel_m, 0.03) for e in evaluations])
+    begins = _plot_xy(ends - directions * travel[:, None])
+    arrows = _plot_xy(ends) - begins
+    axes.quiver(begins[:, 0], begins[:, 1], arrows[:, 0], arrows[:, 1], color=colour,
+                alpha=alpha, angles="xy", scale_units="xy", scale=1.0, width=0.0025,
+                headwidth=4, headlength=5)
+
+
 def draw_candidates(
     attempt: ActionAttempt, path: Path, title: str, chosen: CandidateEvaluation | None = None,
     observed: Scene | None = None,
@@ -51,16 +67,8 @@ def draw_candidates(
         _draw_footprint(axes, obj, facecolor=obj.rgba[:3], alpha=0.55, edgecolor="black", lw=1)
         centre = _plot_xy(obj.pose.position_m[:2])[0]
         axes.text(*centre, obj.name, ha="center", va="center", fontsize=8)
-    for evaluation in attempt.evaluations:
-        c = evaluation.candidate
-        end = np.asarray(c.push.end_m[:2])
-        begin = end - np.asarray(c.push.direction[:2]) * max(c.travel_m, 0.03)
-        (u0, v0), (u1, v1) = _plot_xy(begin)[0], _plot_xy(end)[0]
-        colour, alpha, width = (("tab:green", 0.55, 0.8) if evaluation.valid
-                                else ("gray", 0.25, 0.5))
-        axes.annotate("", xy=(u1, v1), xytext=(u0, v0),
-                      arrowprops={"arrowstyle": "->", "color": colour, "alpha": alpha,
-                                  "lw": width})
+    _draw_pushes(axes, [e for e in attempt.evaluations if not e.valid], "gray", 0.25)
+    _draw_pushes(axes, [e for e in attempt.evaluations if e.valid], "tab:green", 0.55)
     if chosen is not None:
         c = chosen.candidate
         end = np.asarray(c.push.end_m[:2])

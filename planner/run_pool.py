@@ -39,6 +39,15 @@ def run_one(job: RunJob, record: Callable) -> dict:
     return record(run_scenario(load_scenario(job.scenario_path), job.options))
 
 
+def _share_cpus(workers: int) -> None:
+    """A worker's share of this machine's CPUs for its simulation threads."""
+    import os
+
+    from prediction.push.simulate import SIMULATION_THREADS_VARIABLE, simulation_threads
+
+    os.environ[SIMULATION_THREADS_VARIABLE] = str(max(1, simulation_threads() // workers))
+
+
 def _work(arguments: tuple[RunJob, Callable]) -> tuple[RunJob, dict]:
     job, record = arguments
     return job, run_one(job, record)
@@ -60,7 +69,9 @@ def run_jobs(jobs: Sequence[RunJob], record: Callable, workers: int = 1,
     # spawn: a fresh interpreter per worker, nothing inherited from this one's threads; an
     # executor's workers (unlike a Pool's daemons) may start the planner's child process
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context) as pool:
+    workers = min(workers, len(jobs))
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=_share_cpus,
+                             initargs=(workers,)) as pool:
         futures = [pool.submit(_work, (job, record)) for job in jobs]
         for future in as_completed(futures):
             yield future.result()

@@ -7,8 +7,12 @@ The world is built with its table top at `SIM_TABLE_TOP_Z_M` and results are shi
 back, so a scene may stand at any height (the world builder's table legs need > 4 cm).
 """
 
+import copy
 import dataclasses
+import os
 import time
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import mujoco
@@ -137,6 +141,50 @@ class PushSimulator:
         result = settle(self.world, data, self.rest)
         settle_steps = int(round((data.time - start_s) / model.opt.timestep))
         return PushOutcome(self.object_qpos(), result.at_rest, len(controls), settle_steps)
+
+
+    def pushes_from(self, qpos: np.ndarray, actions: Sequence[PushAction],
+                    threads: int | None = None) -> list[Scene]:
+        """The scene after each of `actions`, every one pushed from the objects at `qpos`
+        (N, 7), at rest. The pushes are independent, so they run on `threads` threads
+        (default `simulation_threads()`), each with its own `MjData` of this model (MuJoCo
+        steps without the GIL): the same scenes as one after another."""
+        threads = max(1, min(threads or simulation_threads(), len(actions)))
+
+        def run(simulator: PushSimulator, chunk: Sequence[PushAction]) -> list[Scene]:
+            scenes = []
+            for action in chunk:
+                simulator.reset(qpos)
+                simulator.push(action)
+                scenes.append(simulator.scene)
+            return scenes
+
+        if threads == 1:
+            return run(self, actions)
+        copies = [self] + [self._with_own_data() for _ in range(threads - 1)]
+        chunks = [actions[k::threads] for k in range(threads)]
+        with ThreadPoolExecutor(threads) as pool:
+            done = list(pool.map(run, copies, chunks))
+        return [done[i % threads][i // threads] for i in range(len(actions))]
+
+    def _with_own_data(self) -> "PushSimulator":
+        """This simulator's compiled model with a data of its own."""
+        twin = copy.copy(self)
+        twin.data = mujoco.MjData(self.model)
+        return twin
+
+
+def simulation_threads() -> int:
+    """Threads for independent simulations: `STACKTAMP_SIMULATION_THREADS`, else the CPUs
+    this process may use (`bench run --workers` gives each worker its share)."""
+    configured = os.environ.get(SIMULATION_THREADS_VARIABLE, "")
+    if configured.isdigit() and int(configured) >= 1:
+        return int(configured)
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else \
+        (os.cpu_count() or 1)
+
+
+SIMULATION_THREADS_VARIABLE = "STACKTAMP_SIMULATION_THREADS"
 
 
 def add_hold(spec: mujoco.MjSpec, name: str, pose: Pose, physics: PhysicsConfig) -> None:

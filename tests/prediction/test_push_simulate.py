@@ -79,3 +79,22 @@ def test_scene_height_does_not_matter() -> None:
     low_after = simulate_push(low, PushAction(action.direction, action.end_m - [0, 0, 0.85]))
     np.testing.assert_allclose(low_after.qpos_after + [0, 0, 0.85, 0, 0, 0, 0], high_after,
                                atol=1e-6)
+
+
+def test_pushes_on_threads_give_the_scenes_of_pushes_one_after_another() -> None:
+    from prediction.push.datagen import DATAGEN, sample_push, sample_scene
+
+    rng = np.random.default_rng(3)
+    scene = sample_scene(rng, DATAGEN, n_objects=3)
+    pushes = [sample_push(rng, scene) for _ in range(5)]
+    simulator = PushSimulator(scene)
+    start = simulator.object_qpos()
+    alone = simulator.pushes_from(start, pushes, threads=1)
+    threaded = simulator.pushes_from(start, pushes, threads=2)
+    for one, other in zip(alone, threaded, strict=True):
+        for a, b in zip(one.objects, other.objects, strict=True):
+            np.testing.assert_array_equal(a.pose.position_m, b.pose.position_m)
+            np.testing.assert_array_equal(a.pose.quat_wxyz, b.pose.quat_wxyz)
+    assert any(not np.allclose(s.objects[0].pose.position_m, scene.objects[0].pose.position_m)
+               or not np.allclose(s.objects[1].pose.position_m, scene.objects[1].pose.position_m)
+               for s in alone)  # some push moved something: the comparison means something
