@@ -130,24 +130,19 @@ class RobotBody:
 
     def plan_push(self, candidate: PushCandidate, perceived: Scene):
         """The push skill's arm motion for `candidate` (§5.2.3), planned in the model of
-        `perceived`: of the arms whose whole motion keeps off the other perceived objects
-        (the move to the start, the push and retreat, the move back to the posture), the
-        one with the largest Δq_min (§5.2.3). None when no arm and hand yaw reach the whole
-        trajectory, or every arm's motion would sweep another object: a push the arm cannot
-        do without shoving something else is not the robot's to do (issue 18)."""
-        from robot.models.robot_data import SIDES
+        `perceived`: of the motions over every arm, hand yaw and IK solution whose whole
+        sweep keeps off the other perceived objects (the move to the start, the push and
+        retreat, the move back to the posture), the one with the largest Δq_min. None when
+        none reaches the whole trajectory, or every one would sweep another object: a push
+        the arm cannot do without shoving something else is not the robot's to do."""
         from robot.scene_world import RobotHandles
-        from robot.skills.push import PUSH, plan_push
+        from robot.skills.push import PUSH, push_plans
 
         model, data = self.model_of(perceived)
         handles = RobotHandles.from_model(model.model, self.robot)
-        posture = handles.posture(data)
-        plans = [plan_push(self.robot, model, perceived.object(candidate.moved),
+        plans = push_plans(self.robot, model, perceived.object(candidate.moved),
                            np.asarray(candidate.push.direction),
-                           self.push_end_m(candidate, perceived), posture, PUSH, arms=(arm,))
-                 for arm in SIDES]
-        plans = sorted((p for p in plans if p is not None),
-                       key=lambda p: -p.min_limit_distance_rad)
+                           self.push_end_m(candidate, perceived), handles.posture(data), PUSH)
         return next((plan for plan in plans
                      if _sweeps_nothing(model, data, handles, plan, candidate.moved)), None)
 

@@ -112,6 +112,28 @@ def first_waypoint_solutions(
     return [q for _, q in found]
 
 
+def feasible_paths(
+    robot: RobotName,
+    solver: IkSolver,
+    targets: Sequence[dict[Side, np.ndarray]],
+    rng: np.random.Generator,
+    options: MotionOptions = MOTION,
+    accept: Callable[[np.ndarray], bool] | None = None,
+) -> list[tuple[np.ndarray, float]]:
+    """Every path (K, nq) found from the first waypoint's distinct IK solutions, with its
+    Δq_min over the waypoints. `accept(q_full)`, if given, must hold at every waypoint
+    (e.g. a clearance check)."""
+    paths = []
+    for q_first in first_waypoint_solutions(robot, solver, targets[0], rng, options):
+        if accept is not None and not accept(q_first):
+            continue
+        qs = solve_path(solver, targets, options, q_first)
+        if qs is None or (accept is not None and not all(accept(q) for q in qs[1:])):
+            continue
+        paths.append((qs, min(limit_distance_rad(robot, solver, q) for q in qs)))
+    return paths
+
+
 def best_path(
     robot: RobotName,
     solver: IkSolver,
@@ -120,18 +142,10 @@ def best_path(
     options: MotionOptions = MOTION,
     accept: Callable[[np.ndarray], bool] | None = None,
 ) -> tuple[np.ndarray, float] | None:
-    """The path (K, nq) with the largest Δq_min over its waypoints, and that Δq_min.
-
-    `accept(q_full)`, if given, must hold at every waypoint (e.g. a clearance check).
-    """
+    """The path (K, nq) with the largest Δq_min over its waypoints, and that Δq_min
+    (`feasible_paths`' first of the largest)."""
     best: tuple[np.ndarray, float] | None = None
-    for q_first in first_waypoint_solutions(robot, solver, targets[0], rng, options):
-        if accept is not None and not accept(q_first):
-            continue
-        qs = solve_path(solver, targets, options, q_first)
-        if qs is None or (accept is not None and not all(accept(q) for q in qs[1:])):
-            continue
-        margin = min(limit_distance_rad(robot, solver, q) for q in qs)
+    for qs, margin in feasible_paths(robot, solver, targets, rng, options, accept):
         if best is None or margin > best[1]:
             best = (qs, margin)
     return best

@@ -18,6 +18,7 @@ settle.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
@@ -34,7 +35,7 @@ from robot.scene_world import RobotHandles, ik_spec, tcp_pose
 from robot.settle import RestCriteria, settle
 from robot.skills.motion import (
     MotionOptions,
-    best_path,
+    feasible_paths,
     follow,
     hold,
     segment_m,
@@ -58,6 +59,11 @@ class PushOptions:
     """Gap between the hand's leading face and the object at the start point (§5.2.3)."""
     pre_height_m: float = 0.12
     """Pre-pose and retreat height above the push line."""
+    transit_clearance_m: float | None = 0.04
+    """The closed fingers' clearance over the tallest object when the hand goes from its
+    posture to above the pre-pose (`transit_height_m`): up, over and down, so that the
+    arm keeps off the objects on its way; None: a joint-space move to the pre-pose."""
+    transit_speed_m_s: float = 0.3
     hand_half_width_m: float = 0.022
     """Half width of ARMAR-6's closed finger paddle (its leading face is this far from the
     TCP); the reference hand of `push_for_displacement` and `push_waypoints`."""
@@ -105,6 +111,9 @@ class PushPlan:
     """Δq_min: the minimal distance to a joint limit over the trajectory."""
     lead_m: float = PUSH.hand_half_width_m
     """How far the closed fingers reach ahead of the TCP along d."""
+    pre_index: int = 0
+    """Index of the pre-pose: the waypoints before it (and as many at the end) are the
+    transit from the posture and back."""
 
 
 @dataclass(frozen=True)
@@ -206,13 +215,18 @@ def motion_options(options: PushOptions) -> MotionOptions:
     )
 
 
-def _plan(
+def _plans(
     robot: RobotName, world: World, obj: SceneObject, d: np.ndarray, end_for: EndFor,
     posture: dict[str, float], options: PushOptions, arms: tuple[Side, ...] = SIDES,
-) -> PushPlan | None:
+) -> list[PushPlan]:
+    """Every plan found over `arms`, yaw samples and the first waypoint's IK solutions,
+    the largest Δq_min first (ties: arm, then yaw order). With a transit height
+    (`options.transit_clearance_m`), each arm's hand goes up from its posture, over to the
+    pre-pose and down, and back the same way; where IK cannot follow that, the arm moves
+    to the pre-pose directly."""
     spec = ik_spec(world.scene, robot)
     heading = float(np.arctan2(d[1], d[0]))
-    best: PushPlan | None = None
+    plans: list[PushPlan] = []
     ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad)
     motion = motion_options(options)
     rng = np.random.default_rng(0)
@@ -220,16 +234,84 @@ def _plan(
         solver = arm_solver(robot, side, spec=spec, posture=posture, options=ik_options)
         arm = load_robot_data(robot).arm_joints(side)
         arm_adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
+        home = _tcp_at_m(world, side, posture)
         for yaw in np.linspace(-np.pi / 2, np.pi / 2, options.yaw_samples):
             rotation = fingers_down_rotation(robot, side, heading + yaw)
             lead = float(np.max(finger_points_m(robot, side, rotation) @ d))
             path, end_index = push_waypoints(obj, d, end_for(side, rotation, lead), options, lead)
-            found = best_path(robot, solver, [{side: tcp_pose(p, rotation)} for p in path],
-                              rng, motion)
-            if found is not None and (best is None or found[1] > best.min_limit_distance_rad):
-                best = PushPlan(side, float(yaw), path, found[0][:, arm_adr], arm, end_index,
-                                found[1], lead)
-    return best
+            for rising in _transits(robot, world.scene, home, path[0], options):
+                whole = np.vstack([rising, path, rising[::-1]]) if len(rising) else path
+                found = feasible_paths(robot, solver,
+                                       [{side: tcp_pose(p, rotation)} for p in whole], rng, motion)
+                for qs, margin in found:
+                    plans.append(PushPlan(side, float(yaw), whole, qs[:, arm_adr], arm,
+                                          end_index + len(rising), margin, lead,
+                                          len(rising)))
+                if found:
+                    break
+    # stable: among equal margins the earlier arm and yaw, as the arg max always took
+    return sorted(plans, key=lambda plan: -plan.min_limit_distance_rad)
+
+
+def _transits(robot: RobotName, scene, home_m: np.ndarray, pre_m: np.ndarray,
+              options: PushOptions) -> list[np.ndarray]:
+    """The ways to the pre-pose to try, in order: up from `home_m` to the transit height
+    (or the posture's, if higher), over and down to just above `pre_m` (K, 3); then none
+    (straight to the pre-pose)."""
+    if options.transit_clearance_m is None:
+        return [np.empty((0, 3))]
+    height = max(transit_height_m(robot, scene, options), float(pre_m[2]), float(home_m[2]))
+    corners = [np.asarray(home_m, float), np.array([home_m[0], home_m[1], height]),
+               np.array([pre_m[0], pre_m[1], height]), np.asarray(pre_m, float)]
+    rising = [corners[0][None]]
+    for a, b in itertools.pairwise(corners):
+        if np.linalg.norm(b - a) > 1e-3:
+            rising.append(segment_m(a, b, options.waypoint_spacing_m))
+    return [np.vstack(rising)[:-1], np.empty((0, 3))]  # the pre-pose starts the push path
+
+
+def transit_height_m(robot: RobotName, scene, options: PushOptions = PUSH) -> float:
+    """TCP height at which the closed fingers pass `options.transit_clearance_m` over the
+    tallest object of `scene`."""
+    fingers_below_m = push_tcp_height_m(robot, options) - options.fingertip_clearance_m
+    tops = [obj.pose.position_m[2] + obj.primitive.half_height_m(obj.pose.rotation)
+            for obj in scene.objects]
+    return max(tops, default=scene.table.top_z_m) + fingers_below_m + \
+        options.transit_clearance_m
+
+
+def _tcp_at_m(world: World, side: Side, posture: dict[str, float]) -> np.ndarray:
+    """The `side` TCP position with the robot at `posture` in `world`."""
+    data = mujoco.MjData(world.model)
+    for name, value in posture.items():
+        data.qpos[world.model.joint(name).qposadr[0]] = value
+    mujoco.mj_kinematics(world.model, data)
+    return data.site(f"tcp_{side}").xpos.copy()
+
+
+def _plan(
+    robot: RobotName, world: World, obj: SceneObject, d: np.ndarray, end_for: EndFor,
+    posture: dict[str, float], options: PushOptions, arms: tuple[Side, ...] = SIDES,
+) -> PushPlan | None:
+    plans = _plans(robot, world, obj, d, end_for, posture, options, arms)
+    return plans[0] if plans else None
+
+
+def push_plans(
+    robot: RobotName,
+    world: World,
+    obj: SceneObject,
+    direction,
+    end_m,
+    posture: dict[str, float],
+    options: PushOptions = PUSH,
+    arms: tuple[Side, ...] = SIDES,
+) -> list[PushPlan]:
+    """Every feasible plan over `arms`, yaw samples and IK solutions, best Δq_min first
+    (§5.2.3): for a caller that must also check something else, e.g. what the arm sweeps."""
+    end = np.asarray(end_m, dtype=float)
+    return _plans(robot, world, obj, _unit_horizontal(direction), lambda *_: end, posture,
+                  options, arms)
 
 
 def plan_push(
@@ -243,9 +325,8 @@ def plan_push(
     arms: tuple[Side, ...] = SIDES,
 ) -> PushPlan | None:
     """§5.2.3's arg max over `arms` and yaw samples of Δq_min; None if nothing is feasible."""
-    end = np.asarray(end_m, dtype=float)
-    return _plan(robot, world, obj, _unit_horizontal(direction), lambda *_: end, posture, options,
-                 arms)
+    plans = push_plans(robot, world, obj, direction, end_m, posture, options, arms)
+    return plans[0] if plans else None
 
 
 def plan_push_by(
@@ -336,15 +417,21 @@ def execute_push_plan(
     q_home = handles.q_of(data, plan.joint_names)
     track(world, data, handles, plan.joint_names, q_home, plan.joint_waypoints[0],
           options.move_time_s, motion, on_step)
-    e = plan.end_index
-    follow(world, data, handles, plan.joint_names, plan.joint_waypoints[:e + 1],
-           plan.waypoints_m[:e + 1], options.speed_m_s, motion, on_step)
+    e, k, last = plan.end_index, plan.pre_index, len(plan.waypoints_m) - 1 - plan.pre_index
+    names, qs, ps = plan.joint_names, plan.joint_waypoints, plan.waypoints_m
+    if k:
+        follow(world, data, handles, names, qs[:k + 1], ps[:k + 1], options.transit_speed_m_s,
+               motion, on_step)
+    follow(world, data, handles, names, qs[k:e + 1], ps[k:e + 1], options.speed_m_s, motion,
+           on_step)
     hold(world, data, options.hold_s, motion, on_step)
-    end_error = float(np.linalg.norm(data.site(f"tcp_{plan.arm}").xpos - plan.waypoints_m[e]))
-    follow(world, data, handles, plan.joint_names, plan.joint_waypoints[e:],
-           plan.waypoints_m[e:], options.speed_m_s, motion, on_step)
-    track(world, data, handles, plan.joint_names, plan.joint_waypoints[-1], q_home,
-          options.move_time_s, motion, on_step)
+    end_error = float(np.linalg.norm(data.site(f"tcp_{plan.arm}").xpos - ps[e]))
+    follow(world, data, handles, names, qs[e:last + 1], ps[e:last + 1], options.speed_m_s,
+           motion, on_step)
+    if k:
+        follow(world, data, handles, names, qs[last:], ps[last:], options.transit_speed_m_s,
+               motion, on_step)
+    track(world, data, handles, names, qs[-1], q_home, options.move_time_s, motion, on_step)
     settle(world, data, RestCriteria(max_time_s=2.0))
     poses = world.object_poses(data)
     if end_error > options.tracking_tolerance_m:

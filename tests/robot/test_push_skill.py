@@ -134,3 +134,23 @@ def test_joint_move_clearance_sees_a_box_in_the_arm_s_way() -> None:
     mujoco.mj_kinematics(world.model, moved)
     assert not clearance.joint_move_clear(moved, plan.joint_names, q_now,
                                           plan.joint_waypoints[0], 50)
+
+
+def test_the_hand_goes_over_the_objects_from_its_posture_and_back() -> None:
+    """The transit: up from the posture's TCP, over at the transit height, down to the
+    pre-pose; the push; and back the same way, ending where the hand started."""
+    from robot.skills.push import transit_height_m
+
+    world, data = _cube_world()
+    obj = world.current_scene(data).object("cube")
+    handles = RobotHandles.from_model(world.model, "armar6")
+    plan = plan_push("armar6", world, obj, (1, 0, 0), push_for_displacement(obj, (1, 0, 0), 0.1),
+                     handles.posture(data))
+    assert plan is not None and plan.pre_index > 0
+    k, path = plan.pre_index, plan.waypoints_m
+    np.testing.assert_allclose(path[0], data.site(f"tcp_{plan.arm}").xpos, atol=1e-6)
+    np.testing.assert_allclose(path[-1], path[0])
+    np.testing.assert_allclose(path[k], path[len(path) - 1 - k])  # the pre-pose, both ways
+    height = transit_height_m("armar6", world.scene)
+    assert path[:k + 1, 2].max() == pytest.approx(max(height, path[k, 2], path[0, 2]))
+    assert np.all(path[:k + 1, 2] >= path[k, 2] - 1e-9)  # the way in never dips below it
