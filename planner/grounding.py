@@ -120,13 +120,23 @@ class _Geometry:
         self.centre = footprint.centroid
         bounds = footprint.bounds
         self.regions = {side: _region_of_bounds(bounds, side, config) for side in SIDES}
-        if config.margin_m > 0:
-            self.inner = {side: region.buffer(-config.margin_m, join_style="mitre")
+        if config.margin_m > 0:  # the regions are rectangles: grown and shrunk as such
+            self.inner = {side: _grown(region, -config.margin_m)
                           for side, region in self.regions.items()}
-            self.outer = {side: region.buffer(config.margin_m, join_style="mitre")
+            self.outer = {side: _grown(region, config.margin_m)
                           for side, region in self.regions.items()}
         else:
             self.inner = self.outer = self.regions
+
+
+def _grown(rectangle: Polygon, margin_m: float) -> Polygon:
+    """An axis-aligned `rectangle` grown by `margin_m` on every side (shrunk if negative;
+    empty once nothing is left): its mitred buffer, without the buffer's cost."""
+    minx, miny, maxx, maxy = rectangle.bounds
+    minx, miny, maxx, maxy = minx - margin_m, miny - margin_m, maxx + margin_m, maxy + margin_m
+    if minx >= maxx or miny >= maxy:
+        return Polygon()
+    return shapely.box(minx, miny, maxx, maxy)
 
 
 def _geometry(obj: SceneObject, config: GroundingConfig) -> _Geometry:

@@ -3,6 +3,7 @@ checking an action's effects on a scene."""
 
 import numpy as np
 import pytest
+import shapely
 
 from perception.errors import InputError
 from perception.pose import Pose, quat_from_yaw
@@ -260,3 +261,19 @@ def test_hidden_state_follows_the_unobservable_effects_of_a_lift():
         .freeing("left_hand")
     assert ground_scene(scene(box("b", 0.6, 0.0)), ROBOT_ACTIONS,
                         hidden=put_down).holds(("hand-free", "left_hand"))
+
+
+@pytest.mark.parametrize("margin_m", [0.01, -0.01, -0.2])
+def test_regions_grow_and_shrink_as_their_mitred_buffers(margin_m: float) -> None:
+    from planner.grounding import _grown
+
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        x, y = rng.uniform(-1, 1, 2)
+        w, h = rng.uniform(0.01, 0.4, 2)
+        rectangle = shapely.box(x, y, x + w, y + h)
+        buffered = rectangle.buffer(margin_m, join_style="mitre")
+        grown = _grown(rectangle, margin_m)
+        assert grown.is_empty == buffered.is_empty
+        if not grown.is_empty:
+            assert grown.symmetric_difference(buffered).area < 1e-12
