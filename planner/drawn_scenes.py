@@ -123,11 +123,16 @@ def sampled_dry_runs(body, plan, candidate: PushCandidate, scenes: Sequence[Scen
                      context: RefinementContext, support: SupportGraph) -> SampledDryRuns:
     """Dry runs of the robot's push `plan` for `candidate` (planned in the perceived
     scene) in each of `scenes` (resting drawn scenes); `body` is the run's `RobotBody`."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from prediction.push.simulate import simulation_threads
     from robot.skills.push import PushStatus
 
     judged, toppled = 0, []
-    for scene in scenes:
-        start, outcome, after = body.dry_run(plan, scene)
+    # independent simulations, each in a world of its own: MuJoCo steps them side by side
+    with ThreadPoolExecutor(max(1, min(simulation_threads(), len(scenes)))) as pool:
+        runs = list(pool.map(lambda scene: body.dry_run(plan, scene), scenes))
+    for start, outcome, after in runs:
         if outcome.status is PushStatus.NO_TRAJECTORY:
             continue
         judged += 1

@@ -95,15 +95,17 @@ class RobotBody:
         from robot.settle import RestCriteria, settle
 
         key = (id(scene), settled)
-        if key not in self._compiled:
-            if len(self._compiled) > 32:  # scenes of earlier looks are not asked for again
-                self._compiled.clear()
+        entry = self._compiled.get(key)  # dry runs call this from several threads
+        if entry is None:
             world = build_robot_world(scene, self.robot)
             data = new_robot_data(world)
             if settled:
                 settle(world, data, RestCriteria(max_time_s=1.0))
-            self._compiled[key] = (scene, world, data)
-        _, world, data = self._compiled[key]
+            entry = (scene, world, data)
+            if len(self._compiled) > 32:  # scenes of earlier looks are not asked for again
+                self._compiled.clear()
+            self._compiled[key] = entry
+        _, world, data = entry
         return world, copy.deepcopy(data)
 
     def model_of(self, perceived: Scene) -> tuple[World, mujoco.MjData]:

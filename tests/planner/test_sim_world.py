@@ -66,7 +66,7 @@ def test_a_push_whose_arm_would_sweep_another_object_is_not_planned(world: SimWo
     body = RobotBody(world)
     plan = body.plan_push(candidate, perceived)
     assert plan is not None
-    where = np.asarray(plan.waypoints_m[0], dtype=float)  # the hand's first pose
+    where = np.asarray(plan.waypoints_m[plan.pre_index], dtype=float)  # every way passes it
     block = SceneObject("block", Box((0.04, 0.04, 0.04)),
                         Pose(np.array([where[0], where[1], where[2]]), np.array([1, 0, 0, 0.0])),
                         0.1)
