@@ -13,6 +13,8 @@ back to this process, which alone writes them (`planner.commands.bench_run`).
 from __future__ import annotations
 
 import multiprocessing
+import os
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -32,11 +34,55 @@ class RunJob:
 
 
 def run_one(job: RunJob, record: Callable) -> dict:
-    """The record (`record(result)`) of `job`'s run, in this process."""
+    """The record (`record(result)`) of `job`'s run, in this process, with the process's
+    peak resident memory during the run and its open files after it (`process`): a soak
+    over many runs shows whether either grows."""
     from planner.executive import run_scenario
     from planner.scenario import load_scenario
 
-    return record(run_scenario(load_scenario(job.scenario_path), job.options))
+    with MemorySampler() as memory:
+        entry = record(run_scenario(load_scenario(job.scenario_path), job.options))
+    return entry | {"process": {"peak_rss_mb": round(memory.peak_mb, 1),
+                                "open_files": _open_files(), "pid": os.getpid()}}
+
+
+class MemorySampler:
+    """The peak resident set size of this process while the block runs, sampled every
+    `every_s` from /proc (0 where /proc is missing)."""
+
+    def __init__(self, every_s: float = 0.1) -> None:
+        self.every_s, self.peak_mb = every_s, 0.0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._sample, daemon=True)
+
+    def __enter__(self) -> MemorySampler:
+        self.peak_mb = _rss_mb()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *_) -> None:
+        self._stop.set()
+        self._thread.join()
+        self.peak_mb = max(self.peak_mb, _rss_mb())
+
+    def _sample(self) -> None:
+        while not self._stop.wait(self.every_s):
+            self.peak_mb = max(self.peak_mb, _rss_mb())
+
+
+def _rss_mb() -> float:
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[1])
+    except (OSError, IndexError, ValueError):
+        return 0.0
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def _open_files() -> int | None:
+    try:
+        return len(os.listdir("/proc/self/fd"))
+    except OSError:
+        return None
 
 
 def _share_cpus(workers: int) -> None:

@@ -111,6 +111,20 @@ def summary(path: Path) -> list[dict]:
     return table
 
 
+def soak(path: Path) -> list[dict]:
+    """Per process that ran the recorded runs: its peak memory and open files at its first
+    run and at its last, in the order the runs were recorded (a leak grows them)."""
+    by_process: dict[int, list[dict]] = {}
+    for entry in _entries(path):
+        if "process" in entry:
+            by_process.setdefault(entry["process"]["pid"], []).append(entry["process"])
+    return [{"pid": pid, "runs": len(runs), "first_peak_rss_mb": runs[0]["peak_rss_mb"],
+             "last_peak_rss_mb": runs[-1]["peak_rss_mb"],
+             "max_peak_rss_mb": max(r["peak_rss_mb"] for r in runs),
+             "first_open_files": runs[0]["open_files"], "last_open_files": runs[-1]["open_files"]}
+            for pid, runs in by_process.items()]
+
+
 def run_bench(args: argparse.Namespace) -> int:
     from planner.executive import RunOptions
     from planner.run_pool import RunJob, run_jobs
@@ -137,15 +151,22 @@ def run_bench(args: argparse.Namespace) -> int:
     table = summary(args.out)
     if args.json:
         print(json.dumps(table))
-    else:
-        for row in table:
-            actors = row["actions_by"]
-            print(f"{row['scenario']}: {row['succeeded']}/{row['runs']} succeeded (scored), "
-                  f"{row['believed_done_but_false']} believed done but false, actions "
-                  f"{actors['robot']} robot / {actors['hand']} hand, secured in "
-                  f"{row['secured_runs']}, planning {row['median_planning_s']} s, refinement "
-                  f"{row['median_refinement_per_action_s']} s/action, replans "
-                  f"{row['mean_replans']}, run {row['median_run_s']} s (medians)")
+        return 0
+    for process in soak(args.out):
+        if process["runs"] > 1:
+            print(f"process {process['pid']}: {process['runs']} runs, peak memory "
+                  f"{process['first_peak_rss_mb']:.0f} MB in the first, "
+                  f"{process['last_peak_rss_mb']:.0f} MB in the last (max "
+                  f"{process['max_peak_rss_mb']:.0f}), open files {process['first_open_files']}"
+                  f" -> {process['last_open_files']}")
+    for row in table:
+        actors = row["actions_by"]
+        print(f"{row['scenario']}: {row['succeeded']}/{row['runs']} succeeded (scored), "
+              f"{row['believed_done_but_false']} believed done but false, actions "
+              f"{actors['robot']} robot / {actors['hand']} hand, secured in "
+              f"{row['secured_runs']}, planning {row['median_planning_s']} s, refinement "
+              f"{row['median_refinement_per_action_s']} s/action, replans "
+              f"{row['mean_replans']}, run {row['median_run_s']} s (medians)")
     return 0
 
 

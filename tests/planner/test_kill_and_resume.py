@@ -69,7 +69,7 @@ def test_train_push_resumes_to_the_same_weights(tmp_path: Path) -> None:
     assert found_meta["metrics"] == expected_meta["metrics"]
 
 
-_TIMINGS = {"time_s", "planning_s", "refinement_per_action_s"}
+_TIMINGS = {"time_s", "planning_s", "refinement_per_action_s", "process"}
 
 
 def _records(path: Path) -> list[dict]:

@@ -8,7 +8,7 @@ import pytest
 from tests.interruption import run_cli
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
-_TIMINGS = {"time_s", "planning_s", "refinement_per_action_s"}
+_TIMINGS = {"time_s", "planning_s", "refinement_per_action_s", "process"}
 
 
 def _records(path: Path) -> list[dict]:
