@@ -27,7 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("planner.commands.bench", "benchmarks (IK, support, ...)"),
     "simulate": ("planner.commands.simulate",
                  "execute pushes (JSONL) in MuJoCo and print the resulting poses"),
-    "datagen": ("planner.commands.datagen", "generate training data sets"),
+    "datagen": ("planner.commands.datagen", "generate data sets (training data, random tasks)"),
     "eval": ("planner.commands.eval", "evaluation tables (support, perception, push, ...)"),
     "perceive": ("planner.commands.perceive",
                  "probabilistic objects from the simulated depth camera"),

@@ -199,3 +199,35 @@ def render_depth(
         depth, labels = noisy.depth_m, labels.ravel()[noisy.source_index]
         colour = colour.reshape(-1, 3)[noisy.source_index]
     return DepthImage(depth, labels, names, intrinsics, position, rotation, colour)
+
+
+def visible_shares(world: World, data: mujoco.MjData, view: FreeCamera, width_px: int = 320,
+                   height_px: int = 240) -> dict[str, float]:
+    """How much of each object the camera sees: its pixels in the scene over its pixels with
+    every other object moved out of view (1: unoccluded; 0 for an object out of view)."""
+    labels, names = _geom_labels(world)
+    objects = names[1:]
+    work = mujoco.MjData(world.model)
+    work.qpos[:] = data.qpos
+
+    def counts(renderer: mujoco.Renderer) -> np.ndarray:
+        mujoco.mj_forward(world.model, work)
+        renderer.update_scene(work, camera=-1)
+        _set_gl_camera(renderer.scene, view)
+        segmentation = renderer.render()
+        geoms = segmentation[..., 0][(segmentation[..., 1] == mujoco.mjtObj.mjOBJ_GEOM)
+                                     & (segmentation[..., 0] >= 0)]
+        return np.bincount(labels[geoms] + 1, minlength=len(names) + 1)[2:]
+
+    addresses = world.qpos_addresses[:, None] + np.arange(3)
+    with mujoco.Renderer(world.model, height=height_px, width=width_px) as renderer:
+        renderer.enable_segmentation_rendering()
+        together = counts(renderer)
+        alone = np.zeros(len(objects))
+        for k in range(len(objects)):
+            work.qpos[:] = data.qpos
+            away = [i for i in range(len(objects)) if i != k]
+            work.qpos[addresses[away]] = data.qpos[addresses[away]] + [0.0, 0.0, 100.0]
+            alone[k] = counts(renderer)[k]
+    return {name: float(together[k] / alone[k]) if alone[k] else 0.0
+            for k, name in enumerate(objects)}

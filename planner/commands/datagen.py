@@ -1,11 +1,12 @@
-"""`stacktamp datagen`: training data for the prediction models (push, support, bag)."""
+"""`stacktamp datagen`: training data for the prediction models (push, support, bag) and
+random tasks for the planner (tasks)."""
 
 import argparse
 from pathlib import Path
 
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from planner.commands.common import console, object_count_range, output_folder
+from planner.commands.common import console, integer_at_least, object_count_range, output_folder
 from planner.support_benchmark.dataset import BenchmarkSpec, pending_jobs
 from planner.support_benchmark.dataset import generate as generate_support
 from prediction.push.shards import DatasetSpec, generate, pending_shards
@@ -158,10 +159,63 @@ def _register_bag(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_bag)
 
 
+def run_tasks(args: argparse.Namespace) -> int:
+    from planner.task_generator import TaskSetSpec, generate
+
+    spec = TaskSetSpec(seed=args.seed, n=args.n, objects=args.objects)
+    out = console()
+    robots: dict[str, int] = {}
+    with _progress(out, spec.n, spec.n, "tasks", args.out, args.quiet) as progress:
+        bar = progress.add_task("random tasks", total=spec.n)
+
+        def on_task(record) -> None:
+            robots[record.robot] = robots.get(record.robot, 0) + 1
+            progress.advance(bar)
+
+        made = generate(args.out, spec, on_task=on_task)
+    drafts = sum(record.attempts for record in made)
+    by_robot = ", ".join(f"{count} {robot}" for robot, count in sorted(robots.items()))
+    out.print(f"{len(made)} tasks ({by_robot}) in {args.out}, from {drafts} drafts; run them "
+              f"with: stacktamp bench run {args.out}/task-*.yaml")
+    return 0
+
+
+def _register_tasks(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "tasks", help="random push-planning tasks as scenario files (a benchmark of tasks)",
+        description=(
+            "Writes N random push-planning scenarios, DIR/task-000.yaml and on: 3-5 upright "
+            "boxes and cylinders of distinct colours at random poses, apart, where the head "
+            "camera sees them and the robot (ARMAR-6 or ARMAR-III, drawn) reaches, and a goal "
+            "(on-side A B S) whose region lies within that reach. Each file is loaded by the "
+            "scenario loader, settled in MuJoCo on the table alone and with the robot (drawn "
+            "again if anything moves more than 1 cm), and kept only if its goal is false at "
+            "the start and the camera sees at least half of every object. Task k depends "
+            "only on --seed and k: the same seed gives byte-identical files, and a larger "
+            "--n adds tasks after the same first ones. Files are written atomically; "
+            "existing files of the same names are replaced."
+        ),
+    )
+    parser.add_argument("--out", type=output_folder, required=True, metavar="DIR",
+                        help="folder for the scenario files")
+    parser.add_argument("--n", type=integer_at_least(1), required=True, metavar="N",
+                        help="number of tasks")
+    parser.add_argument("--objects", type=object_count_range, default=(3, 5), metavar="MIN-MAX",
+                        help="objects per task, uniform in MIN-MAX (default 3-5; at most 7, "
+                             "one colour each)")
+    parser.add_argument("--seed", type=integer_at_least(0), default=0, metavar="S",
+                        help="seed of the task set (default 0)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run_tasks)
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("datagen", help="generate training data sets",
-                                   description="Generates data sets for the prediction models.")
+    parser = subparsers.add_parser(
+        "datagen", help="generate data sets (training data, random tasks)",
+        description="Generates data sets for the prediction models, and random tasks for "
+                    "the planner.")
     kinds = parser.add_subparsers(title="data sets", metavar="KIND", required=True)
     _register_push(kinds)
     _register_support(kinds)
     _register_bag(kinds)
+    _register_tasks(kinds)

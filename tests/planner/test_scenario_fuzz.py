@@ -21,7 +21,10 @@ from tests.fuzzing import (
 )
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
-SHIPPED = sorted(SCENARIOS_DIR.rglob("*.yaml")) + [ONE_PUSH]
+# one of the 50 random tasks stands for them all: they are alike, and the hand-made files
+# should not be outnumbered as seeds of the mutations
+SHIPPED = sorted(path for path in SCENARIOS_DIR.rglob("*.yaml")
+                 if "random-tasks" not in path.parts or path.name == "task-000.yaml") + [ONE_PUSH]
 TEXTS = [path.read_text(encoding="utf-8") for path in SHIPPED]
 TREES = [yaml.safe_load(text) for text in TEXTS]
 GOALS = ["(on-side {a} {b} right)", "(and (on-side {a} {b} left) (not (on {b} {a})))",

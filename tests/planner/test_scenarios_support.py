@@ -40,8 +40,9 @@ DIRECT = {
 
 
 def test_every_scenario_has_expected_edges() -> None:
+    # the random tasks (`stacktamp datagen tasks`) are checked in test_task_generator.py
     shipped = {path.relative_to(SCENARIOS_DIR).with_suffix("").as_posix()
-               for path in SCENARIOS_DIR.rglob("*.yaml")}
+               for path in SCENARIOS_DIR.rglob("*.yaml") if "random-tasks" not in path.parts}
     assert shipped == set(DIRECT)
 
 
