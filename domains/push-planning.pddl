@@ -2,7 +2,8 @@
 ; After Paus (KIT 2022), Listing 2 (section 5.2.1), made valid typed PDDL.
 ; Predicates and the choices made here are described in domains/README.md.
 (define (domain push-planning)
-  (:requirements :strips :typing :negative-preconditions :equality)
+  (:requirements :strips :typing :negative-preconditions :equality
+                 :universal-preconditions)
 
   ; The same types as robot-actions.pddl, so that one object list grounded from
   ; a scene serves both domains. `item` is every physical body (the table is
@@ -23,7 +24,12 @@
     (free ?o - item ?s - side)
     ; ?c's footprint intersects region(o, s): ?c is one reason why
     ; (free ?o ?s) does not hold. (on-side ?c ?o ?s) implies it.
-    (occupies ?c - item ?o - item ?s - side))
+    (occupies ?c - item ?o - item ?s - side)
+    ; ?obstacle is in the way of pushing ?pushed to side ?s of ?reference: learned, not
+    ; seen. Refinement adds it when no candidate of that push-to-side was valid and most
+    ; of those that hit another object hit ?obstacle (its blame counts); clear-path
+    ; removes it.
+    (obstructs ?obstacle - movable ?pushed - movable ?reference - item ?s - side))
 
   ; Push the target object ?tgt to the side ?s of object ?obj.
   ; ?tgt leaves whatever other side of ?obj it was on (the delete effects on
@@ -34,7 +40,8 @@
     :parameters (?tgt - movable ?obj - item ?s - side)
     :precondition (and (not (= ?tgt ?obj))
                        (free ?obj ?s)
-                       (not (on-side ?tgt ?obj ?s)))
+                       (not (on-side ?tgt ?obj ?s))
+                       (forall (?o - movable) (not (obstructs ?o ?tgt ?obj ?s))))
     :effect (and (not (on-side ?tgt ?obj front))
                  (not (on-side ?tgt ?obj behind))
                  (not (on-side ?tgt ?obj left))
@@ -62,4 +69,15 @@
                        (not (free ?obj ?s)))
     :effect (and (free ?obj ?s)
                  (not (occupies ?clr ?obj ?s))
-                 (not (on-side ?clr ?obj ?s)))))
+                 (not (on-side ?clr ?obj ?s))))
+
+  ; Push the object ?c that obstructs pushing ?tgt to side ?s of ?obj out of that push's
+  ; path (the corridor ?tgt sweeps on its way to the region, and the hand behind it).
+  ; Where ?c ends up relative to other objects is not known symbolically; the executive
+  ; re-grounds after every action.
+  (:action clear-path
+    :parameters (?c - movable ?tgt - movable ?obj - item ?s - side)
+    :precondition (and (not (= ?c ?tgt))
+                       (not (= ?c ?obj))
+                       (obstructs ?c ?tgt ?obj ?s))
+    :effect (not (obstructs ?c ?tgt ?obj ?s))))

@@ -5,7 +5,6 @@ from collections.abc import Sequence
 
 import numpy as np
 import shapely
-import shapely.affinity
 
 from perception.scene import Scene
 from planner.grounding import (
@@ -17,9 +16,12 @@ from planner.grounding import (
 )
 from planner.lift_refinement import SECURED_ACTIONS
 from planner.push_sampling import (
+    CLEAR_PATH,
     FREE_PUSH_ACTIONS,
     PushCandidate,
+    cleared_path,
     extent_behind_m,
+    push_path,
 )
 from planner.refinement_types import (
     CandidateEvaluation,
@@ -46,10 +48,15 @@ def _yaw_change_rad(before, after) -> float:
 def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: Scene,
                      config: RefinementConfig) -> float:
     """How deep the pushed object ends inside region(obj, s) (push-to-side: its centre) or
-    how far clear of it (make-side-free: its footprint), capped; 0 when not."""
+    how far clear of it (make-side-free: its footprint; clear-path: of the path), capped; 0
+    when not."""
     if action.name in FREE_PUSH_ACTIONS:
         return 0.0
     names = {obj.name.lower(): obj.name for obj in predicted.objects}
+    if action.name == CLEAR_PATH:
+        path = cleared_path(action, predicted, names, config.grounding, config.sampling)
+        margin = predicted.object(candidate.moved).footprint().distance(path)
+        return float(min(margin, config.robustness_cap_m))
     try:
         reference = predicted.object(names.get(action.args[1], action.args[1]))
         moved = predicted.object(candidate.moved)
@@ -80,8 +87,8 @@ def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
         target, reference = predicted.object(target_name), predicted.object(reference_name)
     except KeyError:
         return False
-    goal = side_region(reference, rest[0].args[2], config.grounding).centroid
     if candidate.moved == target_name:
+        goal = side_region(reference, rest[0].args[2], config.grounding).centroid
         # the same object next: could the hand start the straight push to the region?
         if config.reach_x_m is None:
             return False
@@ -93,10 +100,7 @@ def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
         begin_x = centre[0] - d[0] * (extent_behind_m(target, d) + PUSH.approach_offset_m)
         low, high = config.reach_x_m
         return not low <= begin_x <= high
-    footprint = target.footprint()
-    there = shapely.affinity.translate(footprint, goal.x - footprint.centroid.x,
-                                       goal.y - footprint.centroid.y)
-    corridor = shapely.convex_hull(shapely.union(footprint, there))
+    corridor = push_path(target, reference, rest[0].args[2], config.grounding)
     return bool(corridor.intersects(predicted.object(candidate.moved).footprint()))
 
 
@@ -115,8 +119,8 @@ def judge_candidate(
     named = {scene_names.get(arg, arg) for arg in action.args}
     # push-secured: the second hand holds its second argument, whatever the push does to it
     secured = scene_names.get(action.args[1]) if action.name in SECURED_ACTIONS else None
-    if action.name in FREE_PUSH_ACTIONS:
-        named = {candidate.moved}
+    if action.name in FREE_PUSH_ACTIONS or action.name == CLEAR_PATH:
+        named = {candidate.moved}  # clear-path: the push it makes way for needs the others
     for before, after in zip(start.objects, predicted.objects, strict=True):
         if before.name in (candidate.moved, secured):
             continue
@@ -167,6 +171,12 @@ def judge_candidate(
         if moved_m < config.pushed_min_m:
             return verdict(Rejection.EFFECTS, f"(pushed {action.args[0]}) not achieved: it "
                            f"moved {100 * moved_m:.1f} cm")
+    if action.name == CLEAR_PATH:
+        path = cleared_path(action, predicted, scene_names, config.grounding, config.sampling)
+        if path.buffer(config.effect_margin_m).intersects(
+                predicted.object(candidate.moved).footprint()):
+            return verdict(Rejection.EFFECTS, f"{candidate.moved} still in the path of "
+                           f"{action.args[1]} to the {action.args[3]} of {action.args[2]}")
     strict = config.grounding.with_margin(config.effect_margin_m)
     check = check_effects(action, context.domain, predicted, None, strict)
     if not check.adds_hold:

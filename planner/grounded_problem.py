@@ -16,14 +16,15 @@ the lifted PDDL, for two reasons:
 - **Bans** (`planner.forbid`): a banned ground action is replaced by copies with the
   conditions under which it is still allowed.
 
-Equalities are decided while grounding, so the only compilation pyperplan needs is
+Equalities are decided while grounding, and so are atoms no action adds that are not
+initially true (`obstructs`), so the only compilation pyperplan needs is
 negative-conditions removal. Object names are the state's; every object is of one type
 (types only select the groundings, which is done here).
 """
 
 import itertools
 from collections import OrderedDict
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -41,15 +42,15 @@ _TRUE: SExpr = ["and"]
 _FALSE: SExpr = ["or"]
 
 
-def simplify(formula: SExpr) -> SExpr:
-    """Decides equalities and simplifies and/or/not around them (and p with its negation);
-    nested conjunctions (an expanded forall) and disjunctions are flattened; ``(and)`` is
-    true and ``(or)`` false."""
+def simplify(formula: SExpr, is_false: Callable[[Atom], bool] | None = None) -> SExpr:
+    """Decides equalities, and the atoms `is_false` says are false for good, and simplifies
+    and/or/not around them (and p with its negation); nested conjunctions (an expanded
+    forall) and disjunctions are flattened; ``(and)`` is true and ``(or)`` false."""
     head = formula[0]
     if head == "=":
         return _TRUE if formula[1] == formula[2] else _FALSE
     if head == "not":
-        inner = simplify(formula[1])
+        inner = simplify(formula[1], is_false)
         if inner == _TRUE:
             return _FALSE
         if inner == _FALSE:
@@ -59,7 +60,7 @@ def simplify(formula: SExpr) -> SExpr:
         unit, zero = (_TRUE, _FALSE) if head == "and" else (_FALSE, _TRUE)
         parts = []
         for part in formula[1:]:
-            part = simplify(part)
+            part = simplify(part, is_false)
             if part == zero:
                 return zero
             for piece in (part[1:] if part[0] == head else [part]):
@@ -70,8 +71,21 @@ def simplify(formula: SExpr) -> SExpr:
             return zero
         return parts[0] if len(parts) == 1 else [head, *parts]
     if head == "imply":
-        return simplify(["or", ["not", formula[1]], formula[2]])
+        return simplify(["or", ["not", formula[1]], formula[2]], is_false)
+    if is_false is not None and is_false(tuple(formula)):
+        return _FALSE
     return formula
+
+
+def _never_added(domain: Domain, facts: frozenset[Atom]) -> Callable[[Atom], bool]:
+    """Whether an atom is false in every reachable state: not initially true, and of a
+    predicate no action adds (as `obstructs`, which only the executive's refinement
+    asserts). Deciding them while grounding keeps facts that are absent from costing the
+    planner anything (each ``(not (obstructs ...))`` of push-to-side)."""
+    added = {atom[0] for schema in domain.actions.values() for atom in schema.add}
+    added |= {effect.atom[0] for schema in domain.actions.values()
+              for effect in schema.universal if effect.positive}
+    return lambda atom: atom[0] not in added and atom not in facts
 
 
 def _groundings(domain: Domain, objects: Mapping[str, str]) -> Iterable[GroundAction]:
@@ -143,16 +157,19 @@ class GroundedProblem:
         known = set(names)
         mapping: dict[str, GroundAction] = {}
         present = {n: t for n, t in objects.items() if n in known}
+        facts = frozenset(facts)
+        never = _never_added(domain, facts)
         for action in _groundings(domain, present):
             operator = domain.operator(action, present)
-            precondition = simplify(operator.precondition)
+            precondition = simplify(operator.precondition, never)
             if precondition == _FALSE:
                 continue
             base = "__".join((action.name, *action.args))
             escapes = escape_conditions(action, precondition, bans)
             for k, escape in enumerate(escapes):
                 condition = simplify(["and", precondition,
-                                      *(list(a) if v else ["not", list(a)] for a, v in escape)])
+                                      *(list(a) if v else ["not", list(a)] for a, v in escape)],
+                                     never)
                 if condition == _FALSE:
                     continue
                 action_name = base if escapes == [()] else f"{base}__allowed{k}"

@@ -317,10 +317,13 @@ def ground_scene(
     names = {obj.name.lower(): obj.name for obj in scene.objects}
     objects = _typed_objects(scene, config)
     # what the camera cannot see but the hidden facts name (held or handed-over objects)
-    # stays an object of the problem: a goal or a hand-over may name it
+    # stays an object of the problem: a goal or a hand-over may name it; the domain's
+    # constants (the sides an `obstructs` fact names) are no objects
+    constants = domain.constants if isinstance(domain, Domain) else {}
     for atom in hidden.facts:
         for arg in atom[1:]:
-            objects.setdefault(arg.lower(), "movable")
+            if arg.lower() not in constants:
+                objects.setdefault(arg.lower(), "movable")
     return SymbolicState(MappingProxyType(objects), frozenset(facts), MappingProxyType(names))
 
 

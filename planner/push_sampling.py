@@ -11,6 +11,10 @@ samples are wasted:
 - ``(make-side-free ?clr ?obj ?s)``: a yaw within ±90° of the direction from obj to
   clr (away from obj) and a travel that takes clr's bounding box out of region(obj, s)
   plus a random extra distance.
+- ``(clear-path ?c ?tgt ?obj ?s)``: c pushed out of the path of the straight push of tgt
+  to region(obj, s) (`push_path`): a yaw within ±`clear_spread_rad` of the direction from
+  the path's axis to c, and a travel that takes c's footprint past the path's edge plus a
+  random extra distance.
 - ``(push ?a ?b ?h)``, ``(push-secured ?a ?b ?h ?hs)`` (robot-actions): a uniform yaw and
   a travel uniform in `free_travel_m`; the effect, ``(pushed ?a)``, asks only that a moves.
 
@@ -22,6 +26,9 @@ small sideways offset. The hand's height is `push_height_m` above the object's b
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
+import shapely.affinity
+from shapely.geometry import Polygon
 
 from perception.errors import InputError
 from perception.scene import Scene, SceneObject
@@ -29,10 +36,13 @@ from planner.grounding import DEFAULT_GROUNDING, GroundingConfig, side_region
 from planner.symbolic import GroundAction
 from prediction.push import PushAction
 
-__all__ = ["FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "PushCandidate", "SamplingConfig",
-           "UnsupportedAction", "moved_object", "resample_around", "sample_candidates"]
+__all__ = ["CLEAR_PATH", "FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "PushCandidate",
+           "SamplingConfig", "UnsupportedAction", "cleared_path", "moved_object", "push_path",
+           "resample_around", "sample_candidates"]
 
-PUSH_ACTIONS = ("push-to-side", "make-side-free", "push", "push-secured")
+CLEAR_PATH = "clear-path"
+"""push-planning's action that pushes an obstacle out of a push-to-side's path."""
+PUSH_ACTIONS = ("push-to-side", "make-side-free", CLEAR_PATH, "push", "push-secured")
 """Symbolic actions realized by one push of their first argument."""
 FREE_PUSH_ACTIONS = ("push", "push-secured")
 """robot-actions pushes (Listing 1): the effect is only that the object moved (`pushed`)."""
@@ -53,7 +63,13 @@ class SamplingConfig:
     push_height_m: float = 0.05
     """Hand frame (centre of the palm's front face) above the object's bottom."""
     clear_extra_m: tuple[float, float] = (0.03, 0.12)
-    """make-side-free: travel past the point where clr's bounding box leaves the region."""
+    """make-side-free, clear-path: travel past the point where the pushed object's box
+    leaves the region (the path)."""
+    clear_spread_rad: float = np.pi / 3
+    """clear-path: d within ± this of the direction from the path's axis to the obstacle."""
+    path_behind_m: float = 0.10
+    """clear-path: the path reaches this far behind the target, where the hand starts (the
+    push skill's approach offset, `robot.skills.push.PUSH`)."""
     travel_range_m: tuple[float, float] = (0.01, 0.40)
     """Travels outside this range are clipped into it."""
     correction_gain: float = 1.0
@@ -112,6 +128,32 @@ def moved_object(action: GroundAction, scene_names: dict[str, str]) -> str:
     return scene_names.get(action.args[0], action.args[0])
 
 
+def push_path(target: SceneObject, reference: SceneObject, side: str,
+              grounding: GroundingConfig = DEFAULT_GROUNDING, behind_m: float = 0.0
+              ) -> Polygon:
+    """The ground the straight push of `target` to the centre of region(reference, side)
+    sweeps: the hull of its footprint where it stands, `behind_m` further back (the hand's
+    start) and at the region's centre."""
+    goal = side_region(reference, side, grounding).centroid
+    footprint = target.footprint()
+    offset = np.array([goal.x - footprint.centroid.x, goal.y - footprint.centroid.y])
+    parts = [footprint, shapely.affinity.translate(footprint, *offset)]
+    length = float(np.linalg.norm(offset))
+    if behind_m > 0 and length > 1e-9:
+        parts.append(shapely.affinity.translate(footprint, *(-offset / length * behind_m)))
+    return shapely.convex_hull(shapely.GeometryCollection(parts))
+
+
+def cleared_path(action: GroundAction, scene: Scene, scene_names: dict[str, str],
+                 grounding: GroundingConfig = DEFAULT_GROUNDING,
+                 config: "SamplingConfig | None" = None) -> Polygon:
+    """clear-path ?c ?tgt ?obj ?s: the path (`push_path`, with the hand's start) of the
+    push-to-side ?tgt ?obj ?s it clears, in `scene`."""
+    config = config or SAMPLING
+    target, reference = (scene.object(scene_names.get(a, a)) for a in action.args[1:3])
+    return push_path(target, reference, action.args[3], grounding, config.path_behind_m)
+
+
 def extent_behind_m(obj: SceneObject, direction_xy: np.ndarray) -> float:
     """How far the object's footprint reaches behind its centre, against `direction_xy`."""
     corners = np.asarray(obj.footprint().exterior.coords)[:, :2]
@@ -168,7 +210,8 @@ def sample_candidates(
     grounding: GroundingConfig = DEFAULT_GROUNDING,
     config: SamplingConfig = SAMPLING,
 ) -> list[PushCandidate]:
-    """`n` push candidates for `action` (push-to-side or make-side-free) on `scene`."""
+    """`n` push candidates for `action` (push-to-side, make-side-free, clear-path, push or
+    push-secured) on `scene`."""
     if n < 1:
         raise InputError(f"samples per action: found {n}, expected an integer >= 1")
     moved = moved_object(action, scene_names)
@@ -180,6 +223,8 @@ def sample_candidates(
         obj, ref = scene.object(moved), scene.object(reference)
     except KeyError as error:
         raise InputError(f"{action}: {error.args[0]}") from None
+    if action.name == CLEAR_PATH:
+        return _clearing_candidates(action, scene, scene_names, obj, rng, n, grounding, config)
     region = side_region(ref, side, grounding)
     centre = obj.pose.position_m[:2]
     low, high = config.travel_range_m
@@ -201,6 +246,39 @@ def sample_candidates(
             goal = centre + d * travel
         travel = float(np.clip(travel, low, high))
         candidates.append(_candidate(index, moved, obj, yaw, travel, goal, rng, config))
+    return candidates
+
+
+def _clearing_candidates(action: GroundAction, scene: Scene, scene_names: dict[str, str],
+                         obj: SceneObject, rng: np.random.Generator, n: int,
+                         grounding: GroundingConfig, config: SamplingConfig
+                         ) -> list[PushCandidate]:
+    """clear-path: pushes of `obj` sideways out of the path it obstructs."""
+    path = cleared_path(action, scene, scene_names, grounding, config)
+    target, reference = (scene.object(scene_names.get(a, a)) for a in action.args[1:3])
+    start = target.pose.position_m[:2]
+    goal = side_region(reference, action.args[3], grounding).centroid
+    axis = np.array([goal.x, goal.y]) - start
+    axis = axis / max(float(np.linalg.norm(axis)), 1e-9)
+    centre = obj.pose.position_m[:2]
+    across = centre - start - ((centre - start) @ axis) * axis
+    path_corners = np.asarray(path.exterior.coords) - start
+    corners = np.asarray(obj.footprint().exterior.coords)[:, :2] - start
+    low, high = config.travel_range_m
+    candidates = []
+    for index in range(n):
+        normal = across if np.linalg.norm(across) > 0.01 else \
+            np.array([-axis[1], axis[0]]) * rng.choice([-1.0, 1.0])
+        normal = normal / np.linalg.norm(normal)
+        yaw = float(np.arctan2(normal[1], normal[0])
+                    + rng.uniform(-config.clear_spread_rad, config.clear_spread_rad))
+        d = np.array([np.cos(yaw), np.sin(yaw)])
+        # how far along `normal` the obstacle's nearest corner must go to pass the path's edge
+        gap = float(np.max(path_corners @ normal) - np.min(corners @ normal))
+        travel = max(gap, 0.0) / max(float(d @ normal), 0.2) + rng.uniform(*config.clear_extra_m)
+        travel = float(np.clip(travel, low, high))
+        candidates.append(_candidate(index, obj.name, obj, yaw, travel, centre + d * travel, rng,
+                                     config))
     return candidates
 
 

@@ -55,6 +55,11 @@ empty parameter when none is valid):
   situation it failed in (`planner.forbid`) and the symbolic planner is asked again from
   the predicted scene before it, keeping the actions refined so far (from the start
   when no plan continues them), up to `max_replans` times.
+- **Obstructions.** When the failing push-to-side's candidates mostly hit one other
+  object (`planner.obstruction`), it is not forbidden: the fact ``(obstructs c tgt obj
+  s)`` is added to the state the planner starts from (with what the camera cannot show),
+  so the new plan pushes c out of the way first (``clear-path``). An obstruction learned
+  again after it was cleared is forbidden as above.
 """
 
 import dataclasses
@@ -75,6 +80,7 @@ from planner.grounding import (
     ground_scene,
 )
 from planner.lift_refinement import UNSAMPLED_ACTIONS, LiftChoice, refine_lift
+from planner.obstruction import Obstruction, find_obstruction
 from planner.push_sampling import (
     UnsupportedAction,
     moved_object,
@@ -310,9 +316,12 @@ def plan_and_refine(
     start = scene
     start_hidden = hidden
 
+    obstructions: list[Obstruction] = []
+
     def finish(status, plan=(), refinement=None, reason="", failed_at=None) -> TaskRefinement:
         return TaskRefinement(status, tuple(plan), refinement, tuple(episodes), tuple(bans),
-                              reason, failed_at, time.perf_counter() - t0)
+                              reason, failed_at, time.perf_counter() - t0,
+                              tuple(obstructions))
 
     last: PlanRefinement | None = None
     for _ in range(context.config.max_replans + 1):
@@ -338,16 +347,25 @@ def plan_and_refine(
         episodes.append(PlanningEpisode(result, last.plan, tuple(bans), last))
         if suffix.status is not RefinementStatus.REFINEMENT_FAILED:
             return finish(last.status, last.plan, last, last.reason)
-        new = _new_bans(context, suffix, start, support, bans, start_hidden)
-        bans += new
+        obstruction = find_obstruction(suffix.failing_attempt, context.domain)
+        if obstruction is not None and any(o.atom == obstruction.atom for o in obstructions):
+            obstruction = None  # cleared once and still in the way: forbid the push instead
+        if obstruction is None:
+            bans += _new_bans(context, suffix, start, support, bans, start_hidden)
         prefix = prefix + suffix.actions
+        failing = suffix.plan[len(suffix.actions)]
+        where = f"from the predicted scene after action {len(prefix)}" if prefix else ""
         prefix_events = list(last.events) + [
-            f"{suffix.plan[len(suffix.actions)]} is forbidden where it failed; replanning "
-            f"from the predicted scene after action {len(prefix)}" if prefix else
-            f"{suffix.plan[0]} is forbidden where it failed; replanning"]
+            f"{obstruction.describe()}: learned that {obstruction.obstacle} is in the way; "
+            f"replanning {where or 'from the start'}" if obstruction is not None else
+            f"{failing} is forbidden where it failed; replanning {where}".rstrip()]
         start = suffix.failing_attempt.start
         for action in suffix.plan[:len(suffix.actions)]:
             start_hidden = start_hidden.after(context.domain, action, context.config.grounding)
+        if obstruction is not None:
+            obstructions.append(obstruction)
+            start_hidden = dataclasses.replace(start_hidden,
+                                               facts=start_hidden.facts | {obstruction.atom})
     return finish(RefinementStatus.REFINEMENT_FAILED, last.plan, last,
                   f"{last.reason} (after {context.config.max_replans} replans)", last.failed_at)
 

@@ -5,6 +5,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,6 +26,9 @@ from planner.push_sampling import (
 from planner.sexpr import SExpr, parse_sexpr
 from planner.strips import Domain
 from planner.symbolic import DEFAULT_ENGINE, GroundAction, PlanResult
+
+if TYPE_CHECKING:
+    from planner.obstruction import Obstruction
 
 __all__ = ["ActionAttempt", "CandidateEvaluation", "PlanRefinement", "PlanningEpisode",
            "RefinedAction", "RefinementConfig", "RefinementContext", "RefinementStatus",
@@ -284,6 +288,9 @@ class TaskRefinement:
     reason: str
     failed_at: int | None
     time_s: float
+    obstructions: tuple["Obstruction", ...] = ()
+    """What failed pushes showed in the way (`planner.obstruction`), in the order learned:
+    each replan after one planned with its fact instead of forbidding the push."""
 
     @property
     def replans(self) -> int:
