@@ -121,6 +121,7 @@ def _rounds_json(result: RunResult) -> list[dict]:
             "status": task.status.value, "reason": task.reason,
             "plan": [str(a) for a in task.plan], "time_s": _r(task.time_s, 3),
             "bans": [ban.to_json() for ban in task.bans],
+            "obstructions": [o.to_json() for o in task.obstructions],
         }
         if planning_round.kind == "plan":
             entry["replans"] = task.replans
@@ -210,6 +211,8 @@ def decisions(result: RunResult) -> list[str]:
             earlier = {id(b) for r in result.rounds[:result.rounds.index(planning_round)]
                        for b in r.task.bans}
             lines += [f"Forbidden: {b.describe()}." for b in task.bans if id(b) not in earlier]
+            lines += [f"Learned: {o.describe()}; so the plan moves {o.obstacle} out of the "
+                      "way first (clear-path)." for o in task.obstructions]
         else:
             lines.append(f"After push {planning_round.step}, the rest of the plan was refined "
                          f"again from the perceived scene: {task.reason}.")

@@ -88,8 +88,18 @@ def _summary(result) -> list[str]:
             done, why = refusals.pop(0)
             lines.append(f"after {done} actions, refused: {why}; replanning without it")
 
+    told = 0
+
+    def learned_until(round_index: int) -> None:  # obstructions, before the actions they led to
+        nonlocal told
+        for planning_round in result.rounds[told:round_index + 1]:
+            lines.extend(f"learned: {o.describe()}; the plan moves {o.obstacle} out of the "
+                         "way first" for o in planning_round.task.obstructions)
+        told = max(told, round_index + 1)
+
     for record in result.executions:
         refused_until(record.step)
+        learned_until(record.round)
         secured = f"; {record.execution.fall}" if record.execution.fall else ""
         how = ""
         if getattr(record.execution, "arm", None):
@@ -99,6 +109,7 @@ def _summary(result) -> list[str]:
         lines.append(f"action {record.step}: {record.action} by "
                      f"{record.execution.executor_text}{how}{secured} — {record.verdict}")
     refused_until(len(result.executions) + 1)
+    learned_until(len(result.rounds) - 1)
     colour = "green" if result.succeeded else "red"
     replans = f"{result.replans} replan{'' if result.replans == 1 else 's'}"
     by = {}

@@ -458,7 +458,7 @@ def _plan(state: SymbolicState, bans=()):
     result = solve(grounded.problem, timeout_s=30)
     assert result.status is PlanStatus.SOLVED, result.reason
     plan = tuple(grounded.action_of(a) for a in result.plan)
-    assert progress(DOMAIN, state.facts, plan, goal).valid
+    assert progress(DOMAIN, state.facts, plan, goal, state.objects).valid
     return plan
 
 
@@ -472,7 +472,8 @@ def test_a_ban_holds_only_in_its_context():
     assert len(replanned) == 3 and replanned[-1] == PTS_RIGHT  # allowed from elsewhere
     # a second ban of the same action in the new context forces yet another detour
     k = len(replanned) - 1
-    there = dataclasses.replace(state, facts=progress(DOMAIN, state.facts, replanned[:k]).final)
+    there = dataclasses.replace(state, facts=progress(DOMAIN, state.facts, replanned[:k],
+                                                     objects=state.objects).final)
     second = action_context(DOMAIN, there, PTS_RIGHT, "no valid push")
     third = _plan(state, [ban, second])
     assert third[-1] == PTS_RIGHT and third[:-1] != replanned[:-1]

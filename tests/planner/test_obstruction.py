@@ -1,0 +1,169 @@
+"""Obstruction-aware replanning (planner.obstruction): a push whose candidates all shove the
+same object teaches the planner that the object is in the way, and the plan moves it first."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from perception.scene import Scene
+from planner.grounded_problem import GroundedProblem
+from planner.grounding import HiddenState, ground_scene
+from planner.obstruction import find_obstruction
+from planner.push_sampling import cleared_path, push_path, sample_candidates
+from planner.refinement import RefinementStatus, plan_and_refine
+from planner.refinement_types import ActionAttempt, CandidateEvaluation, Rejection
+from planner.sexpr import parse_sexpr
+from planner.symbolic import GroundAction
+from tests.planner.test_refinement import DOMAIN, TABLE, KinematicEffects, box, context
+
+FIXTURE = Path(__file__).parent / "scenarios" / "obstructed-push.yaml"
+GOAL = "(on-side red_box blue_box left)"
+PUSH = GroundAction("push-to-side", ("red_box", "blue_box", "left"))
+CLEAR = GroundAction("clear-path", ("green_box", "red_box", "blue_box", "left"))
+OBSTRUCTS = ("obstructs", "green_box", "red_box", "blue_box", "left")
+
+
+def blocked_scene() -> Scene:
+    """The fixture's scene: the long green box lies across the red box's way to the blue
+    box's left side, outside that region."""
+    return Scene(TABLE, (box("red_box", 0.72, 0.40, (0.08, 0.08, 0.06)),
+                         box("green_box", 0.72, 0.24, (0.22, 0.06, 0.06)),
+                         box("blue_box", 0.72, -0.15, (0.08, 0.08, 0.06))))
+
+
+def attempt_with(blamed: list[tuple[Rejection, tuple[str, ...]]], action=PUSH) -> ActionAttempt:
+    """An attempt none of whose candidates is valid, rejected as `blamed` says."""
+    scene = blocked_scene()
+    candidate = sample_candidates(PUSH, scene, {o.name: o.name for o in scene.objects},
+                                  np.random.default_rng(0), 1)[0]
+    evaluations = tuple(CandidateEvaluation(candidate, scene, rejection, "", 0.0, 0.0, names)
+                        for rejection, names in blamed)
+    return ActionAttempt(0, action, "red_box", scene, evaluations, (), 0.0, 0.0)
+
+
+# --- the evidence ---------------------------------------------------------------------------
+
+
+def test_an_object_hit_by_most_failing_candidates_obstructs_the_push() -> None:
+    hits = [(Rejection.DISTURBS, ("green_box",))] * 6 + [(Rejection.FELL, ("green_box",))] + \
+        [(Rejection.DISTURBS, ("blue_box",))] * 3 + [(Rejection.EFFECTS, ())] * 10
+    obstruction = find_obstruction(attempt_with(hits), DOMAIN)
+    assert obstruction is not None and obstruction.atom == OBSTRUCTS
+    assert (obstruction.blamed, obstruction.hits, obstruction.candidates) == (7, 10, 20)
+    assert obstruction.to_json()["fact"] == "(obstructs green_box red_box blue_box left)"
+
+
+@pytest.mark.parametrize("blamed", [
+    # no majority: the hits scatter over two neighbours
+    [(Rejection.DISTURBS, ("green_box",))] * 5 + [(Rejection.DISTURBS, ("yellow_box",))] * 5,
+    # too few hits: nearly every candidate missed the region
+    [(Rejection.DISTURBS, ("green_box",))] + [(Rejection.EFFECTS, ())] * 30,
+    # only the reference moved: it is no obstacle to push away
+    [(Rejection.DISTURBS, ("blue_box",))] * 10,
+    # reach and effects are no hits
+    [(Rejection.REACH, ()), (Rejection.EFFECTS, ())] * 5,
+])
+def test_no_obstruction_without_one_object_mostly_to_blame(blamed) -> None:
+    assert find_obstruction(attempt_with(blamed), DOMAIN) is None
+
+
+def test_only_a_push_to_side_is_obstructed() -> None:
+    make_free = GroundAction("make-side-free", ("red_box", "blue_box", "left"))
+    assert find_obstruction(attempt_with([(Rejection.DISTURBS, ("green_box",))] * 8,
+                                         make_free), DOMAIN) is None
+
+
+# --- the domain and the grounded problem ----------------------------------------------------
+
+
+def _problem(facts_hidden: frozenset) -> GroundedProblem:
+    state = ground_scene(blocked_scene(), DOMAIN, hidden=HiddenState(facts_hidden))
+    assert set(state.objects) == {"table", "red_box", "green_box", "blue_box", "left_hand",
+                                  "right_hand"}  # the side an obstructs fact names is none
+    return GroundedProblem.build(DOMAIN, state.objects, state.facts, parse_sexpr(GOAL))
+
+
+def _action(problem: GroundedProblem, name: str):
+    return next(a for a in problem.problem.actions if a.name == name)
+
+
+def test_without_obstructions_the_problem_has_no_clear_path_and_no_obstructs_condition() -> None:
+    problem = _problem(frozenset())
+    assert not [name for name in problem.actions if name.startswith("clear-path")]
+    push = _action(problem, "push-to-side__red_box__blue_box__left")
+    assert "obstructs" not in str(push.preconditions)
+
+
+def test_an_obstruction_blocks_the_push_until_clear_path() -> None:
+    problem = _problem(frozenset({OBSTRUCTS}))
+    assert set(a for a in problem.actions if a.startswith("clear-path")) == {
+        "clear-path__green_box__red_box__blue_box__left"}
+    push = _action(problem, "push-to-side__red_box__blue_box__left")
+    assert "obstructs(green_box, red_box, blue_box, left)" in str(push.preconditions)
+    operator = DOMAIN.operator(CLEAR)
+    assert operator.delete == {OBSTRUCTS} and not operator.add
+
+
+# --- sampling the clearing push -------------------------------------------------------------
+
+
+def test_clear_path_candidates_push_the_obstacle_across_the_path() -> None:
+    scene = blocked_scene()
+    names = {o.name: o.name for o in scene.objects}
+    path = cleared_path(CLEAR, scene, names)
+    assert path.intersects(scene.object("green_box").footprint())
+    assert not path.intersects(scene.object("blue_box").footprint())
+    assert path.covers(push_path(scene.object("red_box"), scene.object("blue_box"), "left"))
+    candidates = sample_candidates(CLEAR, scene, names, np.random.default_rng(1), 32)
+    assert all(c.moved == "green_box" for c in candidates)
+    # the path runs along -y; the green box is pushed along x, out of it
+    assert all(abs(c.push.direction[0]) > 0.49 for c in candidates)
+    assert all(c.travel_m > 0.1 for c in candidates)
+
+
+# --- planning and refining ------------------------------------------------------------------
+
+
+def test_the_plan_moves_the_obstacle_first_and_reaches_the_goal() -> None:
+    """With a predictable kinematic effect model: the only straight push shoves the green
+    box, so the planner learns it is in the way and clears the path first."""
+    task = plan_and_refine(context(KinematicEffects(), GOAL), blocked_scene(),
+                           np.random.default_rng(0))
+    assert task.status is RefinementStatus.SOLVED, task.reason
+    assert task.plan == (CLEAR, PUSH)
+    (obstruction,) = task.obstructions
+    assert obstruction.atom == OBSTRUCTS and obstruction.blamed > obstruction.hits / 2
+    assert not task.bans  # learned, not forbidden
+    end = task.refinement.actions[-1].predicted
+    facts = ground_scene(end, DOMAIN).facts
+    assert ("on-side", "red_box", "blue_box", "left") in facts
+    assert any("learned that green_box is in the way" in e for e in task.refinement.events)
+
+
+@pytest.mark.slow
+def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Path) -> None:
+    """The robot's own arms, MuJoCo effects, the oracle's geometry (the fixture's
+    perception.mode): the real planning, refinement and replanning; the scorer judges."""
+    from planner.commands.run import _summary
+    from planner.executive import RunOptions, run_scenario
+    from planner.report import write_report
+    from planner.scenario import load_scenario
+
+    result = run_scenario(load_scenario(FIXTURE),
+                          RunOptions(seed=0, effects="simulated", drawn_scenes=0))
+    assert result.succeeded and result.score.goal_holds, result.reason
+    assert [x.action for x in result.executions] == [CLEAR, PUSH]
+    assert {x.execution.executor for x in result.executions} == {"robot"}
+    (obstruction,) = result.rounds[0].task.obstructions
+    assert obstruction.atom == OBSTRUCTS
+    assert any(line.startswith("learned: (obstructs green_box") for line in _summary(result))
+    files = write_report(result, tmp_path)
+    data = json.loads(files.json_path.read_text())
+    assert data["rounds"][0]["obstructions"][0]["fact"] == \
+        "(obstructs green_box red_box blue_box left)"
+    assert data["rounds"][0]["obstructions"][0]["blamed"] == obstruction.blamed
+    assert any(line.startswith("Learned: (obstructs green_box") for line in data["decisions"])
+    assert "learned <code>(obstructs green_box red_box blue_box left)</code>" in \
+        files.html_path.read_text()
