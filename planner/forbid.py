@@ -9,7 +9,8 @@ The situation is the action's *context*: the truth value of every atom relating 
 action's objects to each other, e.g. for ``(push-to-side large_box small_box right)`` the
 ``on-side`` and ``occupies`` atoms between large_box and small_box (where the box stands
 relative to the other). Facts about third objects do not count, so the planner cannot
-lift a ban by changing something unrelated.
+lift a ban by changing something unrelated; nor do learned ``obstructs`` facts
+(`planner.obstruction`), which say what is in the way, not where the objects are.
 
 The planner gets the problem ground (`planner.grounded_problem`), and a banned ground
 action is replaced by copies whose preconditions allow exactly the situations that match
@@ -22,7 +23,7 @@ import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from planner.grounding import SymbolicState
+from planner.grounding import OBSTRUCTS, SymbolicState
 from planner.sexpr import SExpr
 from planner.strips import Atom, Domain, format_atom
 from planner.symbolic import GroundAction
@@ -63,6 +64,8 @@ def _context_atoms(domain: Domain, state: SymbolicState, action: GroundAction) -
     of_type = domain.members(objects)
     atoms: list[Atom] = []
     for predicate, parameter_types in domain.predicate_types.items():
+        if predicate == OBSTRUCTS:  # what refinement learned, not where the objects are
+            continue
         choices = [of_type(wanted) for wanted in parameter_types]
         for args in itertools.product(*choices):
             named = [a for a in args if a in objects]

@@ -237,6 +237,8 @@ def _geometric_facts(scene: Scene, predicates: Mapping[str, int],
     return facts
 
 
+OBSTRUCTS = "obstructs"
+"""push-planning's learned fact (`planner.obstruction`): never grounded from a scene."""
 OBSERVABLE_PREDICATES = frozenset({"on-side", "occupies", "free", "supp"})
 """Predicates grounded from geometry and support; `supp` only between scene items."""
 

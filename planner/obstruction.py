@@ -10,6 +10,7 @@ are the evidence, kept with the fact for the report.
 
 from dataclasses import dataclass
 
+from planner.grounding import OBSTRUCTS
 from planner.refinement_types import ActionAttempt, Rejection
 from planner.strips import Atom, Domain, format_atom
 from planner.symbolic import GroundAction
@@ -17,7 +18,6 @@ from planner.symbolic import GroundAction
 __all__ = ["MAJORITY_SHARE", "MIN_HIT_SHARE", "OBSTRUCTS", "Obstruction", "find_obstruction",
            "learns_obstructions"]
 
-OBSTRUCTS = "obstructs"
 OBSTRUCTED_ACTION = "push-to-side"
 HITS = (Rejection.DISTURBS, Rejection.FELL)
 MAJORITY_SHARE = 0.5
