@@ -56,10 +56,9 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
     misses, fragile = [], []
     for evaluation in ranked[start:start + 1 + options.robot_alternatives]:
         number = f"#{evaluation.candidate.index}"
-        plan = body.plan_push(evaluation.candidate, perceived)
+        plan, why_not = body.plan_push_why(evaluation.candidate, perceived)
         if plan is None:
-            misses.append(f"{number}: no arm reaches the whole trajectory without sweeping "
-                          "another object")
+            misses.append(f"{number}: no arm can do it ({'; '.join(why_not)})")
             continue
         _, _, dry_scene = body.dry_run(plan, perceived)
         dry = judge_candidate(evaluation.candidate, dry_scene, perceived,

@@ -147,9 +147,14 @@ def judge_candidate(
         end = np.asarray(candidate.push.end_m)
         back_m = candidate.travel_m + PUSH.approach_offset_m
         begin = end - np.asarray(candidate.push.direction) * back_m
-        if not (low <= end[0] <= high and low <= begin[0] <= high):
-            return verdict(Rejection.REACH, f"the hand would be at x = {begin[0]:.2f} .. "
-                           f"{end[0]:.2f} m, outside the robot's reach {low:g} .. {high:g} m")
+        outside = [f"{where} at x = {x:.2f} m" for where, x in
+                   (("its start", begin[0]), ("its end", end[0])) if not low <= x <= high]
+        if outside:
+            # the measured reach is the same for either arm (robot.scene_world): neither
+            # arm could do it; the robot's own IK names the arm when it plans the push
+            return verdict(Rejection.REACH, f"neither arm reaches the hand's path "
+                           f"({' and '.join(outside)}; the hands reach x = {low:g} .. "
+                           f"{high:g} m)")
 
     def down(obj) -> bool:
         return (_tilt_rad(obj.pose.rotation) > config.max_tilt_rad

@@ -135,6 +135,12 @@ class RobotBody:
         one with the largest Δq_min (§5.2.3). None when no arm and hand yaw reach the whole
         trajectory, or every arm's motion would sweep another object: a push the arm cannot
         do without shoving something else is not the robot's to do (issue 18)."""
+        return self.plan_push_why(candidate, perceived)[0]
+
+    def plan_push_why(self, candidate: PushCandidate, perceived: Scene):
+        """`plan_push` and, for each arm it did not choose, why: its IK found no path along
+        the push at any hand yaw (and where the hand would have gone), or its motion would
+        sweep another object (named)."""
         from robot.models.robot_data import SIDES
         from robot.scene_world import RobotHandles
         from robot.skills.push import PUSH, plan_push
@@ -142,14 +148,26 @@ class RobotBody:
         model, data = self.model_of(perceived)
         handles = RobotHandles.from_model(model.model, self.robot)
         posture = handles.posture(data)
-        plans = [plan_push(self.robot, model, perceived.object(candidate.moved),
-                           np.asarray(candidate.push.direction),
-                           self.push_end_m(candidate, perceived), posture, PUSH, arms=(arm,))
-                 for arm in SIDES]
-        plans = sorted((p for p in plans if p is not None),
-                       key=lambda p: -p.min_limit_distance_rad)
-        return next((plan for plan in plans
-                     if _sweeps_nothing(model, data, handles, plan, candidate.moved)), None)
+        end = self.push_end_m(candidate, perceived)
+        start = end - np.asarray(candidate.push.direction) * (candidate.travel_m
+                                                              + PUSH.approach_offset_m)
+        reasons, plans = [], []
+        for arm in SIDES:
+            plan = plan_push(self.robot, model, perceived.object(candidate.moved),
+                             np.asarray(candidate.push.direction), end, posture, PUSH,
+                             arms=(arm,))
+            if plan is None:
+                reasons.append(f"{arm} arm: no IK solution along the push at any of "
+                               f"{PUSH.yaw_samples} hand yaws (hand from ({start[0]:.2f}, "
+                               f"{start[1]:.2f}) to ({end[0]:.2f}, {end[1]:.2f}) m)")
+            else:
+                plans.append(plan)
+        for plan in sorted(plans, key=lambda p: -p.min_limit_distance_rad):
+            swept = _swept_object(model, data, handles, plan, candidate.moved)
+            if swept is None:
+                return plan, tuple(reasons)
+            reasons.append(f"{plan.arm} arm: its motion would sweep {swept}")
+        return None, tuple(reasons)
 
     def dry_run(self, plan, imagined: Scene):
         """`plan` followed in a world built from `imagined` (the perceived scene, or one
@@ -228,19 +246,26 @@ SWEEP_CHECK_STEPS = 40
 """Configurations checked along the move from the posture to the push start."""
 
 
-def _sweeps_nothing(model: World, data: mujoco.MjData, handles, plan, moved: str) -> bool:
-    """Whether the arm, following `plan` in the model, stays off every object but the pushed
-    one (the table aside: the hand slides over it): along the joint-space moves from the
-    posture to the first waypoint and from the last back, and at every waypoint of the push
-    and retreat."""
+def _swept_object(model: World, data: mujoco.MjData, handles, plan, moved: str) -> str | None:
+    """The first object (scene name) the arm, following `plan` in the model, would touch
+    besides the pushed one (the table aside: the hand slides over it), along the joint-space
+    moves from the posture to the first waypoint and from the last back, and at every
+    waypoint of the push and retreat; None when it stays off them all."""
     from perception.scene import TABLE
     from robot.skills.motion import WorldClearance
 
     clearance = WorldClearance(model, handles, ignore=(moved, TABLE))
     q_now = handles.q_of(data, plan.joint_names)
-    for start, end in ((q_now, plan.joint_waypoints[0]), (plan.joint_waypoints[-1], q_now)):
-        if not clearance.joint_move_clear(data, plan.joint_names, start, end,
-                                          SWEEP_CHECK_STEPS):
-            return False
-    return not any(clearance.contacts(data, dict(zip(plan.joint_names, q, strict=True)))
-                   for q in plan.joint_waypoints)
+    names = plan.joint_names
+    moves = [(start, end) for start, end in ((q_now, plan.joint_waypoints[0]),
+                                              (plan.joint_waypoints[-1], q_now))]
+    poses = [dict(zip(names, start + (end - start) * t, strict=True)) for start, end in moves
+             for t in np.linspace(0.0, 1.0, SWEEP_CHECK_STEPS + 2)[1:]]
+    poses += [dict(zip(names, q, strict=True)) for q in plan.joint_waypoints]
+    for pose in poses:
+        contacts = clearance.contacts(data, pose)
+        if contacts:
+            world_geom = contacts[0][1]
+            geom = model.model.geom(int(world_geom) if world_geom.isdigit() else world_geom)
+            return model.model.body(geom.bodyid[0]).name
+    return None

@@ -167,3 +167,21 @@ def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Pat
     assert any(line.startswith("Learned: (obstructs green_box") for line in data["decisions"])
     assert "learned <code>(obstructs green_box red_box blue_box left)</code>" in \
         files.html_path.read_text()
+
+
+# --- reach as a reason (the refinement's check, before any arm is planned) -------------------
+
+
+def test_a_push_out_of_reach_says_which_end_of_the_hands_path_no_arm_reaches() -> None:
+    from planner.candidate_judging import judge_candidate
+
+    scene = blocked_scene()
+    names = {o.name: o.name for o in scene.objects}
+    ctx = context(KinematicEffects(), GOAL, reach_x_m=(0.3, 0.6))
+    (candidate,) = sample_candidates(PUSH, scene, names, np.random.default_rng(0), 1)
+    verdict = judge_candidate(candidate, scene, scene, PUSH, (), ctx)
+    assert verdict.rejection is Rejection.REACH
+    # the red box stands at x = 0.72 m: both ends of the hand's path lie beyond 0.6 m
+    assert verdict.detail.startswith("neither arm reaches the hand's path (its start at x = ")
+    assert " and its end at x = " in verdict.detail
+    assert verdict.detail.endswith("; the hands reach x = 0.3 .. 0.6 m)")
