@@ -96,7 +96,7 @@ def test_refusals_are_printed_where_they_happened():
     from planner.run_records import RunStatus
 
     def executed(step):
-        return SimpleNamespace(step=step, action=f"(push a{step})", verdict="done",
+        return SimpleNamespace(step=step, round=0, action=f"(push a{step})", verdict="done",
                                execution=SimpleNamespace(fall=None, executor_text="the robot",
                                                          executor="robot"))
 
@@ -104,7 +104,7 @@ def test_refusals_are_printed_where_they_happened():
                              refusals=((1, "no push stands"), (2, "still none")),
                              succeeded=False, status=RunStatus.REFINEMENT_FAILED,
                              reason="gave up", replans=2, time_s=1.0, effects_model="learned",
-                             score=None, outcome="refinement failed")
+                             score=None, outcome="refinement failed", rounds=())
     lines = _summary(result)
     assert [line.split(":")[0] for line in lines[:4]] == [
         "action 1", "after 1 actions, refused", "action 2", "after 2 actions, refused"]
