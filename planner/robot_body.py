@@ -120,13 +120,9 @@ class RobotBody:
 
     def push_end_m(self, candidate: PushCandidate, perceived: Scene) -> np.ndarray:
         """The TCP endpoint for `candidate`, from the perceived geometry."""
-        from robot.skills.push import PUSH, push_tcp_height_m
+        from planner.robot_push_plan import push_end_m
 
-        d = np.asarray(candidate.push.direction)
-        obj = perceived.object(candidate.moved)
-        end = np.asarray(candidate.push.end_m) - d * PUSH.hand_half_width_m
-        end[2] = obj.bottom_z_m + push_tcp_height_m(self.robot)
-        return end
+        return push_end_m(self.robot, candidate.push, perceived.object(candidate.moved))
 
     def plan_push(self, candidate: PushCandidate, perceived: Scene):
         """The push skill's arm motion for `candidate` (§5.2.3), planned in the model of
@@ -135,16 +131,12 @@ class RobotBody:
         retreat, the move back to the posture), the one with the largest Δq_min. None when
         none reaches the whole trajectory, or every one would sweep another object: a push
         the arm cannot do without shoving something else is not the robot's to do."""
-        from robot.scene_world import RobotHandles
-        from robot.skills.push import PUSH, push_plans
+        from planner.robot_push_plan import candidate_plans, first_clear_plan
 
         model, data = self.model_of(perceived)
-        handles = RobotHandles.from_model(model.model, self.robot)
-        plans = push_plans(self.robot, model, perceived.object(candidate.moved),
-                           np.asarray(candidate.push.direction),
-                           self.push_end_m(candidate, perceived), handles.posture(data), PUSH)
-        return next((plan for plan in plans
-                     if _sweeps_nothing(model, data, handles, plan, candidate.moved)), None)
+        plans = candidate_plans(self.robot, model, data, perceived.object(candidate.moved),
+                                candidate.push)
+        return first_clear_plan(self.robot, model, data, plans, candidate.moved)
 
     def dry_run(self, plan, imagined: Scene):
         """`plan` followed in a world built from `imagined` (the perceived scene, or one
@@ -217,25 +209,3 @@ class RobotBody:
         hand = self._world.held[name]
         self._world.put_away(name)
         return hand
-
-
-SWEEP_CHECK_STEPS = 40
-"""Configurations checked along the move from the posture to the push start."""
-
-
-def _sweeps_nothing(model: World, data: mujoco.MjData, handles, plan, moved: str) -> bool:
-    """Whether the arm, following `plan` in the model, stays off every object but the pushed
-    one (the table aside: the hand slides over it): along the joint-space moves from the
-    posture to the first waypoint and from the last back, and at every waypoint of the push
-    and retreat."""
-    from perception.scene import TABLE
-    from robot.skills.motion import WorldClearance
-
-    clearance = WorldClearance(model, handles, ignore=(moved, TABLE))
-    q_now = handles.q_of(data, plan.joint_names)
-    for start, end in ((q_now, plan.joint_waypoints[0]), (plan.joint_waypoints[-1], q_now)):
-        if not clearance.joint_move_clear(data, plan.joint_names, start, end,
-                                          SWEEP_CHECK_STEPS):
-            return False
-    return not any(clearance.contacts(data, dict(zip(plan.joint_names, q, strict=True)))
-                   for q in plan.joint_waypoints)
