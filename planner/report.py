@@ -8,7 +8,9 @@ Pictures (PNG, beside the HTML):
 - ``push_K.png`` the sampled pushes of action K over a top view of the table, the chosen
   one and the predicted and observed poses of the pushed object (thesis Figs. 5.6, 5.10);
 - ``failed_R_E.png`` the candidates of an action that had none valid (round R, episode E);
-- ``support.png`` the perceived support graph at the start.
+- ``support.png`` the perceived support graph at the start;
+- ``yaw_profile_K.png`` Δq_min against the hand yaw for each arm, for the run's first
+  robot push K (thesis Fig. 5.8; its numbers are `report.json`'s ``yaw_profile``).
 
 The JSON holds every number the HTML shows; with the same scenario and seed it is the
 same except for the timings.
@@ -23,6 +25,7 @@ from planner.report_json import report_json
 from planner.report_pictures import render_pictures
 from planner.run_records import RunResult
 from planner.scenario import task_text
+from robot.skills.push_yaw_profile import YAW_PROFILE_SAMPLES
 
 __all__ = ["ReportFiles", "report_json", "write_report"]
 
@@ -118,6 +121,11 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
         parts.append(image(pictures["pushes"].get(record.step),
                            "sampled pushes (grey rejected, green valid), the chosen one (red) "
                            "and the pushed object's predicted (red) and observed (blue) pose"))
+        profile = pictures["yaw_profile"]
+        if profile and profile["step"] == record.step:
+            parts.append(image(profile["file"], "Δq_min against the hand yaw for each arm "
+                               f"(thesis Fig. 5.8), planned again in {profile['time_s']} s "
+                               "over finely sampled yaws; gaps: no plan"))
         parts.append(image(pictures["scenes"].get(record.step), f"after push {record.step}"))
     if pictures["failed"]:
         parts.append("<h2>Actions without a valid push</h2>")
@@ -143,17 +151,21 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
     return "\n".join(parts)
 
 
-def write_report(result: RunResult, out_dir: Path) -> ReportFiles:
-    """Writes `out_dir/report.json`, `out_dir/report.html` and the pictures."""
+def write_report(result: RunResult, out_dir: Path,
+                 yaw_samples: int = YAW_PROFILE_SAMPLES) -> ReportFiles:
+    """Writes `out_dir/report.json`, `out_dir/report.html` and the pictures; the yaw profile
+    over `yaw_samples` yaws (0: none)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     data = report_json(result)
-    pictures, written, notes = render_pictures(result, out_dir)
+    pictures, written, notes = render_pictures(result, out_dir, yaw_samples)
     data["pictures"] = {
         "scenes": {str(k): v for k, v in pictures["scenes"].items()},
         "pushes": {str(k): v for k, v in pictures["pushes"].items()},
         "failed": {f"{r}_{e}": v for (r, e), v in pictures["failed"].items()},
         "support": pictures["support"],
+        "yaw_profile": pictures["yaw_profile"] and pictures["yaw_profile"]["file"],
     }
+    data["yaw_profile"] = pictures["yaw_profile"]
     data["notes"] = notes
     json_path = out_dir / "report.json"
     json_path.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")

@@ -1,5 +1,6 @@
 """The pictures of a `stacktamp run` report: scenes, sampled pushes over a top view,
-the support graph (thesis Figs. 3.5, 5.6, 5.10)."""
+the support graph, Δq_min against the hand yaw for the first robot push (thesis Figs.
+3.5, 5.6, 5.8, 5.10)."""
 
 from pathlib import Path
 
@@ -9,6 +10,7 @@ from perception.scene import Scene
 from planner.grounding import DEFAULT_GROUNDING, SIDES, side_region
 from planner.refinement import ActionAttempt, CandidateEvaluation
 from planner.run_records import RunResult
+from robot.skills.push_yaw_profile import YAW_PROFILE_SAMPLES
 
 __all__ = ["draw_candidates", "render_pictures"]
 
@@ -124,8 +126,10 @@ class _Renderer:
         save_picture(render_world(self.world, self.data, width=720, height=540), path, title)
 
 
-def render_pictures(result: RunResult, out_dir: Path) -> tuple[dict, list[Path], list[str]]:
-    names: dict = {"scenes": {}, "pushes": {}, "failed": {}, "support": None}
+def render_pictures(result: RunResult, out_dir: Path,
+                    yaw_samples: int = YAW_PROFILE_SAMPLES) -> tuple[dict, list[Path], list[str]]:
+    names: dict = {"scenes": {}, "pushes": {}, "failed": {}, "support": None,
+                   "yaw_profile": None}
     written: list[Path] = []
     notes: list[str] = []
     try:
@@ -163,6 +167,8 @@ def render_pictures(result: RunResult, out_dir: Path) -> tuple[dict, list[Path],
                             f"{attempt.action} (0/{len(attempt.evaluations)})")
             names["failed"][(r, e)] = path.name
             written.append(path)
+    names["yaw_profile"] = _yaw_profile(result, out_dir, written, yaw_samples) \
+        if yaw_samples else None
     if result.perceptions:
         from planner.support_plot import draw_support_graph
 
@@ -173,3 +179,34 @@ def render_pictures(result: RunResult, out_dir: Path) -> tuple[dict, list[Path],
         names["support"] = path.name
         written.append(path)
     return names, written, notes
+
+
+def _yaw_profile(result: RunResult, out_dir: Path, written: list[Path],
+                 yaw_samples: int) -> dict | None:
+    """Fig. 5.8 for the run's first robot push (`planner.yaw_profile_plot`): the picture
+    and its numbers, or None when the robot made no push with the arms at the start."""
+    from planner.yaw_profile_plot import draw_yaw_profile, first_robot_push, profile_of
+
+    record = first_robot_push(result)
+    if record is None:
+        return None
+    profile = profile_of(result, record, yaw_samples)
+    arm, yaw = record.execution.arm, float(record.execution.yaw_rad or 0.0)
+    path = out_dir / f"yaw_profile_{record.step}.png"
+    draw_yaw_profile(profile, path, f"push {record.step}: {record.action} — Δq_min against "
+                     f"the hand yaw, {len(profile.yaws_rad)} yaws (planned in "
+                     f"{profile.time_s:.1f} s)", (arm, yaw))
+    written.append(path)
+    best = profile.best
+
+    def rounded(values: np.ndarray) -> list[float | None]:
+        return [None if not np.isfinite(v) else round(float(v), 4) for v in values]
+
+    return {"step": record.step, "file": path.name, "time_s": round(profile.time_s, 2),
+            "yaws_deg": [round(float(np.degrees(y)), 2) for y in profile.yaws_rad],
+            "min_limit_distance_rad": {a: rounded(v) for a, v in
+                                       profile.min_limit_distance_rad.items()},
+            "best": None if best is None else {
+                "arm": best.arm, "yaw_deg": round(float(np.degrees(best.yaw_rad)), 2),
+                "min_limit_distance_rad": round(best.min_limit_distance_rad, 4)},
+            "executed": {"arm": arm, "yaw_deg": round(float(np.degrees(yaw)), 2)}}

@@ -41,6 +41,14 @@ _count = integer_at_least(0)
 _samples = integer_at_least(1)
 
 
+def _yaw_samples(text: str) -> int:
+    """argparse type for --yaw-profile: 0 (none) or at least 2 yaws."""
+    value = _count(text)
+    if value == 1:
+        raise argparse.ArgumentTypeError("expected 0 (no profile) or at least 2 yaws, found 1")
+    return value
+
+
 def run(args: argparse.Namespace) -> int:
     from planner.executive import RunOptions, run_scenario
     from planner.report import write_report
@@ -63,7 +71,8 @@ def run(args: argparse.Namespace) -> int:
     for line in _summary(result):
         out.print(line)
     if args.out is not None:
-        files = write_report(result, args.out)
+        files = write_report(result, args.out, **(
+            {} if args.yaw_profile is None else {"yaw_samples": args.yaw_profile}))
         out.print(f"wrote {files.json_path} and {files.html_path} "
                   f"({len(files.pictures)} pictures)")
         for note in files.notes:
@@ -141,6 +150,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="random seed (default: the scenario's seed)")
     parser.add_argument("--out", type=output_folder, default=None,
                         help="folder for report.json, report.html and the pictures")
+    parser.add_argument("--yaw-profile", type=_yaw_samples, default=None, metavar="N",
+                        help="--out: draw Δq_min against the hand yaw for each arm for the "
+                        "first robot push (thesis Fig. 5.8), planned again over N yaws in "
+                        "[-90°, 90°] (default 37, every 5°: about half a minute); 0: none")
     add_effects_arguments(parser)
     parser.add_argument("--model", type=Path, default=None,
                         help="weights for --effects learned (default: the shipped ones)")

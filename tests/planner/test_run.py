@@ -37,7 +37,7 @@ def test_one_push_scene_reaches_its_goal_with_the_robot(tmp_path):
     assert record.execution.dry_run is not None and record.execution.dry_run.valid
     assert record.goal_holds and record.effects.adds_hold
 
-    files = write_report(result, tmp_path)
+    files = write_report(result, tmp_path, yaw_samples=9)  # the default 37 take 4 x longer
     data = json.loads(files.json_path.read_text())
     assert data["status"] == "succeeded" and data["seed"] == 0
     assert data["executions"][0]["executor"] == "robot"
@@ -51,6 +51,16 @@ def test_one_push_scene_reaches_its_goal_with_the_robot(tmp_path):
     assert "push_1.png" in html and "support.png" in html
     for name in ("push_1.png", "support.png"):
         assert (tmp_path / name).stat().st_size > 1000
+    # thesis Fig. 5.8 for the robot's push: every yaw sample, the executed arm among them
+    profile = data["yaw_profile"]
+    assert data["pictures"]["yaw_profile"] == profile["file"] == "yaw_profile_1.png"
+    assert (tmp_path / profile["file"]).stat().st_size > 5000 and profile["file"] in html
+    assert len(profile["yaws_deg"]) == 9 and set(profile["min_limit_distance_rad"]) == {
+        "left", "right"}
+    peak = max(v for values in profile["min_limit_distance_rad"].values() for v in values
+               if v is not None)
+    assert profile["best"]["min_limit_distance_rad"] == pytest.approx(peak)
+    assert profile["executed"]["arm"] == record.execution.arm
 
 
 def test_a_failed_look_after_a_push_still_records_the_push(monkeypatch):
@@ -135,7 +145,8 @@ def test_cli_scenario_without_task_exits_2(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("arguments", [["run", str(ONE_PUSH), "--samples", "0"],
-                                       ["run", str(ONE_PUSH), "--executor", "legs"]])
+                                       ["run", str(ONE_PUSH), "--executor", "legs"],
+                                       ["run", str(ONE_PUSH), "--yaw-profile", "1"]])
 def test_cli_bad_options_exit_2(arguments):
     with pytest.raises(SystemExit) as stopped:
         cli.main(arguments)
