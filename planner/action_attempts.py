@@ -1,7 +1,7 @@
 """One action's candidates: sampled, their effects predicted in one batch, judged, the
-best checked by a second model, and a second round around the best failures
-(`planner.refinement` uses it for every push of a plan; its docstring says when a
-candidate is valid)."""
+best checked by a second model, and a second round around the best failures; when none is
+valid, pushes in several strokes (`planner.push_strokes`). `planner.refinement` uses it
+for every push of a plan; its docstring says when a candidate is valid."""
 
 import dataclasses
 import time
@@ -22,6 +22,7 @@ from planner.push_sampling import (
     resample_free_around,
     sample_candidates,
 )
+from planner.push_strokes import search_strokes
 from planner.refinement_types import (
     ActionAttempt,
     CandidateEvaluation,
@@ -73,8 +74,9 @@ def evaluate_action(
             evaluations, check_s = judged(context.checker)
             ranked, checked, predict_s = _ranked(evaluations), len(evaluations), \
                 predict_s + check_s
-    return ActionAttempt(first_index + index, action, candidates[0].moved, start, evaluations,
-                         ranked, predict_s, time.perf_counter() - t0, checked)
+    attempt = ActionAttempt(first_index + index, action, candidates[0].moved, start,
+                            evaluations, ranked, predict_s, time.perf_counter() - t0, checked)
+    return search_strokes(attempt, rest, context, rng, support, hidden)
 
 
 def _second_round(action: GroundAction, start: Scene, scene_names: dict[str, str],

@@ -4,13 +4,16 @@ A push: the robot plans its arm motion for the chosen candidate in its model of 
 perceived scene, dry-runs that plan there and in scenes drawn from the perception's
 uncertainty (`planner.drawn_scenes`), and follows it in the world when the dry runs reach
 the whole trajectory, keep the candidate valid and topple nothing; else the next-best
-candidates. When it can do none, nothing is done (`ActionRefused`): the executive forbids
-the action there and replans. The floating hand pushes only under `--executor hand` (an
-ablation), never as a fallback. Lifts go to the grasp skill and the secured actions to
-Algorithm 5, planned in the model of the perceived scene as well; a lift whose grasp or
-arm motion cannot be found is refused the same way (the plan may take the other hand, or
-hand a load over first). A hand-over gives the held object away. A secured push none of
-whose candidates the skill can start stops the run (`RunStopped`) with the skill's reason.
+candidates. Of a push planned in several strokes (`planner.push_strokes`) the first stroke
+is done, its dry run judged as a stroke that leads on (nothing disturbed or toppled); else
+the first strokes of the next-best sequences. When it can do none, nothing is done
+(`ActionRefused`): the executive forbids the action there and replans. The floating hand
+pushes only under `--executor hand` (an ablation), never as a fallback. Lifts go to the
+grasp skill and the secured actions to Algorithm 5, planned in the model of the perceived
+scene as well; a lift whose grasp or arm motion cannot be found is refused the same way
+(the plan may take the other hand, or hand a load over first). A hand-over gives the held
+object away. A secured push none of whose candidates the skill can start stops the run
+(`RunStopped`) with the skill's reason.
 """
 
 import time
@@ -50,11 +53,10 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
         return PushExecution("hand", "floating hand (--executor hand, an ablation)"
                              + (f"; {warning}" if warning else ""), refined.chosen, True,
                              time.perf_counter() - t0)
-    attempt = refined.attempt
-    ranked = [attempt.evaluations[i] for i in attempt.ranked]
-    start = ranked.index(refined.chosen)
+    # a first stroke of several leads on: its dry run must disturb and topple nothing
+    final = refined.stroke_count == 1
     misses, fragile = [], []
-    for evaluation in ranked[start:start + 1 + options.robot_alternatives]:
+    for evaluation in refined.next_best()[:1 + options.robot_alternatives]:
         number = f"#{evaluation.candidate.index}"
         plan, why_not = body.plan_push_why(evaluation.candidate, perceived)
         if plan is None:
@@ -62,7 +64,7 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
             continue
         _, _, dry_scene = body.dry_run(plan, perceived)
         dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
-                              refined.action, rest, context, support)
+                              refined.action, rest, context, support, final=final)
         if not dry.valid:
             misses.append(f"{number}: in a dry run of the robot's push, {dry.detail}")
             continue
@@ -76,6 +78,8 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
         real = body.push(plan)
         which = ("the chosen candidate" if evaluation is refined.chosen else
                  f"candidate {number}, the best the robot's dry runs kept valid")
+        if not final:
+            which = f"stroke 1 of {refined.stroke_count}, {which}"
         detail = (f"{body.robot} {real.arm} arm, hand yaw "
                   f"{np.degrees(real.yaw_rad or 0.0):.0f}° relative to the push, "
                   f"{which}; {real.status.value}")
@@ -127,11 +131,8 @@ def _execute_with_robot_hands(body: RobotBody, refined: RefinedAction, perceived
                              fall=_fall_note(outcome, refined.lift.secured))
     names = {obj.name.lower(): obj.name for obj in perceived.objects}
     secured = names.get(action.args[1], action.args[1])
-    attempt = refined.attempt
-    ranked = [attempt.evaluations[i] for i in attempt.ranked]
-    start = ranked.index(refined.chosen)
     misses = []
-    for evaluation in ranked[start:start + 1 + options.secured_alternatives]:
+    for evaluation in refined.next_best()[:1 + options.secured_alternatives]:
         outcome = body.push_secured(evaluation.candidate, perceived, secured, support)
         if outcome.detection is None:  # nothing moved: try the next candidate
             misses.append(f"#{evaluation.candidate.index}: {outcome.reason}")

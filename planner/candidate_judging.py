@@ -107,11 +107,13 @@ def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
 def judge_candidate(
     candidate: PushCandidate, predicted: Scene, start: Scene, action: GroundAction,
     rest: Sequence[GroundAction], context: RefinementContext, support=None,
-    hidden: HiddenState = NOTHING_HIDDEN,
+    hidden: HiddenState = NOTHING_HIDDEN, final: bool = True,
 ) -> CandidateEvaluation:
     """The verdict on one candidate whose outcome, from `start`, is `predicted` (checks 1-4
     of the module docstring, reach first), with its cost. `hidden`: what the camera cannot
-    show before the action (pushed, lifted, busy hands)."""
+    show before the action (pushed, lifted, busy hands). `final=False`: a stroke that
+    leads on to further strokes of the same action (`planner.push_strokes`), judged by
+    reach, what fell and what it disturbed only."""
     config = context.config
     scene_names = {obj.name.lower(): obj.name for obj in start.objects}
     top = predicted.table.top_polygon()
@@ -170,6 +172,8 @@ def judge_candidate(
         detail = "; ".join(f"{name} moved {100 * m:.1f} cm, turned {np.degrees(t):.0f}°"
                            for name, m, t in blamed_motion)
         return verdict(Rejection.DISTURBS, detail, [name for name, _, _ in blamed_motion])
+    if not final:
+        return verdict(None, "valid as a stroke that leads on (nothing fell or was disturbed)")
     if action.name in FREE_PUSH_ACTIONS:
         moved_m = float(np.linalg.norm(predicted.object(candidate.moved).pose.position_m[:2]
                                        - start.object(candidate.moved).pose.position_m[:2]))

@@ -38,7 +38,7 @@ from robot.settle import settle
 
 __all__ = ["EFFECT_MODELS", "PADDLE_HAND", "PREDICTION_MOTION", "EffectModel", "LearnedEffects",
            "ReachingPushSimulator", "SimulatedEffects", "checker_for", "effect_model",
-           "resolve_effects"]
+           "predict_each", "resolve_effects"]
 
 PREDICTION_MOTION = dataclasses.replace(PUSH_MOTION, push_speed_m_s=0.25)
 """The hand's path for predictions: as executed, but pushing at 0.25 m/s instead of 0.1."""
@@ -125,6 +125,44 @@ class LearnedEffects:
         return [scene.with_poses({name: Pose(p, q) for name, p, q in
                                   zip(names, ps, qs, strict=True)})
                 for ps, qs in zip(positions, quats, strict=True)]
+
+    def predict_each(self, scenes: Sequence[Scene], pushes: Sequence[PushAction]) -> list[Scene]:
+        """Push k from `scenes[k]`, in one batch; the scenes hold the same objects in the
+        same order, in different poses (where earlier strokes left them)."""
+        if not pushes:
+            return []
+        from prediction.push.trajectory import contact_distance_m
+        from prediction.push_rollout import rollout_poses
+
+        contact = np.array([contact_distance_m(scene, push, self.hand, self.motion,
+                                               reach_far=True) or 0.0
+                            for scene, push in zip(scenes, pushes, strict=True)])
+        starts = (np.array([[o.pose.position_m for o in s.objects] for s in scenes]),
+                  np.array([[o.pose.quat_wxyz for o in s.objects] for s in scenes]))
+        positions, quats = rollout_poses(
+            self.predictor, scenes[0], np.array([p.direction for p in pushes]),
+            np.array([p.end_m for p in pushes]), contact, self.segment_m, starts)
+        names = scenes[0].names
+        return [scene.with_poses({name: Pose(p, q) for name, p, q in
+                                  zip(names, ps, qs, strict=True)})
+                for scene, ps, qs in zip(scenes, positions, quats, strict=True)]
+
+
+def predict_each(effects: EffectModel, scenes: Sequence[Scene],
+                 pushes: Sequence[PushAction]) -> list[Scene]:
+    """Push k predicted from `scenes[k]`: in one batch where the model can (the learned
+    one), else one batch per distinct scene."""
+    if hasattr(effects, "predict_each"):
+        return effects.predict_each(scenes, pushes)
+    out: list[Scene | None] = [None] * len(pushes)
+    groups: dict[int, tuple[Scene, list[int]]] = {}
+    for k, scene in enumerate(scenes):
+        groups.setdefault(id(scene), (scene, []))[1].append(k)
+    for scene, ks in groups.values():
+        for k, predicted in zip(ks, effects.predict(scene, [pushes[k] for k in ks]),
+                                strict=True):
+            out[k] = predicted
+    return out
 
 
 def _load_predictor(model_path: Path | None):

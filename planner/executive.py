@@ -31,7 +31,10 @@
    action's effects hold in the perceived scene and the rest of the plan still applies,
    go on (with the pushes already refined if the scene is where the prediction put it,
    else refined again from the perceived scene); otherwise replan from what was seen, up
-   to `planner.max_replans` times ("execution diverged" after that).
+   to `planner.max_replans` times ("execution diverged" after that). After a stroke of a
+   push planned in several that is not its last, the same action is refined again from
+   what was seen, without a replan, while the stroke went as predicted
+   (`planner.stroke_following`).
 
 `task.clear_table: true` repeats 2-5 with the goal `(lifted X)` for X the first object of
 the safe order (thesis §5.1.1, with the second hand of §5.1.2 securing what X holds from
@@ -91,6 +94,7 @@ from planner.scorer import score_run
 from planner.sexpr import render
 from planner.sim_world import SimWorld
 from planner.strips import progress
+from planner.stroke_following import after_stroke, next_stroke_context
 from planner.symbolic import GroundAction
 
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
@@ -355,11 +359,12 @@ class _Run:
         """Executes the refined plan; the reason when the goal holds, None to replan."""
         plan = list(task.plan)
         refined = list(task.refinement.actions)
-        position = 0
+        position, carried = 0, 0  # strokes already made of the action at `position`
         perceived = perception.scene
         while position < len(refined):
             action = refined[position]
             index = position
+            stroke, planned = carried + 1, carried + action.stroke_count
             try:
                 execution = self.execute(action, perception, tuple(plan[index + 1:]))
             except ActionRefused as refused:  # nothing moved: plan without it from here
@@ -400,12 +405,16 @@ class _Run:
             still = progress(self.context.domain, state.facts, rest, self.context.goal,
                              state.objects)
             keep = False
+            pending = after_stroke(action, execution.success, execution.expected, perceived,
+                                   check.adds_hold, stroke, planned, self.context)
             if done:
                 verdict = (f"the goal {render(self.context.goal)} holds in the perceived "
                            "scene: done")
+            elif pending is not None:
+                verdict = pending.text
             elif check.adds_hold and still.valid:
-                keep = position + 1 < len(refined) and _close(execution.expected, perceived,
-                                                              self.options)
+                keep = position + 1 < len(refined) and action.stroke_count == 1 and \
+                    _close(execution.expected, perceived, self.options)
                 verdict = ("the effects hold and the scene is where the prediction put it: the "
                            "next push stays as refined" if keep else
                            "the effects hold but the scene differs from the prediction: the "
@@ -420,28 +429,35 @@ class _Run:
                 verdict = f"{why}: replanning from what was seen"
             self.executions.append(ExecutionRecord(
                 len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
-                action, execution, perception, check, done, verdict, self.hidden))
+                action, execution, perception, check, done, verdict, self.hidden,
+                stroke=stroke, strokes_planned=planned))
             if done:
                 return (f"the goal {render(self.context.goal)} holds after "
                         f"{len(self.executions)} actions")
-            if not (check.adds_hold and still.valid):
+            going_on = pending is not None and pending.go_on
+            if not going_on and (pending is not None or not (check.adds_hold and still.valid)):
                 return None
             if keep:
-                position += 1
+                position, carried = position + 1, 0
                 continue
-            if not rest:
+            todo = plan[index:] if going_on else rest
+            if not todo:
                 return None
-            again = refine_plan(rest, perceived, self.refining_from(perception),
+            context = self.refining_from(perception)
+            again = refine_plan(todo, perceived,
+                                next_stroke_context(context, stroke) if going_on else context,
                                 self.planning_rng, perception.support, hidden=self.hidden)
-            task = dataclasses.replace(task, status=again.status, plan=tuple(rest),
+            task = dataclasses.replace(task, status=again.status, plan=tuple(todo),
                                        refinement=again, episodes=(), reason=again.reason,
                                        failed_at=again.failed_at, time_s=again.time_s)
-            self.rounds.append(PlanningRound("re-refine", len(self.executions), task))
+            self.rounds.append(PlanningRound("next stroke" if going_on else "re-refine",
+                                             len(self.executions), task))
             if again.status is not RefinementStatus.SOLVED:
                 if again.status is RefinementStatus.TIME_LIMIT:
                     raise _Stop(RunStatus.TIME_LIMIT, again.reason)
                 return None
-            plan, refined, position = list(rest), list(again.actions), 0
+            plan, refined, position = list(todo), list(again.actions), 0
+            carried = stroke if going_on else 0
         return None
 
     def result(self, status: RunStatus, reason: str, failed_at: int | None = None

@@ -38,7 +38,7 @@ from prediction.push import PushAction
 
 __all__ = ["CLEAR_PATH", "FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "PushCandidate",
            "SamplingConfig", "UnsupportedAction", "cleared_path", "moved_object", "push_path",
-           "resample_around", "sample_candidates"]
+           "resample_around", "sample_candidates", "sample_detours"]
 
 CLEAR_PATH = "clear-path"
 """push-planning's action that pushes an obstacle out of a push-to-side's path."""
@@ -78,6 +78,8 @@ class SamplingConfig:
     resample_goal_m: float = 0.02
     free_travel_m: tuple[float, float] = (0.05, 0.12)
     """push / push-secured: the planned displacement of the pushed object."""
+    detour_travel_m: tuple[float, float] = (0.05, 0.25)
+    """`sample_detours`: the first stroke of a push in several strokes, in any direction."""
 
     def __post_init__(self) -> None:
         low, high = self.travel_range_m
@@ -283,8 +285,9 @@ def _clearing_candidates(action: GroundAction, scene: Scene, scene_names: dict[s
 
 
 def _free_candidates(scene: Scene, moved: str, rng: np.random.Generator, n: int,
-                     config: SamplingConfig) -> list[PushCandidate]:
-    """push / push-secured: any direction, a travel in `free_travel_m`."""
+                     config: SamplingConfig, travel_m: tuple[float, float] | None = None,
+                     first_index: int = 0) -> list[PushCandidate]:
+    """push / push-secured: any direction, a travel in `travel_m` (`free_travel_m`)."""
     try:
         obj = scene.object(moved)
     except KeyError as error:
@@ -293,10 +296,19 @@ def _free_candidates(scene: Scene, moved: str, rng: np.random.Generator, n: int,
     candidates = []
     for index in range(n):
         yaw = float(rng.uniform(-np.pi, np.pi))
-        travel = float(rng.uniform(*config.free_travel_m))
+        travel = float(rng.uniform(*(travel_m or config.free_travel_m)))
         goal = centre + np.array([np.cos(yaw), np.sin(yaw)]) * travel
-        candidates.append(_candidate(index, moved, obj, yaw, travel, goal, rng, config))
+        candidates.append(_candidate(first_index + index, moved, obj, yaw, travel, goal, rng,
+                                     config))
     return candidates
+
+
+def sample_detours(scene: Scene, moved: str, rng: np.random.Generator, n: int,
+                   first_index: int, config: SamplingConfig = SAMPLING) -> list[PushCandidate]:
+    """`n` first strokes of a push in several strokes: `moved` pushed in any direction, a
+    travel in `detour_travel_m` (sideways, back, around: from where the next stroke may
+    find a straight way)."""
+    return _free_candidates(scene, moved, rng, n, config, config.detour_travel_m, first_index)
 
 
 def resample_around(

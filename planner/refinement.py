@@ -40,6 +40,12 @@ empty parameter when none is valid):
 - **A second round.** When no candidate of the first batch is valid, as many again are
   sampled around the best near misses (those that only missed the effect), each aimed
   past where its predicted push fell short (`push_sampling.resample_around`).
+- **Several strokes.** When a push-to-side or make-side-free still has no valid push, it
+  may be realised by 2-3 straight strokes (an L-shaped path, a re-approach from another
+  side; `planner.push_strokes`): first strokes that lead on without disturbing anything,
+  further strokes sampled and predicted from where they leave the objects. The chosen
+  sequence's last predicted scene is the next action's start; the executive executes the
+  first stroke, looks, and refines the action again from what it sees.
 - **Backtracking.** When action k has no valid candidate and the failures involve the
   object action k-1 moved (it is hit or in the way, or action k pushes it on from where
   action k-1 left it), action k-1 takes its next-best
@@ -111,21 +117,38 @@ __all__ = [
 
 @dataclass
 class _Frame:
-    """Backtracking state of one refined action."""
+    """Backtracking state of one refined action: its options are the valid single pushes,
+    or, when there is none, the valid stroke sequences (`planner.push_strokes`)."""
 
     attempt: ActionAttempt
     rank: int = -1
     tried: list[np.ndarray] = field(default_factory=list)
 
+    def _option(self, rank: int) -> tuple[CandidateEvaluation, tuple[CandidateEvaluation, ...]]:
+        """The first (or only) push of option `rank`, and all its strokes when several."""
+        if self.attempt.ranked:
+            return self.attempt.evaluations[self.attempt.ranked[rank]], ()
+        sequence = self.attempt.sequences[rank]
+        return sequence.first, sequence.strokes
+
+    @property
+    def options(self) -> int:
+        return len(self.attempt.ranked) or len(self.attempt.sequences)
+
     @property
     def chosen(self) -> CandidateEvaluation:
-        return self.attempt.evaluations[self.attempt.ranked[self.rank]]
+        return self._option(self.rank)[0]
+
+    @property
+    def strokes(self) -> tuple[CandidateEvaluation, ...]:
+        return self._option(self.rank)[1]
 
     def advance(self, diversity_m: float) -> bool:
-        """Moves to the next valid candidate that puts the pushed object somewhere new."""
-        for rank in range(self.rank + 1, len(self.attempt.ranked)):
-            evaluation = self.attempt.evaluations[self.attempt.ranked[rank]]
-            where = evaluation.predicted.object(self.attempt.moved).pose.position_m[:2]
+        """Moves to the next valid option that puts the pushed object somewhere new."""
+        for rank in range(self.rank + 1, self.options):
+            first, strokes = self._option(rank)
+            end = strokes[-1] if strokes else first
+            where = end.predicted.object(self.attempt.moved).pose.position_m[:2]
             if all(np.linalg.norm(where - seen) >= diversity_m for seen in self.tried):
                 self.rank = rank
                 self.tried.append(where)
@@ -134,11 +157,11 @@ class _Frame:
 
     @property
     def predicted(self) -> Scene:
-        return self.chosen.predicted
+        return self.strokes[-1].predicted if self.strokes else self.chosen.predicted
 
     def refined(self) -> RefinedAction:
         return RefinedAction(self.attempt.index, self.attempt.action, self.attempt,
-                             self.chosen, self.rank)
+                             self.chosen, self.rank, strokes=self.strokes)
 
 
 @dataclass
@@ -160,11 +183,21 @@ class _LiftFrame:
 
 def _describe_choice(frame: _Frame) -> str:
     chosen, attempt = frame.chosen, frame.attempt
-    c = chosen.candidate
     which = "best" if frame.rank == 0 else f"valid candidate ranked {frame.rank + 1}"
+    if frame.strokes:
+        strokes = "; ".join(f"stroke {k + 1}: {_push_text(e)}"
+                            for k, e in enumerate(frame.strokes))
+        return (f"action {attempt.index + 1} {attempt.action}: {attempt.summary()}; no single "
+                f"straight push is valid, so chose the {which} sequence of "
+                f"{len(frame.strokes)} strokes ({strokes}; others moved "
+                f"{100 * frame.strokes[-1].disturbance_m:.1f} cm in all)")
     return (f"action {attempt.index + 1} {attempt.action}: {attempt.summary()}; chose the "
-            f"{which}: push {c.moved} {100 * c.travel_m:.0f} cm towards "
-            f"{np.degrees(c.yaw_rad):.0f}° (others moved {100 * chosen.disturbance_m:.1f} cm)")
+            f"{which}: {_push_text(chosen)} (others moved {100 * chosen.disturbance_m:.1f} cm)")
+
+
+def _push_text(evaluation: CandidateEvaluation) -> str:
+    c = evaluation.candidate
+    return f"push {c.moved} {100 * c.travel_m:.0f} cm towards {np.degrees(c.yaw_rad):.0f}°"
 
 
 def refine_plan(

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
 
 __all__ = ["ActionAttempt", "CandidateEvaluation", "PlanRefinement", "PlanningEpisode",
            "RefinedAction", "RefinementConfig", "RefinementContext", "RefinementStatus",
-           "Rejection", "TaskRefinement", "TimeLimitReached"]
+           "Rejection", "StrokeSearch", "StrokeSequence", "TaskRefinement", "TimeLimitReached"]
 
 
 class RefinementStatus(Enum):
@@ -96,6 +96,13 @@ class RefinementConfig:
     second_round: bool = True
     """When no candidate is valid, sample as many again around the best near misses."""
     second_round_seeds: int = 8
+    max_strokes: int = 2
+    """push-to-side and make-side-free: when no single straight push is valid, refinement
+    looks for this many straight strokes in a row (`planner.push_strokes`); 1: one push
+    per action (Algorithm 6)."""
+    stroke_seeds: int = 6
+    """First strokes (and, for a third stroke, first pairs) that further strokes are
+    sampled from; `samples_per_action` further strokes are shared among them."""
     max_tilt_rad: float = 0.35
     """An object tilted more than this (20°) has toppled."""
     pushed_min_m: float = 0.02
@@ -112,6 +119,9 @@ class RefinementConfig:
         for name in ("max_backtracks", "max_replans"):
             if getattr(self, name) < 0:
                 raise InputError(f"{name}: found {getattr(self, name)}, expected >= 0")
+        for name in ("max_strokes", "stroke_seeds"):
+            if getattr(self, name) < 1:
+                raise InputError(f"{name}: found {getattr(self, name)}, expected >= 1")
 
 
 class TimeLimitReached(Exception):
@@ -138,6 +148,10 @@ class RefinementContext:
     """Scenes drawn from the perception's uncertainty that rest on their own
     (`planner.drawn_scenes`): an action refined from `drawn_from` keeps only the candidates
     that topple nothing in any of them."""
+    first_max_strokes: int | None = None
+    """The plan's first action takes at most this many strokes (the executive's limit per
+    action, after strokes it already made; `planner.stroke_following`); None: as
+    `config.max_strokes`."""
 
     @classmethod
     def create(cls, domain_path: Path, goal: str, effects: EffectModel,
@@ -188,6 +202,51 @@ class CandidateEvaluation:
 
 
 @dataclass(frozen=True)
+class StrokeSequence:
+    """Straight strokes that together realise one push action (`planner.push_strokes`):
+    each but the last leads on (it disturbs and topples nothing, the effect not reached
+    yet); the last is judged as a single push would be, from the scene the earlier ones
+    are predicted to leave, the other objects' motion counted from the action's start."""
+
+    strokes: tuple[CandidateEvaluation, ...]
+    cost: float
+    """The last stroke's cost (with the motion since the action's start) plus
+    `travel_weight` per metre of the earlier strokes."""
+
+    @property
+    def first(self) -> CandidateEvaluation:
+        return self.strokes[0]
+
+    @property
+    def predicted(self) -> Scene:
+        return self.strokes[-1].predicted
+
+    def to_json(self) -> dict:
+        return {"cost": round(self.cost, 4), "strokes": [e.to_json() for e in self.strokes]}
+
+
+@dataclass(frozen=True)
+class StrokeSearch:
+    """What the search for several strokes did (the evidence for a multi-stroke push)."""
+
+    first_strokes: int
+    """Candidate first strokes judged: the single pushes that only missed the effect and
+    the detours sampled in every direction."""
+    seeds: int
+    """First strokes (or first pairs) further strokes were sampled from."""
+    continuations: int
+    """Further strokes predicted and judged."""
+    checked: int
+    """Strokes simulated by the context's checker."""
+    time_s: float
+
+    def to_json(self) -> dict:
+        return {"first_strokes": self.first_strokes, "seeds": self.seeds,
+                "continuations": self.continuations, "checked": self.checked,
+                "time_s": round(self.time_s, 3)}
+
+
+@dataclass(frozen=True)
 class ActionAttempt:
     """One round of sampling and batched prediction for plan action `index`."""
 
@@ -202,10 +261,20 @@ class ActionAttempt:
     time_s: float
     checked: int = 0
     """Candidates simulated by the context's checker (their verdicts replace the model's)."""
+    sequences: tuple[StrokeSequence, ...] = field(default=(), repr=False)
+    """When no single push is valid: the valid stroke sequences, cheapest first."""
+    stroke_search: StrokeSearch | None = None
+    """How the sequences were searched for (None: no search, a single push was valid)."""
 
     @property
     def valid_count(self) -> int:
+        """Valid single pushes."""
         return len(self.ranked)
+
+    @property
+    def realised(self) -> bool:
+        """Whether a single push or a stroke sequence is valid."""
+        return bool(self.ranked or self.sequences)
 
     def rejection_counts(self) -> dict[str, int]:
         counts = Counter(e.rejection.value for e in self.evaluations if e.rejection is not None)
@@ -222,8 +291,14 @@ class ActionAttempt:
         if drawn:
             checked += (f"; {drawn} of them valid in the perceived scene but not in one drawn "
                         "from the perception's uncertainty")
-        return (f"{self.valid_count} of {len(self.evaluations)} candidates valid "
+        text = (f"{self.valid_count} of {len(self.evaluations)} candidates valid "
                 f"(rejected: {rejected}{checked})")
+        if self.stroke_search is not None:
+            search = self.stroke_search
+            text += (f"; of several strokes, {len(self.sequences)} sequences valid "
+                     f"({search.continuations} further strokes from {search.seeds} of "
+                     f"{search.first_strokes} first strokes)")
+        return text
 
 
 @dataclass(frozen=True)
@@ -236,8 +311,12 @@ class RefinedAction:
     """None for a lift."""
     chosen: CandidateEvaluation | None
     rank: int
-    """Position of the chosen candidate among the valid ones (0: the best)."""
+    """Position of the chosen candidate among the valid ones (0: the best); with several
+    strokes, of the chosen sequence among `attempt.sequences`."""
     lift: LiftChoice | None = None
+    strokes: tuple[CandidateEvaluation, ...] = ()
+    """A push realised by several straight strokes: all of them, `chosen` the first (what
+    is executed now); () for a single push."""
 
     @property
     def start(self) -> Scene:
@@ -245,7 +324,27 @@ class RefinedAction:
 
     @property
     def predicted(self) -> Scene:
-        return self.lift.predicted if self.lift is not None else self.chosen.predicted
+        """Where the action leaves the objects (after its last stroke)."""
+        if self.lift is not None:
+            return self.lift.predicted
+        return self.strokes[-1].predicted if self.strokes else self.chosen.predicted
+
+    @property
+    def stroke_count(self) -> int:
+        return max(1, len(self.strokes))
+
+    def next_best(self) -> list[CandidateEvaluation]:
+        """The chosen push and the valid ones ranked after it (for several strokes: the
+        first strokes of the sequences ranked after it, each once)."""
+        attempt = self.attempt
+        if not self.strokes:
+            ranked = [attempt.evaluations[i] for i in attempt.ranked]
+            return ranked[ranked.index(self.chosen):]
+        firsts: list[CandidateEvaluation] = []
+        for sequence in attempt.sequences[self.rank:]:
+            if all(sequence.first is not seen for seen in firsts):
+                firsts.append(sequence.first)
+        return firsts
 
 
 @dataclass(frozen=True)

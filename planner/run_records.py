@@ -128,7 +128,9 @@ class PlanningRound:
 
     kind: str
     """"plan": symbolic planning and refinement (with its own replans); "re-refine": the
-    rest of the plan refined again from the perceived scene after a push."""
+    rest of the plan refined again from the perceived scene after a push; "next stroke":
+    the same action and the rest refined again after a stroke that was not the action's
+    last (`planner.stroke_following`)."""
     step: int
     """Number of actions executed before."""
     task: TaskRefinement
@@ -201,6 +203,10 @@ class ExecutionRecord:
     """The true scene after it (the scorer's)."""
     goal_holds: bool = False
     """In the true world after the action (the scorer's)."""
+    stroke: int = 1
+    """Which stroke of its symbolic action this was (1: the first, or its only push)."""
+    strokes_planned: int = 1
+    """How many strokes the action had planned when this one was made."""
 
 
 @dataclass(frozen=True)

@@ -30,15 +30,21 @@ def segment_counts(contact_m: np.ndarray, segment_m: float = SEGMENT_M) -> np.nd
 
 
 def rollout_poses(predictor: PushPredictor, scene: Scene, directions: np.ndarray,
-                  ends: np.ndarray, contact_m: np.ndarray, segment_m: float = SEGMENT_M
+                  ends: np.ndarray, contact_m: np.ndarray, segment_m: float = SEGMENT_M,
+                  starts: tuple[np.ndarray, np.ndarray] | None = None,
                   ) -> tuple[np.ndarray, np.ndarray]:
     """Object positions (N, K, 3) and quaternions (N, K, 4) after each push (d, e), the
-    hand first touching an object `contact_m` (N,) before e (0 where it touches none)."""
+    hand first touching an object `contact_m` (N,) before e (0 where it touches none).
+    `starts`: each push's own start poses, positions (N, K, 3) and quaternions (N, K, 4)
+    of `scene`'s objects (default: `scene`'s poses for every push)."""
     directions, ends = np.asarray(directions, float), np.asarray(ends, float)
     contact_m = np.asarray(contact_m, float)
     n = len(directions)
-    positions = np.repeat(np.array([o.pose.position_m for o in scene.objects])[None], n, 0)
-    quats = np.repeat(np.array([o.pose.quat_wxyz for o in scene.objects])[None], n, 0)
+    if starts is None:
+        positions = np.repeat(np.array([o.pose.position_m for o in scene.objects])[None], n, 0)
+        quats = np.repeat(np.array([o.pose.quat_wxyz for o in scene.objects])[None], n, 0)
+    else:
+        positions, quats = (np.array(a, dtype=float) for a in starts)
     sizes = np.array([bounding_size_m(o) for o in scene.objects])
     counts = segment_counts(contact_m, segment_m)
     for step in range(1, int(counts.max(initial=0)) + 1):

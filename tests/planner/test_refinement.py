@@ -222,9 +222,11 @@ BLOCKING_SCENE = Scene(TABLE, (
 
 
 def test_backtracking_when_the_first_push_blocks_the_second():
-    # without the corridor lookahead, which would avoid the block in the first place
+    # without the corridor lookahead, which would avoid the block in the first place, and
+    # with one stroke per action (an L-shaped push of large_box around the sponge would
+    # need no backtracking, planner.push_strokes)
     ctx = context(KinematicEffects(), travel_weight=1.0, robustness_weight=0.0,
-                  diversity_m=0.15, max_backtracks=4, corridor_weight=0.0)
+                  diversity_m=0.15, max_backtracks=4, corridor_weight=0.0, max_strokes=1)
     result = refine_plan([MSF, PTS_RIGHT], BLOCKING_SCENE, ctx, np.random.default_rng(1))
     assert result.status is RefinementStatus.SOLVED, result.events
     assert result.backtracks >= 1
@@ -240,7 +242,7 @@ def test_backtracking_when_the_first_push_blocks_the_second():
 
 def test_without_backtracking_the_blocked_second_push_fails():
     ctx = context(KinematicEffects(), travel_weight=1.0, robustness_weight=0.0,
-                  diversity_m=0.15, max_backtracks=0, corridor_weight=0.0)
+                  diversity_m=0.15, max_backtracks=0, corridor_weight=0.0, max_strokes=1)
     result = refine_plan([MSF, PTS_RIGHT], BLOCKING_SCENE, ctx, np.random.default_rng(1))
     assert result.status is RefinementStatus.REFINEMENT_FAILED
     assert result.failed_at == 1
