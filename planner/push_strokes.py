@@ -92,6 +92,8 @@ class _Search:
     support: object
     hidden: HiddenState
     next_index: int
+    trusted: frozenset[int] = frozenset()
+    """ids of the evaluations the checker already judged (no need to simulate again)."""
     continuations: int = 0
     checked: int = 0
     seeds: int = 0
@@ -131,8 +133,10 @@ def search_strokes(
         return attempt
     context.check_time()
     t0 = time.perf_counter()
+    physics = context.checker is None or attempt.checked >= len(attempt.evaluations)
     search = _Search(attempt, tuple(rest), context, rng, support, hidden,
-                     next_index=len(attempt.evaluations))
+                     next_index=len(attempt.evaluations),
+                     trusted=frozenset(map(id, attempt.evaluations)) if physics else frozenset())
     firsts = _first_strokes(search)
     prefixes = _seeds(search, [_Prefix((e,)) for e in firsts], config.stroke_seeds)
     prefixes = _checked_seeds(search, prefixes)
@@ -197,17 +201,20 @@ def _checked_seeds(search: _Search, prefixes: list[_Prefix]) -> list[_Prefix]:
     """With a checker: each prefix's last stroke simulated again, kept if it still only
     misses the effect (the simulated outcome replaces the model's)."""
     checker = search.context.checker
-    if checker is None or not prefixes:
+    todo = [p for p in prefixes if id(p.strokes[-1]) not in search.trusted]
+    if checker is None or not todo:
         return prefixes
     search.context.check_time()
-    starts = [p.before_last(search.start) for p in prefixes]
-    pushes = [p.strokes[-1].candidate.push for p in prefixes]
+    starts = [p.before_last(search.start) for p in todo]
+    pushes = [p.strokes[-1].candidate.push for p in todo]
     search.checked += len(pushes)
+    again = {id(p): search.judge(p.strokes[-1].candidate, scene)
+             for p, scene in zip(todo, predict_each(checker, starts, pushes), strict=True)}
     kept = []
-    for prefix, scene in zip(prefixes, predict_each(checker, starts, pushes), strict=True):
-        again = search.judge(prefix.strokes[-1].candidate, scene)
-        if again.rejection is Rejection.EFFECTS:
-            kept.append(_Prefix(prefix.strokes[:-1] + (again,)))
+    for prefix in prefixes:
+        last = again.get(id(prefix), prefix.strokes[-1])
+        if last.rejection is Rejection.EFFECTS:
+            kept.append(_Prefix(prefix.strokes[:-1] + (last,)))
     return kept
 
 

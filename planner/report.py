@@ -19,7 +19,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from planner.report_json import report_json
+from planner.report_json import report_json, stroke_text, strokes_evidence
 from planner.report_pictures import render_pictures
 from planner.run_records import RunResult
 from planner.scenario import task_text
@@ -85,7 +85,8 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
     parts.append("<h2>Actions</h2>")
     for record, entry in zip(result.executions, data["executions"], strict=True):
         chosen = entry["executed"]
-        parts.append(f"<h3>Action {record.step}: <code>{e(str(record.action))}</code></h3>")
+        parts.append(f"<h3>Action {record.step}: <code>{e(str(record.action))}</code>"
+                     f"{e(stroke_text(record))}</h3>")
         if chosen is None:  # a lift
             secured = f" Securing hand: {e(entry['secured'])}." if entry["secured"] else ""
             parts.append(f"<p>Executed by {e(record.execution.executor_text)} "
@@ -95,6 +96,8 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
             continue
         if entry["secured"]:
             parts.append(f"<p>Securing hand: {e(entry['secured'])}.</p>")
+        if record.refined.strokes:
+            parts.append(_strokes_html(record, entry))
         parts.append(
             f"<p>{entry['refinement']['valid']} of {entry['refinement']['candidates']} sampled "
             f"pushes valid (rejected: {e(json.dumps(entry['refinement']['rejections']))}); "
@@ -117,7 +120,9 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
         parts.append(f"</table><p>{e(entry['effects'])}. {e(record.verdict)}.</p>")
         parts.append(image(pictures["pushes"].get(record.step),
                            "sampled pushes (grey rejected, green valid), the chosen one (red) "
-                           "and the pushed object's predicted (red) and observed (blue) pose"))
+                           "and the pushed object's predicted (red) and observed (blue) pose"
+                           + ("; the planned strokes numbered (purple), with where each "
+                              "leaves the object" if record.refined.strokes else "")))
         parts.append(image(pictures["scenes"].get(record.step), f"after push {record.step}"))
     if pictures["failed"]:
         parts.append("<h2>Actions without a valid push</h2>")
@@ -147,6 +152,19 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
                      + "</ul>")
     parts.append("<p>Full numbers: <a href='report.json'>report.json</a>.</p></body></html>")
     return "\n".join(parts)
+
+
+def _strokes_html(record, entry: dict) -> str:
+    """The strokes planned for the record's action, and why several."""
+    e = html.escape
+    items = "".join(
+        f"<li>stroke {k + 1}: push {e(s['moved'])} {100 * s['travel_m']:.0f} cm towards "
+        f"{s['yaw_deg']:.0f}°, hand stopping at ({s['end_m'][0]:.3f}, {s['end_m'][1]:.3f}) m"
+        f"{' (executed now)' if k == 0 else ''}</li>"
+        for k, s in enumerate(entry["planned_strokes"]))
+    return (f"<p>{e(strokes_evidence(record))}. Planned:</p><ol>{items}</ol>"
+            "<p>After each stroke the robot looks again and refines the action anew from "
+            "what it sees.</p>")
 
 
 def write_report(result: RunResult, out_dir: Path) -> ReportFiles:

@@ -10,7 +10,7 @@ from planner.refinement import ActionAttempt, PlanRefinement
 from planner.run_records import ExecutionRecord, RunResult
 from planner.scenario import task_text
 
-__all__ = ["REPORT_VERSION", "decisions", "report_json"]
+__all__ = ["REPORT_VERSION", "decisions", "report_json", "stroke_text", "strokes_evidence"]
 
 REPORT_VERSION = 1
 
@@ -50,6 +50,25 @@ def _position_errors(predicted: Scene, observed: Scene) -> dict:
     return errors
 
 
+def stroke_text(record: ExecutionRecord) -> str:
+    """" (stroke k of n)" for a push of an action planned in several strokes, else ""."""
+    if record.strokes_planned < 2:
+        return ""
+    return f" (stroke {record.stroke} of {record.strokes_planned})"
+
+
+def strokes_evidence(record: ExecutionRecord) -> str:
+    """Why the record's action was planned in several strokes ("" when it was not)."""
+    refined = record.refined
+    if not refined.strokes:
+        return ""
+    attempt = refined.attempt
+    rejected = ", ".join(f"{n} {why}" for why, n in attempt.rejection_counts().items())
+    return (f"no single straight push was valid (0 of {len(attempt.evaluations)}; rejected: "
+            f"{rejected}), so {len(refined.strokes)} strokes were planned, "
+            f"{len(attempt.sequences)} sequences valid")
+
+
 def _attempt_json(attempt: ActionAttempt, with_candidates: bool) -> dict:
     entry = {
         "action": str(attempt.action), "index": attempt.index, "moved": attempt.moved,
@@ -57,16 +76,41 @@ def _attempt_json(attempt: ActionAttempt, with_candidates: bool) -> dict:
         "rejections": attempt.rejection_counts(), "blamed": attempt.blamed_counts(),
         "prediction_time_s": _r(attempt.predict_time_s, 3), "time_s": _r(attempt.time_s, 3),
     }
+    if attempt.stroke_search is not None:  # no single push was valid: several strokes
+        entry["stroke_search"] = attempt.stroke_search.to_json() | {
+            "valid_sequences": len(attempt.sequences)}
     if with_candidates:
         entry["sampled"] = [e.to_json() for e in attempt.evaluations]
+        if attempt.sequences:
+            entry["stroke_sequences"] = [s.to_json() for s in attempt.sequences]
     return entry
 
 
 def _refined_json(refined) -> dict:
     if refined.lift is not None:
         return refined.lift.to_json()
-    return _attempt_json(refined.attempt, False) | {"chosen": refined.chosen.to_json(),
-                                                     "rank": refined.rank}
+    entry = _attempt_json(refined.attempt, False) | {"chosen": refined.chosen.to_json(),
+                                                      "rank": refined.rank}
+    if refined.strokes:
+        entry["strokes"] = [e.to_json() for e in refined.strokes]
+    return entry
+
+
+def _strokes_json(record: ExecutionRecord) -> dict:
+    """Which stroke of its action the record is, the strokes planned, and why several."""
+    entry = {"stroke": record.stroke, "strokes_planned": record.strokes_planned}
+    refined = record.refined
+    if refined.strokes:
+        attempt = refined.attempt
+        entry["planned_strokes"] = [e.to_json() for e in refined.strokes]
+        entry["why_strokes"] = {
+            "single_push_candidates": len(attempt.evaluations),
+            "single_push_valid": attempt.valid_count,
+            "single_push_rejections": attempt.rejection_counts(),
+            "search": attempt.stroke_search.to_json() | {
+                "valid_sequences": len(attempt.sequences)},
+        }
+    return entry
 
 
 def _refinement_json(refinement: PlanRefinement | None) -> dict | None:
@@ -109,7 +153,7 @@ def _execution_json(record: ExecutionRecord) -> dict:
         "robot_could_not": list(record.execution.rejected),
         "effects_hold": record.effects.adds_hold, "effects": record.effects.describe(),
         "goal_holds": record.goal_holds, "verdict": record.verdict,
-    }
+    } | _strokes_json(record)
 
 
 def _rounds_json(result: RunResult) -> list[dict]:
@@ -213,6 +257,12 @@ def decisions(result: RunResult) -> list[str]:
             lines += [f"Forbidden: {b.describe()}." for b in task.bans if id(b) not in earlier]
             lines += [f"Learned: {o.describe()}; so the plan moves {o.obstacle} out of the "
                       "way first (clear-path)." for o in task.obstructions]
+        elif planning_round.kind == "next stroke":
+            lines.append(f"After push {planning_round.step}, a stroke that was not its "
+                         "action's last, the action and the rest of the plan were refined "
+                         f"again from the perceived scene: {task.reason}.")
+            if task.refinement is not None:
+                lines += [f"Refinement: {e}." for e in task.refinement.events]
         else:
             lines.append(f"After push {planning_round.step}, the rest of the plan was refined "
                          f"again from the perceived scene: {task.reason}.")
@@ -239,7 +289,8 @@ def decisions(result: RunResult) -> list[str]:
                     dry_text = (f", by the robot's dry run at ({where[0]:.2f}, "
                                 f"{where[1]:.2f})")
                 lines.append(
-                    f"Push {record.step}: {record.action} by {record.execution.executor_text} "
+                    f"Push {record.step}: {record.action}{stroke_text(record)} by "
+                    f"{record.execution.executor_text} "
                     f"({record.execution.detail}); {moved} predicted at ({predicted[0]:.2f}, "
                     f"{predicted[1]:.2f}){dry_text}, truly ended at ({observed[0]:.2f}, "
                     f"{observed[1]:.2f}) ({100 * error:.1f} cm from the prediction). "

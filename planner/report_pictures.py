@@ -1,6 +1,7 @@
 """The pictures of a `stacktamp run` report: scenes, sampled pushes over a top view,
 the support graph (thesis Figs. 3.5, 5.6, 5.10)."""
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -44,10 +45,11 @@ def _draw_pushes(axes, evaluations: list[CandidateEvaluation], colour: str,
 
 def draw_candidates(
     attempt: ActionAttempt, path: Path, title: str, chosen: CandidateEvaluation | None = None,
-    observed: Scene | None = None,
+    observed: Scene | None = None, strokes: Sequence[CandidateEvaluation] = (),
 ) -> None:
     """Top view of the sampled pushes: grey rejected, green valid, red the chosen one with
-    the predicted pose of the pushed object; blue dashed where it really ended."""
+    the predicted pose of the pushed object; blue dashed where it really ended; `strokes`
+    (a push planned in several): each numbered, purple, with where it leaves the object."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -81,8 +83,11 @@ def draw_candidates(
         if observed is not None:
             _draw_footprint(axes, observed.object(c.moved), fill=False, edgecolor="tab:blue",
                             lw=1.6, linestyle="--", label=f"{c.moved} observed")
-    xs = [p for obj in start.objects for p in np.asarray(obj.footprint().exterior.coords)[:, 0]]
-    ys = [p for obj in start.objects for p in np.asarray(obj.footprint().exterior.coords)[:, 1]]
+    _draw_strokes(axes, strokes)
+    shown = [obj.footprint() for obj in start.objects]
+    shown += [s.predicted.object(s.candidate.moved).footprint() for s in strokes]
+    corners = np.concatenate([np.asarray(f.exterior.coords)[:, :2] for f in shown])
+    xs, ys = corners[:, 0], corners[:, 1]
     margin = 0.25
     axes.set_xlim(-max(ys) - margin, -min(ys) + margin)
     axes.set_ylim(min(xs) - margin, max(xs) + margin)
@@ -93,11 +98,29 @@ def draw_candidates(
     axes.plot([], [], color="tab:green", label="valid push")
     if chosen is not None:
         axes.plot([], [], color="red", lw=2.4, label="chosen push")
+    if strokes:
+        axes.plot([], [], color="tab:purple", lw=2.0, label="planned strokes")
     axes.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
     axes.set_title(title, fontsize=9)
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, bbox_inches="tight")
     plt.close(figure)
+
+
+def _draw_strokes(axes, strokes: Sequence[CandidateEvaluation]) -> None:
+    """The planned strokes in order: arrows numbered 1, 2, ... and the pushed object's
+    predicted footprint after each (dotted)."""
+    for number, stroke in enumerate(strokes, start=1):
+        c = stroke.candidate
+        end = np.asarray(c.push.end_m[:2])
+        begin = end - np.asarray(c.push.direction[:2]) * max(c.travel_m, 0.03)
+        (u0, v0), (u1, v1) = _plot_xy(begin)[0], _plot_xy(end)[0]
+        axes.annotate("", xy=(u1, v1), xytext=(u0, v0),
+                      arrowprops={"arrowstyle": "-|>", "color": "tab:purple", "lw": 2.0})
+        axes.text((u0 + u1) / 2, (v0 + v1) / 2, str(number), color="tab:purple",
+                  fontsize=10, fontweight="bold", ha="center", va="center")
+        _draw_footprint(axes, stroke.predicted.object(c.moved), fill=False,
+                        edgecolor="tab:purple", lw=1.2, linestyle=":")
 
 
 class _Renderer:
@@ -146,9 +169,12 @@ def render_pictures(result: RunResult, out_dir: Path) -> tuple[dict, list[Path],
         attempt = record.refined.attempt
         if attempt is None:  # a lift: no sampled pushes to draw
             continue
-        draw_candidates(attempt, path, f"push {record.step}: {record.action} — "
-                        f"{attempt.valid_count}/{len(attempt.evaluations)} valid",
-                        record.execution.candidate, record.after)
+        strokes = record.refined.strokes
+        counted = (f"0/{len(attempt.evaluations)} single pushes valid, stroke "
+                   f"{record.stroke} of {record.strokes_planned}" if strokes else
+                   f"{attempt.valid_count}/{len(attempt.evaluations)} valid")
+        draw_candidates(attempt, path, f"push {record.step}: {record.action} — {counted}",
+                        record.execution.candidate, record.after, strokes)
         names["pushes"][record.step] = path.name
         written.append(path)
     for r, planning_round in enumerate(result.rounds):

@@ -80,6 +80,8 @@ def _perception_text(perception: str, scenario) -> str:
 
 
 def _summary(result) -> list[str]:
+    from planner.report_json import stroke_text, strokes_evidence
+
     lines = []
     refusals = list(result.refusals)
 
@@ -106,8 +108,10 @@ def _summary(result) -> list[str]:
             yaw = record.execution.yaw_rad
             how = (f" ({record.execution.arm} arm"
                    + (f", hand yaw {math.degrees(yaw):.0f}°" if yaw is not None else "") + ")")
-        lines.append(f"action {record.step}: {record.action} by "
-                     f"{record.execution.executor_text}{how}{secured} — {record.verdict}")
+        why = strokes_evidence(record)
+        lines.append(f"action {record.step}: {record.action}{stroke_text(record)} by "
+                     f"{record.execution.executor_text}{how}{secured} — "
+                     + (f"{why}; " if why else "") + record.verdict)
     refused_until(len(result.executions) + 1)
     learned_until(len(result.rounds) - 1)
     colour = "green" if result.succeeded else "red"
