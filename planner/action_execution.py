@@ -26,6 +26,7 @@ from planner.candidate_judging import judge_candidate
 from planner.drawn_scenes import sampled_dry_runs
 from planner.lift_refinement import SECURED_ACTIONS, UNSAMPLED_ACTIONS
 from planner.refinement import RefinedAction, RefinementContext
+from planner.refinement_types import CandidateEvaluation
 from planner.robot_body import RobotBody
 from planner.run_records import (
     ActionRefused,
@@ -56,7 +57,8 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
     # a first stroke of several leads on: its dry run must disturb and topple nothing
     final = refined.stroke_count == 1
     misses, fragile = [], []
-    for evaluation in refined.next_best()[:1 + options.robot_alternatives]:
+    for evaluation in robot_tries(refined.next_best(), 1 + options.robot_alternatives,
+                                  options.alternative_spread_rad):
         number = f"#{evaluation.candidate.index}"
         plan, why_not = body.plan_push_why(evaluation.candidate, perceived)
         if plan is None:
@@ -96,6 +98,28 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
                             f"perception's uncertainty ({'; '.join(misses)})")
     raise ActionRefused(f"{body.robot} can do none of the valid pushes for "
                         f"{refined.action}: {'; '.join(misses)}")
+
+
+def robot_tries(ranked: list[CandidateEvaluation], count: int, spread_rad: float
+                ) -> list[CandidateEvaluation]:
+    """Up to `count` of `ranked` (best first) for the robot to try: the best, then the
+    best of each push direction at least `spread_rad` from those taken, then the rest by
+    rank. The next-best pushes of one direction tend to fail the arm the same way (the same
+    sweep, the same reach), so the alternatives spread over directions first."""
+    taken: list[CandidateEvaluation] = []
+    for evaluation in ranked:
+        if len(taken) == count:
+            return taken
+        if all(abs(_angle_rad(evaluation.candidate.yaw_rad - t.candidate.yaw_rad)) >= spread_rad
+               for t in taken):
+            taken.append(evaluation)
+    rest = [e for e in ranked if all(e is not t for t in taken)]
+    return taken + rest[:count - len(taken)]
+
+
+def _angle_rad(angle: float) -> float:
+    """`angle` wrapped to [-pi, pi)."""
+    return (angle + np.pi) % (2 * np.pi) - np.pi
 
 
 def _execute_with_robot_hands(body: RobotBody, refined: RefinedAction, perceived: Scene,

@@ -86,12 +86,29 @@ def _open_files() -> int | None:
 
 
 def _share_cpus(workers: int) -> None:
-    """A worker's share of this machine's CPUs for its simulation threads."""
-    import os
-
+    """A worker's share of this machine's CPUs for its simulation threads; on Linux the
+    worker ends with the process that started it."""
     from prediction.push.simulate import SIMULATION_THREADS_VARIABLE, simulation_threads
 
     os.environ[SIMULATION_THREADS_VARIABLE] = str(max(1, simulation_threads() // workers))
+    _end_with_parent()
+
+
+def _end_with_parent() -> None:
+    """Asks Linux to stop this process when its parent dies: a `bench run` that is killed
+    (SIGTERM, SIGKILL) would otherwise leave its workers running their runs to the end,
+    for nothing, since only the parent writes records."""
+    import ctypes
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    libc = ctypes.CDLL(None, use_errno=True)
+    pr_set_pdeathsig = 1
+    libc.prctl(pr_set_pdeathsig, int(signal.SIGTERM))
+    if os.getppid() == 1:  # the parent died before the request: end now
+        os._exit(1)
 
 
 def _work(arguments: tuple[RunJob, Callable]) -> tuple[RunJob, dict]:

@@ -64,8 +64,12 @@ class RunOptions:
     """Pushes refined ahead are kept while every perceived object is this close to the
     predicted pose (and turned less than `follow_tolerance_rad`)."""
     follow_tolerance_rad: float = 0.17
-    robot_alternatives: int = 3
-    """Next-best valid candidates tried with the robot when it cannot reach the best."""
+    robot_alternatives: int = 5
+    """Next-best valid candidates tried with the robot when it cannot do the best
+    (`planner.action_execution.robot_tries`)."""
+    alternative_spread_rad: float = 0.35
+    """Those alternatives are first the best of each push direction this far (20°) from the
+    ones taken: pushes of one direction tend to fail the arm the same way."""
     secured_alternatives: int = 12
     """The same for secured pushes, where trying costs only planning (nothing has moved
     when the arms find no push or secure pose, or the move to the push would hit the pile)."""

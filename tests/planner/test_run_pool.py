@@ -1,12 +1,17 @@
 """`bench run --workers`: runs side by side give the records of runs one after another."""
 
 import json
+import os
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
 
 from tests.interruption import run_cli
 
+ROOT = Path(__file__).resolve().parents[2]
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
 _TIMINGS = {"time_s", "planning_s", "refinement_per_action_s", "process"}
 
@@ -36,3 +41,37 @@ def test_workers_must_be_positive(capsys) -> None:
         main(["bench", "run", str(ONE_PUSH), "--workers", "0"])
     assert stopped.value.code == 2
     assert "--workers" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="prctl is Linux's")
+def test_workers_end_when_the_bench_is_killed(tmp_path: Path) -> None:
+    """A killed parent leaves no worker running its runs on."""
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import multiprocessing, os, time\n"
+        "from concurrent.futures import ProcessPoolExecutor\n"
+        "from planner.run_pool import _share_cpus\n"
+        "if __name__ == '__main__':\n"
+        "    pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context('spawn'),\n"
+        "                               initializer=_share_cpus, initargs=(1,))\n"
+        "    print(pool.submit(os.getpid).result(), flush=True)\n"
+        "    pool.submit(time.sleep, 60)\n"
+        "    time.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                              text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    worker = int(parent.stdout.readline())
+    parent.kill()
+    parent.wait()
+    for _ in range(100):
+        if not _alive(worker):
+            break
+        time.sleep(0.05)
+    assert not _alive(worker)
+
+
+def _alive(pid: int) -> bool:
+    """Whether `pid` runs (a zombie, reaped by nobody yet, has ended)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(") ")[1][0] != "Z"
+    except (FileNotFoundError, IndexError):
+        return False
