@@ -3,7 +3,8 @@
 ; Predicates and the choices made here are described in domains/README.md.
 (define (domain push-planning)
   (:requirements :strips :typing :negative-preconditions :equality
-                 :universal-preconditions)
+                 :universal-preconditions :existential-preconditions
+                 :disjunctive-preconditions)
 
   ; The same types as robot-actions.pddl, so that one object list grounded from
   ; a scene serves both domains. `item` is every physical body (the table is
@@ -59,16 +60,28 @@
   ; thesis reports in section 5.2.4 names the object pushed away,
   ; (make-side-free ?sponge ?small-red-box ?right), and this three-argument
   ; form is used here so that the refinement knows which object to push.
-  ; With several objects occupying the same side the effect (free ?obj ?s) is
-  ; optimistic; the refinement checks free geometrically and the executive
-  ; replans.
+  ; ?clr is the side's last occupant, so that (free ?obj ?s) follows.
   (:action make-side-free
     :parameters (?clr - movable ?obj - item ?s - side)
     :precondition (and (not (= ?clr ?obj))
                        (occupies ?clr ?obj ?s)
-                       (not (free ?obj ?s)))
+                       (not (free ?obj ?s))
+                       (forall (?other - item) (or (= ?other ?clr)
+                                                   (not (occupies ?other ?obj ?s)))))
     :effect (and (free ?obj ?s)
                  (not (occupies ?clr ?obj ?s))
+                 (not (on-side ?clr ?obj ?s))))
+
+  ; Push ?clr, one of several objects occupying side ?s of ?obj, out of that side
+  ; (ours): the side stays occupied by the others, so it is not free yet; the
+  ; last one leaves by make-side-free.
+  (:action push-out-of-side
+    :parameters (?clr - movable ?obj - item ?s - side)
+    :precondition (and (not (= ?clr ?obj))
+                       (occupies ?clr ?obj ?s)
+                       (exists (?another - item) (and (not (= ?another ?clr))
+                                                       (occupies ?another ?obj ?s))))
+    :effect (and (not (occupies ?clr ?obj ?s))
                  (not (on-side ?clr ?obj ?s))))
 
   ; Push the object ?c that obstructs pushing ?tgt to side ?s of ?obj out of that push's

@@ -56,11 +56,12 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
                              time.perf_counter() - t0)
     # a first stroke of several leads on: its dry run must disturb and topple nothing
     final = refined.stroke_count == 1
-    misses, fragile = [], []
+    misses, fragile, swept = [], [], []
     for evaluation in robot_tries(refined.next_best(), 1 + options.robot_alternatives,
                                   options.alternative_spread_rad):
         number = f"#{evaluation.candidate.index}"
-        plan, why_not = body.plan_push_why(evaluation.candidate, perceived)
+        plan, why_not, sweeps = body.plan_push_why(evaluation.candidate, perceived)
+        swept.append(frozenset(name.lower() for name in sweeps))
         if plan is None:
             misses.append(f"{number}: no arm can do it ({'; '.join(why_not)})")
             continue
@@ -97,7 +98,7 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
                             "everything standing in the scenes drawn from the "
                             f"perception's uncertainty ({'; '.join(misses)})")
     raise ActionRefused(f"{body.robot} can do none of the valid pushes for "
-                        f"{refined.action}: {'; '.join(misses)}")
+                        f"{refined.action}: {'; '.join(misses)}", tuple(swept))
 
 
 def robot_tries(ranked: list[CandidateEvaluation], count: int, spread_rad: float

@@ -188,9 +188,10 @@ def judge_candidate(
                            f"{action.args[1]} to the {action.args[3]} of {action.args[2]}")
     strict = config.grounding.with_margin(config.effect_margin_m)
     check = check_effects(action, context.domain, predicted, None, strict)
-    if not check.adds_hold:
-        missing = ", ".join(format_atom(a) for a in check.missing_adds)
-        return verdict(Rejection.EFFECTS, f"{missing} not achieved")
+    if not check.achieved:
+        missing = [f"{format_atom(a)} not achieved" for a in check.missing_adds]
+        missing += [f"{format_atom(a)} still holds" for a in check.surviving_deletes]
+        return verdict(Rejection.EFFECTS, ", ".join(missing))
     state = ground_scene(predicted, context.domain, support, config.grounding,
                          hidden=hidden.after(context.domain, action, config.grounding))
     outcome = progress(context.domain, state.facts, rest, context.goal, state.objects)

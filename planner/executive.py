@@ -61,6 +61,7 @@ from planner.forbid import ForbiddenAction, action_context
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
 from planner.lift_refinement import LIFT_ACTIONS, same_attempt
 from planner.object_descriptions import describe_objects, identity_notes
+from planner.obstruction import Obstruction, sweep_obstruction
 from planner.oracle import OracleSensor
 from planner.perceiving import perceive_world
 from planner.push_sampling import FREE_PUSH_ACTIONS
@@ -159,6 +160,11 @@ class _Run:
         """Actions the robot refused (`ActionRefused`), forbidden at the next planning
         round."""
         self.refusals: list[tuple[int, str]] = []
+        self.learned: list[Obstruction] = []
+        """Obstructions the robot's refusals showed (`sweep_obstruction`), for the next
+        planning round."""
+        self.swept_learned: set[tuple[str, ...]] = set()
+        """Those learned once in this run: learned again, the push is forbidden instead."""
         self.expected: Scene | None = None
         """Where the last action should have put the objects: the prior of the next look's
         identities (a pushed look-alike is looked for where the push sent it)."""
@@ -241,9 +247,10 @@ class _Run:
     def plan(self, perception: PerceptionRecord) -> TaskRefinement:
         self.check_time("planning")
         bans = (*(self.rounds[-1].task.bans if self.rounds else ()), *self.refused)
-        self.refused = []
+        learned, self.refused, self.learned = tuple(self.learned), [], []
         task = plan_and_refine(self.refining_from(perception), perception.scene,
-                               self.planning_rng, perception.support, bans, self.hidden)
+                               self.planning_rng, perception.support, bans, self.hidden,
+                               learned)
         self.rounds.append(PlanningRound("plan", len(self.executions), task))
         if task.status is RefinementStatus.SOLVED:
             return task
@@ -368,13 +375,19 @@ class _Run:
             try:
                 execution = self.execute(action, perception, tuple(plan[index + 1:]))
             except ActionRefused as refused:  # nothing moved: plan without it from here
+                self.refusals.append((len(self.executions), refused.reason))
+                obstruction = sweep_obstruction(action.action, refused.swept,
+                                                self.context.domain)
+                if obstruction is not None and obstruction.atom not in self.swept_learned:
+                    self.swept_learned.add(obstruction.atom)
+                    self.learned.append(obstruction)  # move it first rather than forbid
+                    return None
                 state = ground_scene(perceived, self.context.domain, perception.support,
                                      self.config.grounding, hidden=self.hidden)
                 self.refused += [action_context(self.context.domain, state, banned,
                                                 refused.reason)
                                  for banned in same_attempt(action.action, state.objects,
                                                             state.facts)]
-                self.refusals.append((len(self.executions), refused.reason))
                 return None
             self.body.mark_step()
             self.expected = execution.expected
@@ -406,13 +419,13 @@ class _Run:
                              state.objects)
             keep = False
             pending = after_stroke(action, execution.success, execution.expected, perceived,
-                                   check.adds_hold, stroke, planned, self.context)
+                                   check.achieved, stroke, planned, self.context)
             if done:
                 verdict = (f"the goal {render(self.context.goal)} holds in the perceived "
                            "scene: done")
             elif pending is not None:
                 verdict = pending.text
-            elif check.adds_hold and still.valid:
+            elif check.achieved and still.valid:
                 keep = position + 1 < len(refined) and action.stroke_count == 1 and \
                     _close(execution.expected, perceived, self.options)
                 verdict = ("the effects hold and the scene is where the prediction put it: the "
@@ -420,7 +433,7 @@ class _Run:
                            "the effects hold but the scene differs from the prediction: the "
                            "rest of the plan is refined again from what was seen")
             else:
-                if not check.adds_hold:
+                if not check.achieved:
                     why = check.describe()
                 elif not rest:
                     why = "the plan is done but the goal does not hold in the perceived scene"
@@ -435,7 +448,7 @@ class _Run:
                 return (f"the goal {render(self.context.goal)} holds after "
                         f"{len(self.executions)} actions")
             going_on = pending is not None and pending.go_on
-            if not going_on and (pending is not None or not (check.adds_hold and still.valid)):
+            if not going_on and (pending is not None or not (check.achieved and still.valid)):
                 return None
             if keep:
                 position, carried = position + 1, 0

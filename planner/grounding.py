@@ -348,10 +348,19 @@ class EffectCheck:
     """Add effects that do not hold."""
     surviving_deletes: tuple[Atom, ...]
     """Delete effects (not also added) that still hold."""
+    deciding: bool = False
+    """Whether the deletes decide: an action without observable add effects
+    (push-out-of-side) is achieved when its observable deletes hold no more."""
 
     @property
     def adds_hold(self) -> bool:
         return not self.missing_adds
+
+    @property
+    def achieved(self) -> bool:
+        """The effects that decide whether the action did its job hold: its observable
+        adds, or, where it has none, its observable deletes."""
+        return self.adds_hold and not (self.deciding and self.surviving_deletes)
 
     @property
     def holds(self) -> bool:
@@ -385,4 +394,5 @@ def check_effects(
     adds = sorted(a for a in operator.add if a[0] in observable and a not in state.facts)
     deletes = sorted(a for a in operator.delete - operator.add
                      if a[0] in observable and a in state.facts)
-    return EffectCheck(operator.action, tuple(adds), tuple(deletes))
+    deciding = not any(a[0] in observable for a in operator.add)
+    return EffectCheck(operator.action, tuple(adds), tuple(deletes), deciding)

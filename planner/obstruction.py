@@ -6,8 +6,13 @@ fell, `Rejection.DISTURBS` / `FELL`) hit the same third object c, c is in the wa
 fact ``(obstructs c tgt obj s)`` is added to the symbolic state, push-to-side then needs
 it false, and the planner pushes c out of the path first (``clear-path``). The counts
 are the evidence, kept with the fact for the report.
+
+The robot's arm is evidence too (`sweep_obstruction`): when refinement found valid pushes
+but the robot refused them all because its arm's motion would sweep the same third object
+in most of those it tried, that object is in the way of the push as the robot must do it.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from planner.grounding import OBSTRUCTS
@@ -16,7 +21,7 @@ from planner.strips import Atom, Domain, format_atom
 from planner.symbolic import GroundAction
 
 __all__ = ["MAJORITY_SHARE", "MIN_HIT_SHARE", "OBSTRUCTS", "Obstruction", "find_obstruction",
-           "learns_obstructions"]
+           "learns_obstructions", "sweep_obstruction"]
 
 OBSTRUCTED_ACTION = "push-to-side"
 HITS = (Rejection.DISTURBS, Rejection.FELL)
@@ -42,20 +47,31 @@ class Obstruction:
     hits: int
     """Candidates that hit any other object."""
     candidates: int
+    by_arm: bool = False
+    """The evidence: the robot's arm would sweep the obstacle (`blamed` of the `hits`
+    valid pushes it tried, `candidates` of them), not refinement's candidates hitting it."""
 
     @property
     def atom(self) -> Atom:
         return (OBSTRUCTS, self.obstacle, *self.action.args)
 
+    def evidence(self) -> str:
+        """Why the fact was learned: the counts."""
+        if self.by_arm:
+            return (f"the robot's arm would sweep {self.obstacle} in {self.blamed} of the "
+                    f"{self.candidates} valid pushes of {self.action} it tried (it refused "
+                    "them all)")
+        return (f"{self.obstacle} was hit by {self.blamed} of the {self.hits} candidates of "
+                f"{self.action} that hit another object ({self.candidates} sampled, none "
+                "valid)")
+
     def describe(self) -> str:
-        return (f"{format_atom(self.atom)}: {self.obstacle} was hit by {self.blamed} of the "
-                f"{self.hits} candidates of {self.action} that hit another object "
-                f"({self.candidates} sampled, none valid)")
+        return f"{format_atom(self.atom)}: {self.evidence()}"
 
     def to_json(self) -> dict:
         return {"fact": format_atom(self.atom), "obstacle": self.obstacle,
                 "action": str(self.action), "blamed": self.blamed, "hits": self.hits,
-                "candidates": self.candidates}
+                "candidates": self.candidates, "by_arm": self.by_arm, "evidence": self.evidence()}
 
 
 def learns_obstructions(domain: Domain) -> bool:
@@ -85,3 +101,24 @@ def find_obstruction(attempt: ActionAttempt, domain: Domain) -> Obstruction | No
     if counts[obstacle] <= MAJORITY_SHARE * len(hits):
         return None
     return Obstruction(obstacle, action, counts[obstacle], len(hits), len(attempt.evaluations))
+
+
+def sweep_obstruction(action: GroundAction, swept: Sequence[frozenset[str]],
+                      domain: Domain) -> Obstruction | None:
+    """The object the robot's arm would sweep in most of the valid pushes of `action` it
+    tried and refused (`swept`: per push, the objects its arms' motions would touch, PDDL
+    names; empty where something else stopped it), or None: another action, no majority,
+    or the domain cannot say so."""
+    if action.name != OBSTRUCTED_ACTION or not swept or not learns_obstructions(domain):
+        return None
+    counts: dict[str, int] = {}
+    for objects in swept:
+        for name in set(objects) - set(action.args):
+            counts[name] = counts.get(name, 0) + 1
+    if not counts:
+        return None
+    obstacle = min(counts, key=lambda name: (-counts[name], name))
+    if counts[obstacle] <= MAJORITY_SHARE * len(swept):
+        return None
+    return Obstruction(obstacle, action, counts[obstacle], sum(bool(o) for o in swept),
+                       len(swept), by_arm=True)

@@ -8,9 +8,9 @@ samples are wasted:
 
 - ``(push-to-side ?tgt ?obj ?s)``: a goal point for tgt's centre, uniform in
   region(obj, s); d is the yaw from tgt's centre to it plus Gaussian noise.
-- ``(make-side-free ?clr ?obj ?s)``: a yaw within ±90° of the direction from obj to
-  clr (away from obj) and a travel that takes clr's bounding box out of region(obj, s)
-  plus a random extra distance.
+- ``(make-side-free ?clr ?obj ?s)``, ``(push-out-of-side ?clr ?obj ?s)``: a yaw within
+  ±90° of the direction from obj to clr (away from obj) and a travel that takes clr's
+  bounding box out of region(obj, s) plus a random extra distance.
 - ``(clear-path ?c ?tgt ?obj ?s)``: c pushed out of the path of the straight push of tgt
   to region(obj, s) (`push_path`): a yaw within ±`clear_spread_rad` of the direction from
   the path's axis to c, and a travel that takes c's footprint past the path's edge plus a
@@ -42,7 +42,8 @@ __all__ = ["CLEAR_PATH", "FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "PushCandidate",
 
 CLEAR_PATH = "clear-path"
 """push-planning's action that pushes an obstacle out of a push-to-side's path."""
-PUSH_ACTIONS = ("push-to-side", "make-side-free", CLEAR_PATH, "push", "push-secured")
+PUSH_ACTIONS = ("push-to-side", "make-side-free", "push-out-of-side", CLEAR_PATH, "push",
+                "push-secured")
 """Symbolic actions realized by one push of their first argument."""
 FREE_PUSH_ACTIONS = ("push", "push-secured")
 """robot-actions pushes (Listing 1): the effect is only that the object moved (`pushed`)."""

@@ -57,7 +57,7 @@ from planner.symbolic import GroundAction
 
 __all__ = ["DETOUR_SHARE", "STROKE_ACTIONS", "search_strokes"]
 
-STROKE_ACTIONS = ("push-to-side", "make-side-free")
+STROKE_ACTIONS = ("push-to-side", "make-side-free", "push-out-of-side")
 """Actions refinement may realise in several strokes."""
 DETOUR_SHARE = 4
 """Detours sampled: `samples_per_action` / this."""

@@ -336,20 +336,22 @@ def _new_bans(context: RefinementContext, refinement: PlanRefinement, start: Sce
 def plan_and_refine(
     context: RefinementContext, scene: Scene, rng: np.random.Generator, support=None,
     bans: Sequence[ForbiddenAction] = (), hidden: HiddenState = NOTHING_HIDDEN,
+    learned: Sequence[Obstruction] = (),
 ) -> TaskRefinement:
     """Plans for the goal from the grounded `scene` and refines the plan. When action k has
     no valid push, it is forbidden where it failed and the planner is asked again from the
     predicted scene before action k, keeping the refined actions before it (or, when no
-    plan continues from there, from `scene`), up to `max_replans` times."""
+    plan continues from there, from `scene`), up to `max_replans` times. `learned`:
+    obstructions known before planning (the robot's refusals showed them)."""
     t0 = time.perf_counter()
     bans = list(bans)
     episodes: list[PlanningEpisode] = []
     prefix: tuple[RefinedAction, ...] = ()
     prefix_events: list[str] = []
+    obstructions: list[Obstruction] = list(learned)
+    hidden = dataclasses.replace(hidden, facts=hidden.facts | {o.atom for o in learned})
     start = scene
     start_hidden = hidden
-
-    obstructions: list[Obstruction] = []
 
     def finish(status, plan=(), refinement=None, reason="", failed_at=None) -> TaskRefinement:
         return TaskRefinement(status, tuple(plan), refinement, tuple(episodes), tuple(bans),

@@ -148,10 +148,9 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
                          + "</ul>")
         if entry["obstructions"]:
             parts.append("<ul>" + "".join(
-                f"<li>learned <code>{e(o['fact'])}</code>: {e(o['obstacle'])} was hit by "
-                f"{o['blamed']} of the {o['hits']} candidates of <code>{e(o['action'])}</code> "
-                f"that hit another object ({o['candidates']} sampled, none valid), so the plan "
-                f"moves it out of the way first</li>" for o in entry["obstructions"]) + "</ul>")
+                f"<li>learned <code>{e(o['fact'])}</code>: {e(o['evidence'])}, "
+                "so the plan moves it out of the way first</li>" for o in entry["obstructions"])
+                + "</ul>")
     timings = data["timings_s"]
     parts.append("<h2>Timings (s)</h2><ul>" + "".join(
         f"<li>{e(k)}: {e(json.dumps(v))}</li>" for k, v in timings.items()) + "</ul>")

@@ -151,7 +151,7 @@ def _execution_json(record: ExecutionRecord) -> dict:
             "predicted": _poses(record.execution.dry_run.predicted),
             "error_m": _position_errors(record.execution.dry_run.predicted, record.after)},
         "robot_could_not": list(record.execution.rejected),
-        "effects_hold": record.effects.adds_hold, "effects": record.effects.describe(),
+        "effects_hold": record.effects.achieved, "effects": record.effects.describe(),
         "goal_holds": record.goal_holds, "verdict": record.verdict,
     } | _strokes_json(record)
 

@@ -136,9 +136,9 @@ class RobotBody:
         return self.plan_push_why(candidate, perceived)[0]
 
     def plan_push_why(self, candidate: PushCandidate, perceived: Scene):
-        """`plan_push` and, for each arm it did not use, why: its IK found no path along
-        the push at any hand yaw (and where the hand would have gone), or its motions would
-        sweep another object (the first named)."""
+        """`plan_push`; for each arm it did not use, why: its IK found no path along the
+        push at any hand yaw (and where the hand would have gone), or its motions would
+        sweep another object (the first named); and the objects so swept."""
         from planner.robot_push_plan import candidate_plans, clear_plan_and_reasons
 
         model, data = self.model_of(perceived)

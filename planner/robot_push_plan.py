@@ -56,10 +56,10 @@ def first_clear_plan(robot: RobotName, model: World, data: mujoco.MjData,
 
 def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
                            plans: list[PushPlan], candidate, end_m: np.ndarray
-                           ) -> tuple[PushPlan | None, tuple[str, ...]]:
-    """`first_clear_plan` for the push `candidate` (a `PushCandidate`, TCP endpoint `end_m`)
-    and, for each arm it did not use, why: no plan at any hand yaw (with where the hand
-    would have gone), or the first object its motions would sweep."""
+                           ) -> tuple[PushPlan | None, tuple[str, ...], frozenset[str]]:
+    """`first_clear_plan` for the push `candidate` (a `PushCandidate`, TCP endpoint `end_m`);
+    for each arm it did not use, why: no plan at any hand yaw (with where the hand would
+    have gone), or the first object its motions would sweep; and those swept objects."""
     from robot.models.robot_data import SIDES
     from robot.scene_world import RobotHandles
 
@@ -73,10 +73,10 @@ def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
     for plan in plans:
         swept = swept_object(model, data, handles, plan, candidate.moved)
         if swept is None:
-            return plan, tuple(reasons)
+            return plan, tuple(reasons), frozenset()
         swept_by.setdefault(plan.arm, swept)
     reasons += [f"{arm} arm: its motion would sweep {swept}" for arm, swept in swept_by.items()]
-    return None, tuple(reasons)
+    return None, tuple(reasons), frozenset(swept_by.values())
 
 
 def sweeps_nothing(model: World, data: mujoco.MjData, handles, plan: PushPlan,

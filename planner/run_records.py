@@ -284,9 +284,12 @@ class ActionRefused(Exception):
     in the scenes drawn from the perception's uncertainty, or its arms cannot do a lift
     (no grasp, no IK). The executive forbids the action there and replans."""
 
-    def __init__(self, reason: str) -> None:
+    def __init__(self, reason: str, swept: tuple[frozenset[str], ...] = ()) -> None:
         super().__init__(reason)
         self.reason = reason
+        self.swept = swept
+        """Per push the robot tried, the objects (PDDL names) its arms' motions would
+        sweep (empty where something else stopped it): evidence of an obstruction."""
 
 
 class RunStopped(Exception):

@@ -98,7 +98,9 @@ def test_refusals_are_printed_where_they_happened():
     def executed(step):
         return SimpleNamespace(step=step, round=0, action=f"(push a{step})", verdict="done",
                                execution=SimpleNamespace(fall=None, executor_text="the robot",
-                                                         executor="robot"))
+                                                         executor="robot"),
+                               refined=SimpleNamespace(strokes=()), stroke=1,
+                               strokes_planned=1)
 
     result = SimpleNamespace(executions=[executed(1), executed(2)],
                              refusals=((1, "no push stands"), (2, "still none")),

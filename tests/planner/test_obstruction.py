@@ -10,7 +10,7 @@ import pytest
 from perception.scene import Scene
 from planner.grounded_problem import GroundedProblem
 from planner.grounding import HiddenState, ground_scene
-from planner.obstruction import find_obstruction
+from planner.obstruction import find_obstruction, sweep_obstruction
 from planner.push_sampling import cleared_path, push_path, sample_candidates
 from planner.refinement import RefinementStatus, plan_and_refine
 from planner.refinement_types import ActionAttempt, CandidateEvaluation, Rejection
@@ -145,7 +145,9 @@ def test_the_plan_moves_the_obstacle_first_and_reaches_the_goal() -> None:
 @pytest.mark.slow
 def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Path) -> None:
     """The robot's own arms, MuJoCo effects, the oracle's geometry (the fixture's
-    perception.mode): the real planning, refinement and replanning; the scorer judges."""
+    perception.mode): the real planning, refinement and replanning; the scorer judges.
+    Refinement realises the blocked push in two strokes around green_box, but the robot's
+    arm would sweep green_box doing them: that refusal is the evidence here."""
     from planner.commands.run import _summary
     from planner.executive import RunOptions, run_scenario
     from planner.report import write_report
@@ -156,14 +158,17 @@ def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Pat
     assert result.succeeded and result.score.goal_holds, result.reason
     assert [x.action for x in result.executions] == [CLEAR, PUSH]
     assert {x.execution.executor for x in result.executions} == {"robot"}
-    (obstruction,) = result.rounds[0].task.obstructions
-    assert obstruction.atom == OBSTRUCTS
+    (learned_in,) = [k for k, r in enumerate(result.rounds) if r.task.obstructions]
+    (obstruction,) = result.rounds[learned_in].task.obstructions
+    assert obstruction.atom == OBSTRUCTS and obstruction.by_arm
     assert any(line.startswith("learned: (obstructs green_box") for line in _summary(result))
     files = write_report(result, tmp_path)
     data = json.loads(files.json_path.read_text())
-    assert data["rounds"][0]["obstructions"][0]["fact"] == \
+    assert data["rounds"][learned_in]["obstructions"][0]["fact"] == \
         "(obstructs green_box red_box blue_box left)"
-    assert data["rounds"][0]["obstructions"][0]["blamed"] == obstruction.blamed
+    assert data["rounds"][learned_in]["obstructions"][0]["blamed"] == obstruction.blamed
+    assert "arm would sweep green_box" in data["rounds"][learned_in]["obstructions"][0][
+        "evidence"]
     assert any(line.startswith("Learned: (obstructs green_box") for line in data["decisions"])
     assert "learned <code>(obstructs green_box red_box blue_box left)</code>" in \
         files.html_path.read_text()
@@ -185,3 +190,26 @@ def test_a_push_out_of_reach_says_which_end_of_the_hands_path_no_arm_reaches() -
     assert verdict.detail.startswith("neither arm reaches the hand's path (its start at x = ")
     assert " and its end at x = " in verdict.detail
     assert verdict.detail.endswith("; the hands reach x = 0.3 .. 0.6 m)")
+
+
+def test_an_object_the_arm_would_sweep_in_most_refused_pushes_obstructs_the_push() -> None:
+    green, blue = frozenset({"green_box"}), frozenset({"blue_box"})
+    obstruction = sweep_obstruction(PUSH, (green, green, frozenset(), blue), DOMAIN)
+    assert obstruction is None  # 2 of 4: no majority
+    obstruction = sweep_obstruction(PUSH, (green, green, green | blue, frozenset()), DOMAIN)
+    assert obstruction is not None and obstruction.atom == OBSTRUCTS and obstruction.by_arm
+    assert (obstruction.blamed, obstruction.hits, obstruction.candidates) == (3, 3, 4)
+    assert "arm would sweep green_box in 3 of the 4" in obstruction.describe()
+    # the push's own objects are not obstacles; other actions learn nothing
+    assert sweep_obstruction(PUSH, (frozenset({"blue_box"}),) * 3, DOMAIN) is None
+    assert sweep_obstruction(CLEAR, (green,) * 3, DOMAIN) is None
+
+
+def test_a_learned_obstruction_makes_the_plan_clear_the_path_first() -> None:
+    """plan_and_refine with an obstruction the robot's refusal showed: clear-path first."""
+    obstruction = sweep_obstruction(PUSH, (frozenset({"green_box"}),), DOMAIN)
+    task = plan_and_refine(context(KinematicEffects(), GOAL), blocked_scene(),
+                           np.random.default_rng(0), learned=(obstruction,))
+    assert task.status is RefinementStatus.SOLVED, task.reason
+    assert task.plan[0] == CLEAR and task.plan[-1] == PUSH
+    assert task.obstructions[0] is obstruction

@@ -71,10 +71,11 @@ def test_a_push_whose_arm_would_sweep_another_object_is_not_planned(world: SimWo
                         Pose(np.array([where[0], where[1], where[2]]), np.array([1, 0, 0, 0.0])),
                         0.1)
     blocked = Scene(perceived.table, (*perceived.objects, block))
-    plan, why_not = body.plan_push_why(candidate, dataclasses.replace(blocked))
+    plan, why_not, swept = body.plan_push_why(candidate, dataclasses.replace(blocked))
     assert plan is None
     # each arm says why: the one that reaches would sweep the block
     assert any(reason.endswith("would sweep block") for reason in why_not), why_not
+    assert swept == {"block"}
     assert {reason.split(" arm:")[0] for reason in why_not} == {"left", "right"}
 
 
@@ -84,7 +85,7 @@ def test_a_push_out_of_reach_says_for_each_arm_where_the_hand_would_go(world: Si
     d = np.array([1.0, 0.0, 0.0])
     end = np.asarray(far.pose.position_m) + d * 0.60  # half a metre past the far edge
     candidate = PushCandidate(0, "large_box", PushAction(d, end), 0.6, (end[0], end[1]))
-    plan, why_not = RobotBody(world).plan_push_why(candidate, perceived)
+    plan, why_not, _ = RobotBody(world).plan_push_why(candidate, perceived)
     assert plan is None
     assert len(why_not) == 2 and all("no IK solution along the push" in r for r in why_not)
     assert [r.split(" arm:")[0] for r in why_not] == ["left", "right"]
