@@ -38,7 +38,7 @@ def _first_difference(a: object, b: object, path: str = "") -> str | None:
     return None if a == b else f"{path}: {str(a)[:200]} != {str(b)[:200]}"
 
 
-@pytest.mark.slow
+@pytest.mark.long  # about a minute: `make test-long` (CI stays under 15 min)
 def test_two_runs_with_the_same_seed_write_the_same_report(tmp_path: Path) -> None:
     reports = []
     for name in ("first", "second"):

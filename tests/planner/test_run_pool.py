@@ -23,7 +23,7 @@ def _records(path: Path) -> list[dict]:
     return sorted(rows, key=lambda row: (row["scenario_file"], row["seed"]))
 
 
-@pytest.mark.slow
+@pytest.mark.long  # about a minute: `make test-long` (CI stays under 15 min)
 def test_two_workers_give_the_records_of_one(tmp_path: Path) -> None:
     arguments = ["bench", "run", str(ONE_PUSH), "--seeds", "2", "--json",
                  "--executor", "hand", "--perception", "oracle"]

@@ -13,7 +13,7 @@ ARGS = ["datagen", "push", "--scenes", "2", "--pushes-per-scene", "2", "--scenes
         "1", "--seed", "3", "--quiet"]
 
 
-@pytest.mark.slow
+@pytest.mark.long  # about a minute: `make test-long` (CI stays under 15 min)
 def test_ray_tasks_write_the_local_shards_and_resume(tmp_path: Path) -> None:
     pytest.importorskip("ray")
     local, cluster = tmp_path / "local", tmp_path / "ray"
