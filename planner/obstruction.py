@@ -90,17 +90,10 @@ def find_obstruction(attempt: ActionAttempt, domain: Domain) -> Obstruction | No
     hits = [e for e in attempt.evaluations if e.rejection in HITS]
     if not hits or len(hits) < MIN_HIT_SHARE * len(attempt.evaluations):
         return None
-    named = set(action.args)
-    counts: dict[str, int] = {}
-    for evaluation in hits:
-        for name in {b.lower() for b in evaluation.blamed} - named:
-            counts[name] = counts.get(name, 0) + 1
-    if not counts:
+    majority = _majority([{b.lower() for b in e.blamed} for e in hits], set(action.args))
+    if majority is None:
         return None
-    obstacle = min(counts, key=lambda name: (-counts[name], name))
-    if counts[obstacle] <= MAJORITY_SHARE * len(hits):
-        return None
-    return Obstruction(obstacle, action, counts[obstacle], len(hits), len(attempt.evaluations))
+    return Obstruction(majority[0], action, majority[1], len(hits), len(attempt.evaluations))
 
 
 def sweep_obstruction(action: GroundAction, swept: Sequence[frozenset[str]],
@@ -111,14 +104,21 @@ def sweep_obstruction(action: GroundAction, swept: Sequence[frozenset[str]],
     or the domain cannot say so."""
     if action.name != OBSTRUCTED_ACTION or not swept or not learns_obstructions(domain):
         return None
+    majority = _majority([set(objects) for objects in swept], set(action.args))
+    if majority is None:
+        return None
+    return Obstruction(majority[0], action, majority[1], sum(bool(o) for o in swept),
+                       len(swept), by_arm=True)
+
+
+def _majority(groups: Sequence[set[str]], excluded: set[str]) -> tuple[str, int] | None:
+    """The name in more than `MAJORITY_SHARE` of `groups` (first by count, then by name),
+    `excluded` left out, with its count; None when there is none."""
     counts: dict[str, int] = {}
-    for objects in swept:
-        for name in set(objects) - set(action.args):
+    for names in groups:
+        for name in names - excluded:
             counts[name] = counts.get(name, 0) + 1
     if not counts:
         return None
-    obstacle = min(counts, key=lambda name: (-counts[name], name))
-    if counts[obstacle] <= MAJORITY_SHARE * len(swept):
-        return None
-    return Obstruction(obstacle, action, counts[obstacle], sum(bool(o) for o in swept),
-                       len(swept), by_arm=True)
+    name = min(counts, key=lambda n: (-counts[n], n))
+    return (name, counts[name]) if counts[name] > MAJORITY_SHARE * len(groups) else None

@@ -9,6 +9,7 @@ from perception.scene import Scene
 from planner.refinement import ActionAttempt, PlanRefinement
 from planner.run_records import ExecutionRecord, RunResult
 from planner.scenario import task_text
+from planner.stroke_following import horizontal_offsets_m
 
 __all__ = ["REPORT_VERSION", "decisions", "report_json", "stroke_text", "strokes_evidence"]
 
@@ -39,15 +40,7 @@ def _poses(scene: Scene) -> dict:
 
 
 def _position_errors(predicted: Scene, observed: Scene) -> dict:
-    errors = {}
-    for obj in observed.objects:
-        try:
-            expected = predicted.object(obj.name)
-        except KeyError:
-            continue
-        errors[obj.name] = _r(np.linalg.norm(obj.pose.position_m[:2]
-                                             - expected.pose.position_m[:2]))
-    return errors
+    return {name: _r(d) for name, d in horizontal_offsets_m(predicted, observed).items()}
 
 
 def stroke_text(record: ExecutionRecord) -> str:

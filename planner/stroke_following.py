@@ -21,7 +21,7 @@ from perception.scene import Scene
 from planner.refinement_types import RefinedAction, RefinementContext
 
 __all__ = ["MAX_STROKES_PER_ACTION", "STROKE_TOLERANCE_M", "StrokeVerdict", "after_stroke",
-           "next_stroke_context"]
+           "horizontal_offsets_m", "next_stroke_context"]
 
 MAX_STROKES_PER_ACTION = 3
 """Strokes the robot makes for one symbolic push at most, over every refinement of it."""
@@ -52,7 +52,7 @@ def after_stroke(refined: RefinedAction, success: bool, expected: Scene, perceiv
         return StrokeVerdict(False, f"{where} did not run as planned: replanning from what "
                              "was seen")
     moved = refined.chosen.candidate.moved
-    off = _offsets_m(expected, perceived)
+    off = horizontal_offsets_m(expected, perceived)
     if moved not in off:
         return StrokeVerdict(False, f"{where}: {moved} is not seen: replanning from what was "
                              "seen")
@@ -81,7 +81,7 @@ def next_stroke_context(context: RefinementContext, strokes_done: int) -> Refine
                                first_max_strokes=MAX_STROKES_PER_ACTION - strokes_done)
 
 
-def _offsets_m(expected: Scene, perceived: Scene) -> dict[str, float]:
+def horizontal_offsets_m(expected: Scene, perceived: Scene) -> dict[str, float]:
     """Each perceived object's horizontal distance from where `expected` has it."""
     out = {}
     for obj in perceived.objects:
