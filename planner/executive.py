@@ -362,6 +362,42 @@ class _Run:
                 "in that order (the first of the safe order each time, after what rested on "
                 "it)")
 
+    def refuse(self, action: RefinedAction, refused: ActionRefused,
+               perception: PerceptionRecord) -> None:
+        """Notes a refused action for the next planning round: an obstruction when the arm
+        would sweep one object in most of its pushes (learned once a run), else a ban there."""
+        self.refusals.append((len(self.executions), refused.reason))
+        obstruction = sweep_obstruction(action.action, refused.swept, self.context.domain)
+        if obstruction is not None and obstruction.atom not in self.swept_learned:
+            self.swept_learned.add(obstruction.atom)
+            self.learned.append(obstruction)  # move it first rather than forbid
+            return
+        state = ground_scene(perception.scene, self.context.domain, perception.support,
+                             self.config.grounding, hidden=self.hidden)
+        self.refused += [action_context(self.context.domain, state, banned, refused.reason)
+                         for banned in same_attempt(action.action, state.objects, state.facts)]
+
+    def look_after(self, action: RefinedAction, index: int, execution: PushExecution
+                   ) -> PerceptionRecord:
+        """The look after an executed action; when it fails, the action is recorded (the
+        report still shows what the robot did) and the run stops."""
+        self.body.mark_step()
+        self.expected = execution.expected
+        try:
+            return self.perceive(len(self.executions) + 1)
+        except _Stop as stop:
+            if stop.status is RunStatus.PERCEPTION_FAILED:
+                last = self.perceptions[-1]
+                check = check_effects(action.action, self.context.domain, last.scene, None,
+                                      self.config.grounding)
+                self.executions.append(ExecutionRecord(
+                    len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
+                    action, execution, last, check, False, f"{stop.reason}: the run stops",
+                    self.hidden))
+            raise
+        finally:
+            self.expected = None
+
     def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> str | None:
         """Executes the refined plan; the reason when the goal holds, None to replan."""
         plan = list(task.plan)
@@ -375,36 +411,9 @@ class _Run:
             try:
                 execution = self.execute(action, perception, tuple(plan[index + 1:]))
             except ActionRefused as refused:  # nothing moved: plan without it from here
-                self.refusals.append((len(self.executions), refused.reason))
-                obstruction = sweep_obstruction(action.action, refused.swept,
-                                                self.context.domain)
-                if obstruction is not None and obstruction.atom not in self.swept_learned:
-                    self.swept_learned.add(obstruction.atom)
-                    self.learned.append(obstruction)  # move it first rather than forbid
-                    return None
-                state = ground_scene(perceived, self.context.domain, perception.support,
-                                     self.config.grounding, hidden=self.hidden)
-                self.refused += [action_context(self.context.domain, state, banned,
-                                                refused.reason)
-                                 for banned in same_attempt(action.action, state.objects,
-                                                            state.facts)]
+                self.refuse(action, refused, perception)
                 return None
-            self.body.mark_step()
-            self.expected = execution.expected
-            try:
-                perception = self.perceive(len(self.executions) + 1)
-            except _Stop as stop:  # the report still shows what the robot did before
-                if stop.status is RunStatus.PERCEPTION_FAILED:
-                    last = self.perceptions[-1]
-                    check = check_effects(action.action, self.context.domain, last.scene, None,
-                                          self.config.grounding)
-                    self.executions.append(ExecutionRecord(
-                        len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
-                        action, execution, last, check, False,
-                        f"{stop.reason}: the run stops", self.hidden))
-                raise
-            finally:
-                self.expected = None
+            perception = self.look_after(action, index, execution)
             self.remember(action, execution, perceived, perception.scene)
             perceived = perception.scene
             done = self.believed_done(perception)
