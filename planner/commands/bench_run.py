@@ -70,7 +70,7 @@ def _done(path: Path) -> set[tuple[str, int]]:
     return {(entry["scenario_file"], entry["seed"]) for entry in _entries(path)}
 
 
-def _append(path: Path, entry: dict) -> None:
+def append_record(path: Path, entry: dict) -> None:
     """Adds one line by rewriting the file atomically: a kill at any moment leaves the old
     file or the new one, never a torn last line."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -143,7 +143,7 @@ def run_bench(args: argparse.Namespace) -> int:
             if (Path(f).stem, seed) not in done]
     for job, record in run_jobs(jobs, _record, args.workers, args.ray_address):
         entry = {"scenario_file": job.scenario_path.stem} | record
-        _append(args.out, entry)
+        append_record(args.out, entry)
         if not args.json:
             print(f"{job.scenario_path.stem} seed {job.options.seed}: {entry['outcome']} "
                   f"({entry['time_s']} s)"

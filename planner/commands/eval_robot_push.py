@@ -20,10 +20,10 @@ rerun the same command to resume, or with a larger --pushes to add pushes.
 import argparse
 import json
 import math
-import os
 from pathlib import Path
 
 from perception.errors import InputError
+from planner.commands.bench_run import append_record
 from planner.commands.common import console, integer_at_least, output_file
 
 ROBOTS = ("armar6", "armar3")
@@ -55,19 +55,6 @@ def read_records(path: Path, seed: int, robot: str) -> list[dict]:
                              "another --out")
         records.append(record)
     return records
-
-
-def append_record(path: Path, record: dict) -> None:
-    """Adds one line by rewriting the file atomically: a kill at any moment leaves the old
-    file or the new one, never a torn last line."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    old = path.read_text(encoding="utf-8") if path.exists() else ""
-    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    with temporary.open("w", encoding="utf-8") as handle:
-        handle.write(old + json.dumps(record) + "\n")
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(temporary, path)
 
 
 def _predictors(model_path: Path | None) -> dict:
