@@ -50,6 +50,10 @@ class SceneObject:
     def bottom_z_m(self) -> float:
         return float(self.pose.position_m[2] - self.primitive.half_height_m(self.pose.rotation))
 
+    @property
+    def top_z_m(self) -> float:
+        return float(self.pose.position_m[2] + self.primitive.half_height_m(self.pose.rotation))
+
     def footprint(self) -> Polygon:
         """The ground projection (computed once: refinement asks for it many times)."""
         cached = self.__dict__.get("_footprint")

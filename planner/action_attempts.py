@@ -15,6 +15,7 @@ from planner.candidate_judging import judge_candidate
 from planner.effect_models import EffectModel
 from planner.grounding import NOTHING_HIDDEN, HiddenState
 from planner.lift_refinement import SECURED_ACTIONS
+from planner.push_reach import candidate_arms
 from planner.push_sampling import (
     FREE_PUSH_ACTIONS,
     PushCandidate,
@@ -153,7 +154,7 @@ def _predict_and_judge(
     the prediction time [s]."""
     t0 = time.perf_counter()
     effects = effects or context.effects
-    predicted = _predict(effects, start, candidates, action)
+    predicted = _predict_reachable(effects, start, candidates, action, context)
     predict_s = time.perf_counter() - t0
     evaluations = tuple(
         judge_candidate(c, p, start, action, rest, context, support, hidden)
@@ -167,6 +168,18 @@ def _predict_and_judge(
                                                        support, hidden, effects)
         predict_s += drawn_s
     return evaluations, predict_s
+
+
+def _predict_reachable(effects: EffectModel, start: Scene, candidates: Sequence[PushCandidate],
+                       action: GroundAction, context: RefinementContext) -> list[Scene]:
+    """The predicted scene of each candidate an arm can follow (`RefinementConfig.reach`);
+    `start` itself for the others, which the judge rejects for reach without looking."""
+    if context.config.reach is None:
+        return _predict(effects, start, candidates, action)
+    reachable = candidate_arms(context.config.reach, candidates, start).any(axis=1)
+    chosen = [c for c, ok in zip(candidates, reachable, strict=True) if ok]
+    predicted = iter(_predict(effects, start, chosen, action) if chosen else ())
+    return [next(predicted) if ok else start for ok in reachable]
 
 
 def _predict(effects: EffectModel, start: Scene, candidates: Sequence[PushCandidate],

@@ -15,6 +15,7 @@ from planner.grounding import (
     side_region,
 )
 from planner.lift_refinement import SECURED_ACTIONS
+from planner.push_reach import candidate_arms, hand_path_m
 from planner.push_sampling import (
     CLEAR_PATH,
     FREE_PUSH_ACTIONS,
@@ -31,7 +32,8 @@ from planner.refinement_types import (
 )
 from planner.strips import format_atom, progress
 from planner.symbolic import GroundAction
-from robot.skills.push import PUSH
+from robot.reach_map import push_arms
+from robot.skills.push import PUSH, push_tcp_height_m
 
 __all__ = ["judge_candidate"]
 
@@ -90,16 +92,16 @@ def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
     if candidate.moved == target_name:
         goal = side_region(reference, rest[0].args[2], config.grounding).centroid
         # the same object next: could the hand start the straight push to the region?
-        if config.reach_x_m is None:
+        if config.reach is None:
             return False
-        centre = target.pose.position_m[:2]
-        offset = np.array([goal.x, goal.y]) - centre
+        centre = target.pose.position_m
+        offset = np.array([goal.x - centre[0], goal.y - centre[1], 0.0])
         if np.linalg.norm(offset) < 1e-6:
             return False
         d = offset / np.linalg.norm(offset)
-        begin_x = centre[0] - d[0] * (extent_behind_m(target, d) + PUSH.approach_offset_m)
-        low, high = config.reach_x_m
-        return not low <= begin_x <= high
+        begin = centre - d * (extent_behind_m(target, d[:2]) + PUSH.approach_offset_m)
+        begin[2] = target.bottom_z_m + push_tcp_height_m(config.reach.robot)
+        return not push_arms(config.reach, begin, begin, d).any()
     corridor = push_path(target, reference, rest[0].args[2], config.grounding)
     return bool(corridor.intersects(predicted.object(candidate.moved).footprint()))
 
@@ -144,19 +146,11 @@ def judge_candidate(
         return CandidateEvaluation(candidate, predicted, rejection, detail, disturbance, cost,
                                    tuple(blamed))
 
-    if config.reach_x_m is not None:
-        low, high = config.reach_x_m
-        end = np.asarray(candidate.push.end_m)
-        back_m = candidate.travel_m + PUSH.approach_offset_m
-        begin = end - np.asarray(candidate.push.direction) * back_m
-        outside = [f"{where} at x = {x:.2f} m" for where, x in
-                   (("its start", begin[0]), ("its end", end[0])) if not low <= x <= high]
-        if outside:
-            # the measured reach is the same for either arm (robot.scene_world): neither
-            # arm could do it; the robot's own IK names the arm when it plans the push
-            return verdict(Rejection.REACH, f"neither arm reaches the hand's path "
-                           f"({' and '.join(outside)}; the hands reach x = {low:g} .. "
-                           f"{high:g} m)")
+    if config.reach is not None and not candidate_arms(config.reach, [candidate], start).any():
+        begin, end = hand_path_m(config.reach.robot, candidate, start)
+        return verdict(Rejection.REACH, f"neither arm reaches the hand's path from "
+                       f"({begin[0]:.2f}, {begin[1]:.2f}) to ({end[0]:.2f}, {end[1]:.2f}) m "
+                       f"at any of {PUSH.yaw_samples} hand yaws (the robot's reach map)")
 
     def down(obj) -> bool:
         return (_tilt_rad(obj.pose.rotation) > config.max_tilt_rad

@@ -97,14 +97,10 @@ from planner.sim_world import SimWorld
 from planner.strips import progress
 from planner.stroke_following import after_stroke, next_stroke_context
 from planner.symbolic import GroundAction
+from robot.reach_map import load_reach_map
 
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
            "RunOptions", "RunResult", "RunStatus", "run_scenario"]
-
-REACH_X_M = {"armar6": (0.3, 0.9)}
-"""Where the robot's hands reach along x at push height (robot.scene_world's reach note);
-refinement rejects pushes outside it when the robot executes."""
-
 
 def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
     """Whether every observed object is where the prediction put it."""
@@ -141,9 +137,11 @@ class _Run:
         self.perception_rng = np.random.default_rng(perception_seed)
         self.planning_rng = np.random.default_rng(planning_seed)
         samples = options.samples_per_action or scenario.planner.samples_per_action
-        reach = REACH_X_M.get(body.robot) if body.robot else None
+        # where the hands reach (shipped for the standard table, else built once and cached):
+        # refinement rejects the pushes no arm can follow before predicting them
+        reach = load_reach_map(body.robot, self.table) if body.robot else None
         self.config = RefinementConfig(samples_per_action=samples,
-                                       max_replans=scenario.planner.max_replans, reach_x_m=reach,
+                                       max_replans=scenario.planner.max_replans, reach=reach,
                                        check_top_k=options.check_top_k)
         self.effects = self.checker = None
         self.effects_reason = "not chosen: the run stopped before its first look"

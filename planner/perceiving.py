@@ -34,9 +34,39 @@ __all__ = ["SUPPORT_STRATEGY", "perceive_world"]
 SUPPORT_STRATEGY = "a10n+spa"
 
 
+INTERPENETRATION_SHARE = 0.3
+"""Two perceived objects whose footprints share more than this part of the smaller one's,
+over more than this part of its height, cannot both be right: solid objects do not pass
+into each other. The smaller is the suspect (a hidden object given a neighbour's points
+by colour voting, a fragment fitted as an object of its own)."""
+
+
+def _pass_into(a, b) -> bool:
+    """Whether perceived objects `a` and `b` pass into each other (`INTERPENETRATION_SHARE`
+    of the smaller's footprint and height)."""
+    small, large = sorted((a, b), key=lambda o: o.primitive.volume_m3)
+    shared = small.footprint().intersection(large.footprint()).area
+    if shared <= INTERPENETRATION_SHARE * small.footprint().area:
+        return False
+    overlap_m = min(small.top_z_m, large.top_z_m) - max(small.bottom_z_m, large.bottom_z_m)
+    return overlap_m > INTERPENETRATION_SHARE * (small.top_z_m - small.bottom_z_m)
+
+
+def _interpenetrating(scene: Scene) -> list[str]:
+    """The smaller of every pair of perceived objects that pass into each other."""
+    suspects: list[str] = []
+    objects = list(scene.objects)
+    for i, a in enumerate(objects):
+        for b in objects[i + 1:]:
+            if a.name not in suspects and b.name not in suspects and _pass_into(a, b):
+                suspects.append(min((a, b), key=lambda o: o.primitive.volume_m3).name)
+    return suspects
+
+
 def _implausible(scene: Scene, previous: Scene | None) -> list[str]:
     """Perceived objects that cannot be right: reaching 2 cm into the table, tilted over
-    20°, or of another shape than the last time they were seen."""
+    20°, of another shape than the last time they were seen, or passing into another
+    (`_interpenetrating`)."""
     names = []
     for obj in scene.objects:
         tilt = np.arccos(np.clip(abs(obj.pose.rotation[2, 2]), 0.0, 1.0))
@@ -47,7 +77,7 @@ def _implausible(scene: Scene, previous: Scene | None) -> list[str]:
             bad = obj.name in seen and seen[obj.name] != obj.primitive.shape
         if bad:
             names.append(obj.name)
-    return names
+    return names + [name for name in _interpenetrating(scene) if name not in names]
 
 
 def _moved_to(previous, seen):
@@ -58,6 +88,15 @@ def _moved_to(previous, seen):
         yaw = float(np.arctan2(seen.pose.rotation[1, 0], seen.pose.rotation[0, 0]))
         return previous.with_pose(Pose(position, quat_from_yaw(yaw)))
     return previous.with_pose(Pose(position, previous.pose.quat_wxyz))
+
+
+def _kept(previous, seen, scene: Scene):
+    """What to believe of an object fitted implausibly in every look: its last perception
+    where the visible points put it now (`_moved_to`), or, when that would pass into
+    another perceived object (its points were a neighbour's), where it was last seen."""
+    moved = _moved_to(previous, seen)
+    others = [obj for obj in scene.objects if obj.name != seen.name]
+    return previous if any(_pass_into(moved, other) for other in others) else moved
 
 
 def _estimated(name: str, fitted, shape: str | None, rgba) -> SceneObject:
@@ -161,7 +200,7 @@ def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scena
             # partly hidden; keep its last shape, size and height, but where the visible
             # points put it now (it may be the object just pushed)
             now = {obj.name: obj for obj in scene.objects}
-            kept = {obj.name: _moved_to(obj, now[obj.name]) for obj in previous.objects
+            kept = {obj.name: _kept(obj, now[obj.name], scene) for obj in previous.objects
                     if obj.name in bad and obj.name in now}
             scene = Scene(scene.table, tuple(kept.get(obj.name, obj) for obj in scene.objects))
             distributions = dict(distributions) | {

@@ -44,6 +44,7 @@ from perception.scene import Scene
 from planner.candidate_judging import judge_candidate
 from planner.effect_models import EffectModel, predict_each
 from planner.grounding import NOTHING_HIDDEN, HiddenState
+from planner.push_reach import reachable
 from planner.push_sampling import PushCandidate, push_path, sample_candidates, sample_detours
 from planner.refinement_types import (
     ActionAttempt,
@@ -161,7 +162,9 @@ def _first_strokes(search: _Search) -> list[CandidateEvaluation]:
     detours = search.indexed(sample_detours(search.start, search.attempt.moved, search.rng,
                                             max(1, config.samples_per_action // DETOUR_SHARE),
                                             0, config.sampling))
-    predicted = search.context.effects.predict(search.start, [c.push for c in detours])
+    detours = reachable(config, detours, search.start)  # no arm could: not worth predicting
+    predicted = search.context.effects.predict(search.start, [c.push for c in detours]) \
+        if detours else []
     judged = [search.judge(c, p) for c, p in zip(detours, predicted, strict=True)]
     return near + [e for e in judged if e.rejection is Rejection.EFFECTS]
 
@@ -254,8 +257,9 @@ def _continue(search: _Search, prefixes: list[_Prefix], budget: int
     candidates: list[PushCandidate] = []
     for prefix in prefixes:
         names = {obj.name.lower(): obj.name for obj in prefix.scene.objects}
-        sampled = sample_candidates(search.action, prefix.scene, names, search.rng, per,
-                                    config.grounding, config.sampling)
+        sampled = reachable(config, sample_candidates(
+            search.action, prefix.scene, names, search.rng, per, config.grounding,
+            config.sampling), prefix.scene)
         candidates += search.indexed(sampled)
         owners += [prefix] * len(sampled)
     search.continuations += len(candidates)
@@ -320,5 +324,5 @@ def _round_robin(owners: list[_Prefix]) -> list[int]:
     for k, owner in enumerate(owners):
         groups.setdefault(id(owner), []).append(k)
     columns = list(groups.values())
-    return [column[i] for i in range(max(map(len, columns))) for column in columns
+    return [column[i] for i in range(max(map(len, columns), default=0)) for column in columns
             if i < len(column)]

@@ -29,6 +29,7 @@ from planner.symbolic import DEFAULT_ENGINE, GroundAction, PlanResult
 
 if TYPE_CHECKING:
     from planner.obstruction import Obstruction
+    from robot.reach_map import ReachMap
 
 __all__ = ["ActionAttempt", "CandidateEvaluation", "PlanRefinement", "PlanningEpisode",
            "RefinedAction", "RefinementConfig", "RefinementContext", "RefinementStatus",
@@ -89,9 +90,10 @@ class RefinementConfig:
     check_rounds: int = 4
     check_enough: int = 2
     """Checking stops once this many candidates stayed valid (or after `check_rounds`)."""
-    reach_x_m: tuple[float, float] | None = None
-    """Where the hand may be along x (the robot's reach), at the push's start and end; None:
-    anywhere."""
+    reach: "ReachMap | None" = None
+    """Where the executing robot's hands reach (`robot.reach_map`): a candidate no arm can
+    follow is rejected before its effects are predicted; None: anywhere (the floating
+    hand of `--executor hand`)."""
     diversity_m: float = 0.03
     second_round: bool = True
     """When no candidate is valid, sample as many again around the best near misses."""

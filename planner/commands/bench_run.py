@@ -211,6 +211,7 @@ def run_refine_bench(args: argparse.Namespace) -> int:
     import numpy as np
 
     from planner.effect_models import checker_for, effect_model
+    from planner.push_reach import candidate_arms
     from planner.refinement import RefinementConfig, RefinementContext, evaluate_action
     from planner.run_records import DEFAULT_OPTIONS
     from planner.symbolic import GroundAction
@@ -232,8 +233,11 @@ def run_refine_bench(args: argparse.Namespace) -> int:
     scene = world.current_scene(data)
     name, *arguments = args.action.strip("() ").split()
     action = GroundAction(name, tuple(arguments))
+    from robot.reach_map import load_reach_map
+
+    reach = None if args.executor == "hand" else load_reach_map(scenario.robot, scene.table)
     config = RefinementConfig(samples_per_action=args.samples, second_round=False,
-                              check_top_k=args.check)
+                              check_top_k=args.check, reach=reach)
     checker = checker_for(args.effects, args.check)
     context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
                                        effect_model(args.effects), config, checker=checker)
@@ -249,7 +253,7 @@ def run_refine_bench(args: argparse.Namespace) -> int:
         context = dataclasses.replace(context, drawn_from=scene, drawn_scenes=drawn)
     rest = [GroundAction(n, tuple(a)) for n, *a in
             (step.strip("() ").split() for step in args.then)]
-    times, predict, valid, checked = [], [], [], []
+    times, predict, valid, checked, reachable, reach_s = [], [], [], [], [], []
     for repeat in range(args.repeats + 1):  # the first call warms up (weights, allocations)
         rng = np.random.default_rng(repeat)
         t0 = time.perf_counter()
@@ -259,17 +263,27 @@ def run_refine_bench(args: argparse.Namespace) -> int:
             predict.append(attempt.predict_time_s)
             valid.append(attempt.valid_count)
             checked.append(attempt.checked)
+            if reach is not None:  # what the robot can do, and what telling it costs
+                t1 = time.perf_counter()
+                arms = candidate_arms(reach, [e.candidate for e in attempt.evaluations], scene)
+                reach_s.append(time.perf_counter() - t1)
+                reachable.append(float(arms.any(axis=1).mean()))
     result = {"scenario": scenario.name, "action": str(action), "effects": args.effects,
               "check_top_k": args.check if checker else 0,
               "drawn_scenes": len(context.drawn_scenes), "checked_median":
               statistics.median(checked), "samples": args.samples, "repeats": args.repeats,
               "median_s": round(statistics.median(times), 3),
               "median_prediction_s": round(statistics.median(predict), 3),
-              "valid_median": statistics.median(valid)}
+              "valid_median": statistics.median(valid), "executor": args.executor,
+              "robot_share": round(statistics.median(reachable), 3) if reach else None,
+              "reach_check_s": round(statistics.median(reach_s), 4) if reach else None}
     print(json.dumps(result) if args.json else
           f"refine {action} ({args.effects}, N = {args.samples}): median "
           f"{result['median_s']:.3f} s, of which prediction {result['median_prediction_s']:.3f}"
-          f" s; {result['valid_median']} valid (median of {args.repeats})")
+          f" s; {result['valid_median']} valid (median of {args.repeats})"
+          + ("" if reach is None else f"; {result['robot_share']:.0%} of the candidates "
+             f"an arm of {scenario.robot} can follow (reach map, "
+             f"{1000 * result['reach_check_s']:.1f} ms for all)"))
     return 0
 
 
@@ -293,6 +307,10 @@ def register_refine_bench(benches) -> None:
                         "scene with single-view noise, as stacktamp run does with the "
                         "perception's (default 4; 0: off)")
     parser.add_argument("--samples", type=int, default=256)
+    parser.add_argument("--executor", choices=("robot", "hand"), default="robot",
+                        help="robot (default): candidates no arm of the scenario's robot can "
+                        "follow are rejected first (its reach map), as stacktamp run does; "
+                        "hand: the floating hand reaches anywhere")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, default=None, help="torch threads")
     parser.add_argument("--json", action="store_true")

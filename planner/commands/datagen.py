@@ -209,6 +209,57 @@ def _register_tasks(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_tasks)
 
 
+def run_reach_map(args: argparse.Namespace) -> int:
+    import shutil
+
+    from planner.scenario import load_scenario
+    from planner.task_drafts import TABLE
+    from robot.reach_map import REACH_GRID, build_reach_map, cached_path
+
+    table = load_scenario(args.scenario).scene.table if args.scenario else TABLE
+    target = args.out or cached_path(args.robot, table)
+    parts = target.with_name(target.name + ".parts")
+    out = console()
+    total = len(REACH_GRID.heights_above_push_line_m) * REACH_GRID.headings * 2
+    todo = total - (len(list(parts.glob("*.npy"))) if parts.is_dir() else 0)
+    with _progress(out, todo, total, "slices", parts, args.quiet) as progress:
+        bar = progress.add_task(f"{args.robot} reach", total=total, completed=total - todo)
+        reach = build_reach_map(args.robot, table, REACH_GRID,
+                                on_slice=lambda done, _: progress.update(bar, completed=done),
+                                parts=parts)
+    reach.save(target)
+    shutil.rmtree(parts, ignore_errors=True)
+    shares = ", ".join(f"{side} {reach.reachable[a].mean():.0%}"
+                       for a, side in enumerate(("left", "right")))
+    out.print(f"reach map of {args.robot} for a table top at {table.top_z_m:g} m in {target} "
+              f"(cells reached: {shares})")
+    return 0
+
+
+def _register_reach_map(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "reach-map", help="where a robot's hands reach fingers down over a table (for refinement)",
+        description=(
+            "Samples with the push skill's IK where each hand of the robot reaches fingers "
+            "down: a 5 cm grid in front of the robot, 12 hand headings, the push line and the "
+            "pre-pose 12 cm above it (robot.reach_map). Refinement rejects the candidate pushes "
+            "no arm can follow with it. Maps of the standard table ship with stacktamp; a run "
+            "on another table builds its map once and keeps it in the cache folder "
+            "(STACKTAMP_CACHE, default ~/.cache/stacktamp), which is where this command writes "
+            "unless given --out. About 15 minutes per robot on one core; each slice is written "
+            "atomically as it is done: rerun the same command to resume."
+        ),
+    )
+    parser.add_argument("--robot", choices=("armar6", "armar3"), required=True)
+    parser.add_argument("--scenario", type=Path, metavar="FILE",
+                        help="take the table from this scenario (default: the standard table, "
+                             "1.2 x 1.6 m, top at 0.85 m)")
+    parser.add_argument("--out", type=Path, metavar="FILE.npz",
+                        help="where to write the map (default: the cache, where runs look)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run_reach_map)
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "datagen", help="generate data sets (training data, random tasks)",
@@ -219,3 +270,4 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _register_support(kinds)
     _register_bag(kinds)
     _register_tasks(kinds)
+    _register_reach_map(kinds)

@@ -67,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
               f"{_perception_text(args.perception, scenario)}; executor {args.executor})")
     for note in identity_notes(scenario):
         out.print(f"[yellow]warning[/yellow]: {note}")
+    if args.executor == "robot":
+        build_reach_map_first(scenario.robot, scenario.scene.table, out)
     result = run_scenario(scenario, options)  # a bug: planner.cli says so in one line
     for line in _summary(result):
         out.print(line)
@@ -77,6 +79,24 @@ def run(args: argparse.Namespace) -> int:
         for note in files.notes:
             out.print(f"note: {note}")
     return EXIT_SUCCESS if result.succeeded else EXIT_FAILURE
+
+
+def build_reach_map_first(robot: str, table, out) -> None:
+    """Builds (once, with a progress bar) the robot's reach map for a table at a height no
+    shipped or cached map serves, before the run needs it."""
+    from robot.reach_map import cached_path, load_reach_map, reach_map_stored
+
+    if reach_map_stored(robot, table):
+        return
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    out.print(f"building the reach map of {robot} for a table top at {table.top_z_m:g} m "
+              f"(once, about 15 minutes; kept in {cached_path(robot, table)})")
+    with Progress(BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                  console=out) as progress:
+        bar = progress.add_task("reach map", total=None)
+        load_reach_map(robot, table, on_slice=lambda done, total: progress.update(
+            bar, completed=done, total=total))
 
 
 def _perception_text(perception: str, scenario) -> str:

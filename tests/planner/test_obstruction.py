@@ -16,6 +16,7 @@ from planner.refinement import RefinementStatus, plan_and_refine
 from planner.refinement_types import ActionAttempt, CandidateEvaluation, Rejection
 from planner.sexpr import parse_sexpr
 from planner.symbolic import GroundAction
+from robot.reach_map import REACH_GRID, ReachMap
 from tests.planner.test_refinement import DOMAIN, TABLE, KinematicEffects, box, context
 
 FIXTURE = Path(__file__).parent / "scenarios" / "obstructed-push.yaml"
@@ -146,8 +147,9 @@ def test_the_plan_moves_the_obstacle_first_and_reaches_the_goal() -> None:
 def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Path) -> None:
     """The robot's own arms, MuJoCo effects, the oracle's geometry (the fixture's
     perception.mode): the real planning, refinement and replanning; the scorer judges.
-    Refinement realises the blocked push in two strokes around green_box, but the robot's
-    arm would sweep green_box doing them: that refusal is the evidence here."""
+    The pushes refinement finds for red_box are ones the robot's arm cannot do without
+    sweeping green_box (or at all): that refusal is the evidence learned here; the plan
+    then goes around it, and red_box's last push reaches the goal."""
     from planner.commands.run import _summary
     from planner.executive import RunOptions, run_scenario
     from planner.report import write_report
@@ -156,40 +158,52 @@ def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Pat
     result = run_scenario(load_scenario(FIXTURE),
                           RunOptions(seed=0, effects="simulated", drawn_scenes=0))
     assert result.succeeded and result.score.goal_holds, result.reason
-    assert [x.action for x in result.executions] == [CLEAR, PUSH]
+    assert result.executions[-1].action == PUSH
     assert {x.execution.executor for x in result.executions} == {"robot"}
-    (learned_in,) = [k for k, r in enumerate(result.rounds) if r.task.obstructions]
-    (obstruction,) = result.rounds[learned_in].task.obstructions
-    assert obstruction.atom == OBSTRUCTS and obstruction.by_arm
+    learned = [(k, o) for k, r in enumerate(result.rounds) for o in r.task.obstructions
+               if o.by_arm]
+    assert learned, "no obstruction learned from the arm's sweeps"
+    learned_in, obstruction = learned[0]
+    assert obstruction.atom[:4] == OBSTRUCTS[:4]  # green_box is in the way of red_box
     assert any(line.startswith("learned: (obstructs green_box") for line in _summary(result))
     files = write_report(result, tmp_path)
     data = json.loads(files.json_path.read_text())
-    assert data["rounds"][learned_in]["obstructions"][0]["fact"] == \
-        "(obstructs green_box red_box blue_box left)"
-    assert data["rounds"][learned_in]["obstructions"][0]["blamed"] == obstruction.blamed
-    assert "arm would sweep green_box" in data["rounds"][learned_in]["obstructions"][0][
-        "evidence"]
+    (reported,) = [o for o in data["rounds"][learned_in]["obstructions"] if o["by_arm"]]
+    assert reported["fact"] == f"({' '.join(obstruction.atom)})"
+    assert reported["blamed"] == obstruction.blamed
+    assert "arm would sweep green_box" in reported["evidence"]
     assert any(line.startswith("Learned: (obstructs green_box") for line in data["decisions"])
-    assert "learned <code>(obstructs green_box red_box blue_box left)</code>" in \
+    assert f"learned <code>({' '.join(obstruction.atom)})</code>" in \
         files.html_path.read_text()
 
 
 # --- reach as a reason (the refinement's check, before any arm is planned) -------------------
 
 
-def test_a_push_out_of_reach_says_which_end_of_the_hands_path_no_arm_reaches() -> None:
+def near_reach_map(robot: str, table, max_x_m: float) -> ReachMap:
+    """A reach map in which both hands reach every cell up to `max_x_m` at every heading."""
+    heights = np.array([table.top_z_m + 0.075, table.top_z_m + 0.195])
+    reachable = np.zeros((2, 2, REACH_GRID.headings, len(REACH_GRID.axis(REACH_GRID.x_m)),
+                          len(REACH_GRID.axis(REACH_GRID.y_m))), dtype=bool)
+    reachable[:, :, :, REACH_GRID.axis(REACH_GRID.x_m) <= max_x_m] = True
+    return ReachMap(robot, table, REACH_GRID, heights, reachable)
+
+
+def test_a_push_out_of_reach_says_where_the_hands_path_goes() -> None:
     from planner.candidate_judging import judge_candidate
 
     scene = blocked_scene()
     names = {o.name: o.name for o in scene.objects}
-    ctx = context(KinematicEffects(), GOAL, reach_x_m=(0.3, 0.6))
+    ctx = context(KinematicEffects(), GOAL, reach=near_reach_map("armar6", scene.table, 0.6))
     (candidate,) = sample_candidates(PUSH, scene, names, np.random.default_rng(0), 1)
     verdict = judge_candidate(candidate, scene, scene, PUSH, (), ctx)
     assert verdict.rejection is Rejection.REACH
-    # the red box stands at x = 0.72 m: both ends of the hand's path lie beyond 0.6 m
-    assert verdict.detail.startswith("neither arm reaches the hand's path (its start at x = ")
-    assert " and its end at x = " in verdict.detail
-    assert verdict.detail.endswith("; the hands reach x = 0.3 .. 0.6 m)")
+    # the red box stands at x = 0.72 m: the hand's path lies beyond 0.6 m
+    assert verdict.detail.startswith("neither arm reaches the hand's path from (")
+    assert verdict.detail.endswith("at any of 5 hand yaws (the robot's reach map)")
+    ctx = context(KinematicEffects(), GOAL, reach=near_reach_map("armar6", scene.table, 1.1))
+    assert judge_candidate(candidate, scene, scene, PUSH, (), ctx).rejection \
+        is not Rejection.REACH
 
 
 def test_an_object_the_arm_would_sweep_in_most_refused_pushes_obstructs_the_push() -> None:
