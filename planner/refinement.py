@@ -30,9 +30,10 @@ per rad) plus `travel_weight` per metre pushed, minus `robustness_weight` times 
 the object ends in its target region (or how far clear of the region it leaves), since
 execution never lands exactly where the prediction does, plus `corridor_weight` when
 the pushed object ends in the path the next push-to-side will sweep (a lookahead for
-geometry the symbolic state does not show). Candidates whose hand would
-leave the robot's reach (`reach_x_m`) are rejected first. The chosen candidate's
-predicted scene is the next action's start (Algorithm 6's O_next).
+geometry the symbolic state does not show). Candidates that no arm of the robot can
+follow (its reach map, `RefinementConfig.reach`) are rejected first, without predicting
+them. The chosen candidate's predicted scene is the next action's start (Algorithm 6's
+O_next).
 
 Improvements over Algorithm 6 (which keeps the last valid sample and goes on with an
 empty parameter when none is valid):

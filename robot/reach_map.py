@@ -5,8 +5,8 @@
     push_arms(reach, begin_m, end_m, directions)            # (N, 2) bool, one column per arm
 
 The map holds, for each arm, TCP height, hand heading and cell of an x-y grid in front of
-the robot, whether IK (the push skill's arm-only solver, `robot.ik.arm_solver`, with its
-joint-limit margin and the table as an obstacle) reaches a fingers-down hand there. Built
+the robot, whether IK (the push skill's solver, `robot.ik.arm_solver`: the arm with the
+torso, its joint-limit margin, the table as an obstacle) reaches a fingers-down hand there. Built
 once per robot and table (`build_reach_map`: a warm-started sweep, about 20 ms per cell),
 looked up in microseconds: refinement judges all N = 256 candidates of an action with it
 before any effect is predicted. It is a necessary condition sampled on a grid, not the
@@ -51,6 +51,8 @@ class ReachGrid:
     heights_above_push_line_m: tuple[float, ...] = (0.0, 0.12)
     """TCP heights above the push line of an object on the table (the push skill's
     `push_tcp_height_m` over the top): the push itself, and its pre-pose (`PUSH.pre_height_m`)."""
+    torso: bool = True
+    """Whether the IK moves the torso with the arm, as the push skill does (`PUSH.use_torso`)."""
 
     def axis(self, bounds: tuple[float, float]) -> np.ndarray:
         count = int(round((bounds[1] - bounds[0]) / self.step_m)) + 1
@@ -103,7 +105,7 @@ class ReachMap:
         with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npz", delete=False) as f:
             np.savez_compressed(
                 f, robot=self.robot, table=_table_vector(self.table),
-                grid=np.array([*grid.x_m, *grid.y_m, grid.step_m, grid.headings]),
+                grid=np.array([*grid.x_m, *grid.y_m, grid.step_m, grid.headings, grid.torso]),
                 levels=np.array(grid.heights_above_push_line_m), heights_m=self.heights_m,
                 reachable=np.packbits(self.reachable), shape=np.array(self.reachable.shape))
         os.chmod(f.name, 0o644)  # a temporary file is private; the map is not
@@ -112,9 +114,10 @@ class ReachMap:
     @classmethod
     def load(cls, path: Path) -> ReachMap:
         with np.load(path) as saved:
-            x0, x1, y0, y1, step, headings = saved["grid"]
+            x0, x1, y0, y1, step, headings, *torso = saved["grid"]
             grid = ReachGrid((float(x0), float(x1)), (float(y0), float(y1)), float(step),
-                             int(headings), tuple(float(h) for h in saved["levels"]))
+                             int(headings), tuple(float(h) for h in saved["levels"]),
+                             bool(torso[0]) if torso else False)
             shape = tuple(int(n) for n in saved["shape"])
             reachable = np.unpackbits(saved["reachable"])[:int(np.prod(shape))].reshape(shape)
             t = saved["table"]
@@ -190,7 +193,8 @@ def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID
                     reachable[a, level, k] = np.load(part)
                 else:
                     # a fresh solver per slice: the same slice gives the same answer resumed
-                    solver = arm_solver(robot, side, spec=spec, posture=posture, options=options)
+                    solver = arm_solver(robot, side, with_torso=grid.torso, spec=spec,
+                                        posture=posture, options=options)
                     reachable[a, level, k] = _sweep(solver, rotation, xs, ys, float(z), side)
                     if part is not None:
                         _save_atomically(part, reachable[a, level, k])

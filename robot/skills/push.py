@@ -5,15 +5,15 @@ Cartesian trajectory goes from a pre-pose above the start point down to the star
 (the hand's leading face `approach_offset_m` = 10 cm before the object along d), along d
 to e, and back the same way to the pre-pose. The hand is fingers down with the gripper
 closed (a 4 x 4.4 cm finger paddle) and yawed about z by `yaw` relative to d; for each
-yaw sample in [-pi/2, pi/2] and each arm the waypoints are solved by IK (warm-started
-along the path) and the pair maximizing the minimal joint-limit distance over the
-trajectory is chosen (Δq_min of §5.2.3); IK keeps `ik_limit_margin_rad` from the limits,
-and the first waypoint is solved from several starts so that a yaw is not lost to one bad
-start. The hand's lead (how far the closed fingers reach ahead of the TCP along d) comes
-from the hand model for each yaw: it sets the start point and, for `execute_push_by`
-(a push commanded by the object's displacement), the endpoint. Execution feeds the
-interpolated joint waypoints as position-actuator targets (ctrl = q) and lets the objects
-settle.
+yaw sample in [-pi/2, pi/2] and each arm the waypoints are solved by IK of the arm and
+the torso (`PushOptions.use_torso`; warm-started along the path) and the pair maximizing
+the minimal joint-limit distance over the trajectory is chosen (Δq_min of §5.2.3); IK
+keeps `ik_limit_margin_rad` from the limits, and the first waypoint is solved from
+several starts so that a yaw is not lost to one bad start. The hand's lead (how far the
+closed fingers reach ahead of the TCP along d) comes from the hand model for each yaw: it
+sets the start point and, for `execute_push_by` (a push commanded by the object's
+displacement), the endpoint. Execution feeds the interpolated joint waypoints as
+position-actuator targets (ctrl = q) and lets the objects settle.
 """
 
 from __future__ import annotations
@@ -73,6 +73,11 @@ class PushOptions:
     fingertip_clearance_m: float = 0.015
     """`execute_push_by`: the closed fingers' lowest point this far above the object's bottom."""
     ik_limit_margin_rad: float = 0.05
+    use_torso: bool = True
+    """The arm's IK moves the torso too (ARMAR-6's lift, ARMAR-III's hip: pitch, roll,
+    yaw), as thesis §5.2.3 allows; the other arm rides along, and the sweep check of the
+    robot's plan (`planner.robot_push_plan`) sees it. A secured push keeps it still: the
+    second hand holds an object meanwhile."""
     first_waypoint_starts: int = 4
     """IK solves for the pre-pose (from the start posture, then from random starts; each
     solve makes two attempts), stopping at `paths_per_yaw` distinct solutions; the path
@@ -230,9 +235,11 @@ def _plans(
     ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad)
     motion = motion_options(options)
     rng = np.random.default_rng(0)
+    torso = load_robot_data(robot).chains["torso"] if options.use_torso else ()
     for side in arms:
-        solver = arm_solver(robot, side, spec=spec, posture=posture, options=ik_options)
-        arm = load_robot_data(robot).arm_joints(side)
+        solver = arm_solver(robot, side, with_torso=options.use_torso, spec=spec,
+                            posture=posture, options=ik_options)
+        arm = (*torso, *load_robot_data(robot).arm_joints(side))
         arm_adr = np.array([solver.full_model.joint(j).qposadr[0] for j in arm])
         home = _tcp_at_m(world, side, posture)
         for yaw in np.linspace(-np.pi / 2, np.pi / 2, options.yaw_samples):

@@ -11,6 +11,7 @@ graph as for a lift (`robot.skills.bimanual`).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import mujoco
@@ -36,7 +37,8 @@ __all__ = ["SECURED_PUSH", "SecuredPushOptions", "execute_secured_push"]
 
 @dataclass(frozen=True)
 class SecuredPushOptions:
-    push: PushOptions = PUSH
+    push: PushOptions = dataclasses.replace(PUSH, use_torso=False)
+    """The torso stays still: the second hand holds an object meanwhile."""
     secure: SecureOptions = SECURE
     fall: FallDetectionParameters = FALL_DETECTION
     settle_s: float = 0.5

@@ -13,6 +13,7 @@ from robot.skills.push import (
     execute_push_by,
     extent_along_m,
     plan_push,
+    plan_push_by,
     push_for_displacement,
     push_waypoints,
 )
@@ -154,3 +155,23 @@ def test_the_hand_goes_over_the_objects_from_its_posture_and_back() -> None:
     height = transit_height_m("armar6", world.scene)
     assert path[:k + 1, 2].max() == pytest.approx(max(height, path[k, 2], path[0, 2]))
     assert np.all(path[:k + 1, 2] >= path[k, 2] - 1e-9)  # the way in never dips below it
+
+
+def test_armar3_pushes_before_its_midline_only_with_its_hip() -> None:
+    """A cube on ARMAR-III's midline, pushed 8 cm away from it: no arm alone reaches the
+    path; an arm with the hip (pitch, roll, yaw) does, and the robot follows it in MuJoCo."""
+    import dataclasses
+
+    world, data = _cube_world("armar3", x=0.75, y=0.0)
+    obj = world.current_scene(data).object("cube")
+    d = np.array([1.0, 0.0, 0.0])
+    posture = RobotHandles.from_model(world.model, "armar3").posture(data)
+    still = dataclasses.replace(PUSH, use_torso=False)
+    assert plan_push_by("armar3", world, obj, d, 0.08, posture, still) is None
+    plan = plan_push_by("armar3", world, obj, d, 0.08, posture, PUSH)
+    assert plan is not None and {"Hip Pitch", "Hip Roll", "Hip Yaw"} <= set(plan.joint_names)
+    before = world.object_poses(data)["cube"].position_m.copy()
+    outcome = execute_push_by(world, data, "armar3", "cube", d, 0.08)
+    assert outcome.success, outcome.reason
+    moved = outcome.object_poses["cube"].position_m - before
+    assert np.linalg.norm(moved - 0.08 * d) < 0.03, moved
