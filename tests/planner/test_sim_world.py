@@ -83,8 +83,8 @@ def test_a_push_out_of_reach_says_for_each_arm_where_the_hand_would_go(world: Si
     perceived = world.visible_scene()
     far = world.visible_scene().object("large_box")
     d = np.array([1.0, 0.0, 0.0])
-    end = np.asarray(far.pose.position_m) + d * 0.60  # half a metre past the far edge
-    candidate = PushCandidate(0, "large_box", PushAction(d, end), 0.6, (end[0], end[1]))
+    end = np.asarray(far.pose.position_m) + d * 1.0  # a metre on: past the table's far edge
+    candidate = PushCandidate(0, "large_box", PushAction(d, end), 1.0, (end[0], end[1]))
     plan, why_not, _ = RobotBody(world).plan_push_why(candidate, perceived)
     assert plan is None
     assert len(why_not) == 2 and all("no IK solution along the push" in r for r in why_not)

@@ -53,7 +53,7 @@ def test_every_cell_the_map_reaches_is_reached_by_a_fresh_solve(tiny: ReachMap) 
     xs, ys = TINY.axis(TINY.x_m), TINY.axis(TINY.y_m)
     assert tiny.reachable.any()
     for a, side in enumerate(("left", "right")):
-        solver = arm_solver("armar6", side, spec=ik_spec(scene, "armar6"),
+        solver = arm_solver("armar6", side, with_torso=TINY.torso, spec=ik_spec(scene, "armar6"),
                             posture=start_posture(scene, "armar6"),
                             options=IkOptions(max_attempts=6,
                                               limit_margin_rad=PUSH.ik_limit_margin_rad))
