@@ -154,11 +154,12 @@ def _predict_and_judge(
     the prediction time [s]."""
     t0 = time.perf_counter()
     effects = effects or context.effects
-    predicted = _predict_reachable(effects, start, candidates, action, context)
+    reachable = _reachable_mask(context, candidates, start)
+    predicted = _predict_reachable(effects, start, candidates, action, reachable)
     predict_s = time.perf_counter() - t0
     evaluations = tuple(
-        judge_candidate(c, p, start, action, rest, context, support, hidden)
-        for c, p in zip(candidates, predicted, strict=True)
+        judge_candidate(c, p, start, action, rest, context, support, hidden, reachable=ok)
+        for c, p, ok in zip(candidates, predicted, reachable, strict=True)
     )
     # with a checker behind the model, the checker's physics judges the drawn scenes: the
     # learned model was trained on pushes on the table, not on what topples
@@ -170,13 +171,18 @@ def _predict_and_judge(
     return evaluations, predict_s
 
 
-def _predict_reachable(effects: EffectModel, start: Scene, candidates: Sequence[PushCandidate],
-                       action: GroundAction, context: RefinementContext) -> list[Scene]:
-    """The predicted scene of each candidate an arm can follow (`RefinementConfig.reach`);
-    `start` itself for the others, which the judge rejects for reach without looking."""
+def _reachable_mask(context: RefinementContext, candidates: Sequence[PushCandidate],
+                    start: Scene) -> np.ndarray:
+    """(N,) whether an arm can follow each candidate (`RefinementConfig.reach`), in one batch."""
     if context.config.reach is None:
-        return _predict(effects, start, candidates, action)
-    reachable = candidate_arms(context.config.reach, candidates, start).any(axis=1)
+        return np.ones(len(candidates), dtype=bool)
+    return candidate_arms(context.config.reach, candidates, start).any(axis=1)
+
+
+def _predict_reachable(effects: EffectModel, start: Scene, candidates: Sequence[PushCandidate],
+                       action: GroundAction, reachable: np.ndarray) -> list[Scene]:
+    """The predicted scene of each candidate an arm can follow (`reachable`); `start`
+    itself for the others, which the judge rejects for reach without looking."""
     chosen = [c for c, ok in zip(candidates, reachable, strict=True) if ok]
     predicted = iter(_predict(effects, start, chosen, action) if chosen else ())
     return [next(predicted) if ok else start for ok in reachable]
@@ -214,7 +220,7 @@ def _judged_in_drawn_scenes(
         predict_s += time.perf_counter() - t0
         for i, scene in zip(valid, predicted, strict=True):
             verdict = judge_candidate(out[i].candidate, scene, drawn, action, rest, context,
-                                      support, hidden)
+                                      support, hidden, reachable=True)
             if verdict.rejection is Rejection.FELL:
                 out[i] = dataclasses.replace(
                     out[i], rejection=Rejection.FELL, blamed=verdict.blamed, in_drawn_scene=True,

@@ -59,6 +59,7 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
     misses, fragile, swept = [], [], []
     for evaluation in robot_tries(refined.next_best(), 1 + options.robot_alternatives,
                                   options.alternative_spread_rad):
+        context.check_time()  # each try plans and dry-runs: minutes when IK struggles
         number = f"#{evaluation.candidate.index}"
         plan, why_not, sweeps = body.plan_push_why(evaluation.candidate, perceived)
         swept.append(frozenset(name.lower() for name in sweeps))

@@ -109,13 +109,14 @@ def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
 def judge_candidate(
     candidate: PushCandidate, predicted: Scene, start: Scene, action: GroundAction,
     rest: Sequence[GroundAction], context: RefinementContext, support=None,
-    hidden: HiddenState = NOTHING_HIDDEN, final: bool = True,
+    hidden: HiddenState = NOTHING_HIDDEN, final: bool = True, reachable: bool | None = None,
 ) -> CandidateEvaluation:
     """The verdict on one candidate whose outcome, from `start`, is `predicted` (checks 1-4
     of the module docstring, reach first), with its cost. `hidden`: what the camera cannot
     show before the action (pushed, lifted, busy hands). `final=False`: a stroke that
     leads on to further strokes of the same action (`planner.push_strokes`), judged by
-    reach, what fell and what it disturbed only."""
+    reach, what fell and what it disturbed only. `reachable`: the reach map's verdict when
+    the caller has it already (one batch for all candidates)."""
     config = context.config
     scene_names = {obj.name.lower(): obj.name for obj in start.objects}
     top = predicted.table.top_polygon()
@@ -146,7 +147,10 @@ def judge_candidate(
         return CandidateEvaluation(candidate, predicted, rejection, detail, disturbance, cost,
                                    tuple(blamed))
 
-    if config.reach is not None and not candidate_arms(config.reach, [candidate], start).any():
+    if reachable is None:
+        reachable = config.reach is None or bool(
+            candidate_arms(config.reach, [candidate], start).any())
+    if not reachable:
         begin, end = hand_path_m(config.reach.robot, candidate, start)
         return verdict(Rejection.REACH, f"neither arm reaches the hand's path from "
                        f"({begin[0]:.2f}, {begin[1]:.2f}) to ({end[0]:.2f}, {end[1]:.2f}) m "

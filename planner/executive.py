@@ -75,6 +75,7 @@ from planner.refinement import (
     plan_and_refine,
     refine_plan,
 )
+from planner.refinement_types import TimeLimitReached
 from planner.robot_body import RobotBody
 from planner.run_records import (
     DEFAULT_OPTIONS,
@@ -268,8 +269,13 @@ class _Run:
                 rest: tuple[GroundAction, ...]) -> PushExecution:
         """`planner.action_execution.execute_action`, within the run's time limit."""
         self.check_time(f"executing {refined.action}")
-        return execute_action(self.body, refined, perception, self.drawn_for(perception),
-                              rest, self.context, self.options)
+        try:
+            return execute_action(self.body, refined, perception, self.drawn_for(perception),
+                                  rest, self.context, self.options)
+        except TimeLimitReached:
+            raise _Stop(RunStatus.TIME_LIMIT, f"the wall-clock limit of "
+                        f"{self.options.time_limit_s:g} s passed while the robot tried the "
+                        f"pushes of {refined.action}") from None
 
     def remember(self, refined: RefinedAction, execution: PushExecution,
                  before: Scene, seen: Scene) -> None:

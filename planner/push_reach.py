@@ -1,8 +1,8 @@
 """Which arm could do each candidate push, from the robot's reach map (issue 18 item 2).
 
 The hand's path of a candidate (d, e) is the push skill's: the TCP stops
-`PUSH.hand_half_width_m` behind e at the push height over the object's bottom
-(`planner.robot_push_plan.push_end_m`), and starts on the push line with the hand's
+`PUSH.hand_half_width_m` behind e at the push height over the object's bottom (as
+`planner.robot_push_plan.push_end_m` puts it), and starts on the push line with the hand's
 leading face `PUSH.approach_offset_m` before the object (`robot.skills.push.push_waypoints`).
 `robot.reach_map.push_arms` says which arm reaches its pre-pose, start, middle and end
 at one of the skill's hand yaws.
@@ -14,24 +14,40 @@ import numpy as np
 
 from perception.scene import Scene
 from planner.push_sampling import PushCandidate
-from planner.robot_push_plan import push_end_m
 from robot.reach_map import ReachMap, push_arms
-from robot.skills.push import PUSH, extent_along_m
+from robot.skills.push import PUSH, push_tcp_height_m
 
-__all__ = ["candidate_arms", "hand_path_m", "reachable"]
+__all__ = ["candidate_arms", "hand_path_m", "hand_paths_m", "reachable"]
 
 
 def hand_path_m(robot: str, candidate: PushCandidate,
                 scene: Scene) -> tuple[np.ndarray, np.ndarray]:
     """The TCP's start and end, each shape (3,), of `candidate` pushing in `scene`."""
-    obj = scene.object(candidate.moved)
-    d = np.asarray(candidate.push.direction, dtype=float)
-    end = push_end_m(robot, candidate.push, obj)
-    centre = np.asarray(obj.pose.position_m, dtype=float)
-    back = extent_along_m(obj, -d) + PUSH.hand_half_width_m + PUSH.approach_offset_m
-    begin = end - d * float((end - centre)[:2] @ d[:2] + back)
-    begin[2] = end[2]
-    return begin, end
+    begins, ends = hand_paths_m(robot, [candidate], scene)
+    return begins[0], ends[0]
+
+
+def hand_paths_m(robot: str, candidates: Sequence[PushCandidate],
+                 scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """`hand_path_m` of every candidate at once: starts and ends, each shape (N, 3)."""
+    directions = np.array([c.push.direction for c in candidates], dtype=float)
+    ends = np.array([c.push.end_m for c in candidates], dtype=float)
+    ends = ends - directions * PUSH.hand_half_width_m
+    begins = np.empty_like(ends)
+    moved = np.array([c.moved for c in candidates])
+    for name in np.unique(moved):  # one footprint per pushed object
+        obj = scene.object(str(name))
+        rows = np.flatnonzero(moved == name)
+        d = directions[rows]
+        ends[rows, 2] = obj.bottom_z_m + push_tcp_height_m(robot)
+        centre = np.asarray(obj.pose.position_m, dtype=float)
+        corners = np.asarray(obj.footprint().exterior.coords)[:, :2] - centre[:2]
+        back = (corners @ -d[:, :2].T).max(axis=0) + PUSH.hand_half_width_m + \
+            PUSH.approach_offset_m
+        along = np.einsum("ij,ij->i", ends[rows, :2] - centre[:2], d[:, :2])
+        begins[rows] = ends[rows] - d * (along + back)[:, None]
+        begins[rows, 2] = ends[rows, 2]
+    return begins, ends
 
 
 def candidate_arms(reach: ReachMap, candidates: Sequence[PushCandidate],
@@ -39,11 +55,9 @@ def candidate_arms(reach: ReachMap, candidates: Sequence[PushCandidate],
     """Shape (N, arms) bool: which arm's reach covers each candidate's hand path."""
     if not candidates:
         return np.zeros((0, 2), dtype=bool)
-    paths = [hand_path_m(reach.robot, c, scene) for c in candidates]
-    begin = np.array([b for b, _ in paths])
-    end = np.array([e for _, e in paths])
+    begins, ends = hand_paths_m(reach.robot, candidates, scene)
     directions = np.array([c.push.direction[:2] for c in candidates], dtype=float)
-    return push_arms(reach, begin, end, directions)
+    return push_arms(reach, begins, ends, directions)
 
 
 def reachable(config, candidates: Sequence[PushCandidate], scene: Scene) -> list[PushCandidate]:
