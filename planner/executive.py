@@ -325,10 +325,13 @@ class _Run:
                 return outcome
             self.replans += 1
             if self.replans > self.config.max_replans:
-                if self.refused:
+                if self.refused or not self.executions:
+                    # refusals the run learned from (an obstruction) are no ban: none may
+                    # be pending, and nothing may have been executed
+                    why = self.refusals[-1][1] if self.refusals else "no action was done"
                     raise _Stop(RunStatus.EXECUTION_DIVERGED,
-                                f"{self.refusals[-1][1]}, and the "
-                                f"{self.config.max_replans} replans allowed are used up")
+                                f"{why}, and the {self.config.max_replans} replans allowed "
+                                "are used up")
                 last = self.executions[-1]
                 raise _Stop(RunStatus.EXECUTION_DIVERGED,
                             f"execution diverged: after {last.action} {last.verdict}, and "
