@@ -224,7 +224,8 @@ def decisions(result: RunResult) -> list[str]:
         else:
             lines.append("Support: every object stands on the table (no P(SUPP) between "
                          "objects reaches 0.5), so each push needs one hand only.")
-    for planning_round in result.rounds:
+    # rounds by position, never `.index`: rounds hold arrays (no truth value) and may repeat
+    for round_index, planning_round in enumerate(result.rounds):
         task = planning_round.task
         if planning_round.kind == "plan":
             when = "At the start" if planning_round.step == 0 else \
@@ -245,7 +246,7 @@ def decisions(result: RunResult) -> list[str]:
                     same += 1
                 lines += [f"Refinement: {e}." for e in events[same:]]
                 told = events
-            earlier = {id(b) for r in result.rounds[:result.rounds.index(planning_round)]
+            earlier = {id(b) for r in result.rounds[:round_index]
                        for b in r.task.bans}
             lines += [f"Forbidden: {b.describe()}." for b in task.bans if id(b) not in earlier]
             lines += [f"Learned: {o.describe()}; so the plan moves {o.obstacle} out of the "
@@ -262,14 +263,14 @@ def decisions(result: RunResult) -> list[str]:
             if task.refinement is not None:
                 lines += [f"Refinement: {e}." for e in task.refinement.events]
         for record in result.executions:
-            if record.round == result.rounds.index(planning_round) and \
+            if record.round == round_index and \
                     record.execution.candidate is None:
                 lines.append(f"Action {record.step}: {record.action} by the robot "
                              f"({record.execution.detail}). "
                              + (f"Securing hand: {record.execution.fall}. "
                                 if record.execution.fall else "")
                              + f"{record.verdict[0].upper()}{record.verdict[1:]}.")
-            elif record.round == result.rounds.index(planning_round):
+            elif record.round == round_index:
                 executed = record.execution.candidate
                 moved = executed.candidate.moved
                 predicted = executed.predicted.object(moved).pose.position_m
