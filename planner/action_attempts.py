@@ -15,7 +15,7 @@ from planner.candidate_judging import judge_candidate
 from planner.effect_models import EffectModel
 from planner.grounding import NOTHING_HIDDEN, HiddenState
 from planner.lift_refinement import SECURED_ACTIONS
-from planner.push_reach import candidate_arms
+from planner.push_reach import reachable_mask
 from planner.push_sampling import (
     FREE_PUSH_ACTIONS,
     PushCandidate,
@@ -154,7 +154,7 @@ def _predict_and_judge(
     the prediction time [s]."""
     t0 = time.perf_counter()
     effects = effects or context.effects
-    reachable = _reachable_mask(context, candidates, start)
+    reachable = reachable_mask(context.config, candidates, start)
     predicted = _predict_reachable(effects, start, candidates, action, reachable)
     predict_s = time.perf_counter() - t0
     evaluations = tuple(
@@ -169,14 +169,6 @@ def _predict_and_judge(
                                                        support, hidden, effects)
         predict_s += drawn_s
     return evaluations, predict_s
-
-
-def _reachable_mask(context: RefinementContext, candidates: Sequence[PushCandidate],
-                    start: Scene) -> np.ndarray:
-    """(N,) whether an arm can follow each candidate (`RefinementConfig.reach`), in one batch."""
-    if context.config.reach is None:
-        return np.ones(len(candidates), dtype=bool)
-    return candidate_arms(context.config.reach, candidates, start).any(axis=1)
 
 
 def _predict_reachable(effects: EffectModel, start: Scene, candidates: Sequence[PushCandidate],

@@ -17,7 +17,7 @@ from planner.push_sampling import PushCandidate
 from robot.reach_map import ReachMap, push_arms
 from robot.skills.push import PUSH, push_tcp_height_m
 
-__all__ = ["candidate_arms", "hand_path_m", "hand_paths_m", "reachable"]
+__all__ = ["candidate_arms", "hand_path_m", "hand_paths_m", "reachable", "reachable_mask"]
 
 
 def hand_path_m(robot: str, candidate: PushCandidate,
@@ -60,10 +60,15 @@ def candidate_arms(reach: ReachMap, candidates: Sequence[PushCandidate],
     return push_arms(reach, begins, ends, directions)
 
 
-def reachable(config, candidates: Sequence[PushCandidate], scene: Scene) -> list[PushCandidate]:
-    """The `candidates` an arm can follow in `scene` under `config.reach` (a
-    `RefinementConfig`); all of them when it has none."""
+def reachable_mask(config, candidates: Sequence[PushCandidate], scene: Scene) -> np.ndarray:
+    """(N,) whether an arm can follow each candidate in `scene` under `config.reach` (a
+    `RefinementConfig`), in one batch; all True when it has none."""
     if config.reach is None or not candidates:
-        return list(candidates)
-    arms = candidate_arms(config.reach, candidates, scene).any(axis=1)
-    return [c for c, ok in zip(candidates, arms, strict=True) if ok]
+        return np.ones(len(candidates), dtype=bool)
+    return candidate_arms(config.reach, candidates, scene).any(axis=1)
+
+
+def reachable(config, candidates: Sequence[PushCandidate], scene: Scene) -> list[PushCandidate]:
+    """The `candidates` an arm can follow in `scene` (`reachable_mask`)."""
+    mask = reachable_mask(config, candidates, scene)
+    return [c for c, ok in zip(candidates, mask, strict=True) if ok]

@@ -33,7 +33,7 @@ from perception.scene import Scene, Table
 from robot.models.robot_data import SIDES, RobotName, Side
 
 __all__ = ["REACH_GRID", "ReachGrid", "ReachMap", "build_reach_map", "cached_path",
-           "load_reach_map", "push_arms", "push_points_m", "reach_map_stored"]
+           "load_reach_map", "parts_path", "push_arms", "push_points_m", "reach_map_stored"]
 
 SHIPPED_FOLDER = Path(__file__).parent / "models" / "reach"
 
@@ -100,16 +100,12 @@ class ReachMap:
 
     def save(self, path: Path) -> None:
         """Writes the map atomically (a partial file never takes the name)."""
-        path.parent.mkdir(parents=True, exist_ok=True)
         grid = self.grid
-        with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npz", delete=False) as f:
-            np.savez_compressed(
-                f, robot=self.robot, table=_table_vector(self.table),
-                grid=np.array([*grid.x_m, *grid.y_m, grid.step_m, grid.headings, grid.torso]),
-                levels=np.array(grid.heights_above_push_line_m), heights_m=self.heights_m,
-                reachable=np.packbits(self.reachable), shape=np.array(self.reachable.shape))
-        os.chmod(f.name, 0o644)  # a temporary file is private; the map is not
-        os.replace(f.name, path)
+        _write_atomically(path, lambda f: np.savez_compressed(
+            f, robot=self.robot, table=_table_vector(self.table),
+            grid=np.array([*grid.x_m, *grid.y_m, grid.step_m, grid.headings, grid.torso]),
+            levels=np.array(grid.heights_above_push_line_m), heights_m=self.heights_m,
+            reachable=np.packbits(self.reachable), shape=np.array(self.reachable.shape)))
 
     @classmethod
     def load(cls, path: Path) -> ReachMap:
@@ -197,22 +193,30 @@ def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID
                                         posture=posture, options=options)
                     reachable[a, level, k] = _sweep(solver, rotation, xs, ys, float(z), side)
                     if part is not None:
-                        _save_atomically(part, reachable[a, level, k])
+                        _write_atomically(part, lambda f, m=reachable[a, level, k]:
+                                          np.save(f, m))
                 done += 1
                 if on_slice is not None:
                     on_slice(done, total)
     return ReachMap(robot, table, grid, heights, reachable)
 
 
-def _save_atomically(path: Path, array: np.ndarray) -> None:
+def _write_atomically(path: Path, write: Callable) -> None:
+    """`write(file)` into a temporary file beside `path`, renamed to it when complete."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npy", delete=False) as f:
-        np.save(f, array)
+    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=path.suffix, delete=False) as f:
+        write(f)
+    os.chmod(f.name, 0o644)  # a temporary file is private; the map is not
     os.replace(f.name, path)
 
 
 def cache_folder() -> Path:
     return Path(os.environ.get("STACKTAMP_CACHE", Path.home() / ".cache" / "stacktamp"))
+
+
+def parts_path(target: Path) -> Path:
+    """Where the slices of the map to be written at `target` wait while it is built."""
+    return target.with_name(target.name + ".parts")
 
 
 def cached_path(robot: RobotName, table: Table) -> Path:
@@ -244,7 +248,7 @@ def load_reach_map(robot: RobotName, table: Table,
         return found
     target = cached_path(robot, table)
     built = build_reach_map(robot, table, REACH_GRID, on_slice,
-                            parts=target.with_name(target.name + ".parts"))
+                            parts=parts_path(target))
     built.save(target)
     return built
 

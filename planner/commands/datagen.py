@@ -214,11 +214,11 @@ def run_reach_map(args: argparse.Namespace) -> int:
 
     from planner.scenario import load_scenario
     from planner.task_drafts import TABLE
-    from robot.reach_map import REACH_GRID, build_reach_map, cached_path
+    from robot.reach_map import REACH_GRID, build_reach_map, cached_path, parts_path
 
     table = load_scenario(args.scenario).scene.table if args.scenario else TABLE
     target = args.out or cached_path(args.robot, table)
-    parts = target.with_name(target.name + ".parts")
+    parts = parts_path(target)
     out = console()
     total = len(REACH_GRID.heights_above_push_line_m) * REACH_GRID.headings * 2
     todo = total - (len(list(parts.glob("*.npy"))) if parts.is_dir() else 0)

@@ -18,6 +18,7 @@ position-actuator targets (ctrl = q) and lets the objects settle.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -175,6 +176,7 @@ def push_for_displacement(
     return end
 
 
+@functools.cache  # the hand model's geometry: asked per candidate in refinement
 def push_tcp_height_m(robot: RobotName, options: PushOptions = PUSH) -> float:
     """TCP height above the pushed object's bottom that keeps `robot`'s closed, fingers-down
     fingers `fingertip_clearance_m` above it (ARMAR-6 0.075 m, ARMAR-III 0.085 m; the same
