@@ -20,7 +20,8 @@ samples are wasted:
 
 Either way the travel t along d gives e = c + d (t - r) + l, where c is the object's
 centre, r its extent behind the centre along d (the hand meets its rear face) and l a
-small sideways offset. The hand's height is `push_height_m` above the object's bottom.
+small sideways offset. The hand's height is `push_height_m` above the object's bottom for
+an object on the table, and higher for one resting on another object (`hand_height_m`).
 """
 
 from dataclasses import dataclass
@@ -32,13 +33,15 @@ from shapely.geometry import Polygon
 
 from perception.errors import InputError
 from perception.scene import Scene, SceneObject
+from planner.effect_models import PADDLE_HAND
 from planner.grounding import DEFAULT_GROUNDING, GroundingConfig, side_region
 from planner.symbolic import GroundAction
 from prediction.push import PushAction
+from robot.skills.push import PUSH
 
-__all__ = ["CLEAR_PATH", "FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "PushCandidate",
+__all__ = ["CLEAR_PATH", "FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "SAMPLING", "PushCandidate",
            "SamplingConfig", "UnsupportedAction", "cleared_path", "moved_object", "push_path",
-           "resample_around", "sample_candidates", "sample_detours"]
+           "hand_height_m", "resample_around", "sample_candidates", "sample_detours"]
 
 CLEAR_PATH = "clear-path"
 """push-planning's action that pushes an obstacle out of a push-to-side's path."""
@@ -62,7 +65,12 @@ class SamplingConfig:
     lateral_fraction: float = 0.3
     """e is offset sideways by up to this fraction of the object's half width."""
     push_height_m: float = 0.05
-    """Hand frame (centre of the palm's front face) above the object's bottom."""
+    """Hand frame (centre of the palm's front face) above the bottom of an object on the
+    table (the paddle's fingers, below the palm, pass through the table: it does not
+    collide with the hand)."""
+    on_table_tolerance_m: float = 0.005
+    """An object whose bottom is within this of the table top rests on the table (a
+    perceived bottom is within a few millimetres of it; a thinner sheet is ignored)."""
     clear_extra_m: tuple[float, float] = (0.03, 0.12)
     """make-side-free, clear-path: travel past the point where the pushed object's box
     leaves the region (the path)."""
@@ -184,24 +192,38 @@ def _exit_travel_m(obj: SceneObject, region_bounds: tuple, direction_xy: np.ndar
     return min(needed) if needed else np.inf
 
 
+def hand_height_m(obj: SceneObject, table_top_z_m: float,
+                  config: SamplingConfig = SAMPLING) -> float:
+    """The hand frame's height for pushing `obj`. On the table: `push_height_m` above its
+    bottom. On another object: high enough that the effect model's paddle (the robot's
+    closed fingers-down hand) passes the robot's fingertip clearance over its bottom, as
+    the push skill holds the fingers (`robot.skills.push`); at `push_height_m` it would
+    scrape the supporter, which the robot's fingers never touch."""
+    low = obj.bottom_z_m + config.push_height_m
+    if obj.bottom_z_m <= table_top_z_m + config.on_table_tolerance_m:
+        return low
+    return max(low, obj.bottom_z_m + PUSH.fingertip_clearance_m - PADDLE_HAND.z_range_m[0])
+
+
 def _push(obj: SceneObject, yaw: float, travel: float, lateral: float,
-          config: SamplingConfig) -> PushAction:
+          config: SamplingConfig, table_top_z_m: float) -> PushAction:
     d = np.array([np.cos(yaw), np.sin(yaw)])
     side = np.array([-d[1], d[0]])
     centre = obj.pose.position_m[:2]
     end_xy = centre + d * (travel - extent_behind_m(obj, d)) + side * lateral
-    z = obj.bottom_z_m + config.push_height_m
+    z = hand_height_m(obj, table_top_z_m, config)
     return PushAction([d[0], d[1], 0.0], [end_xy[0], end_xy[1], z])
 
 
 def _candidate(index: int, moved: str, obj: SceneObject, yaw: float, travel: float, goal_xy,
-               rng: np.random.Generator, config: SamplingConfig) -> PushCandidate:
+               rng: np.random.Generator, config: SamplingConfig,
+               table_top_z_m: float) -> PushCandidate:
     """The candidate pushing `obj` `travel` along `yaw`, its contact point shifted sideways
     by a random fraction (`lateral_fraction`) of the object's width across the push."""
     width = _width_m(obj, np.array([-np.sin(yaw), np.cos(yaw)]))
     lateral = float(rng.uniform(-1.0, 1.0) * config.lateral_fraction * width)
-    return PushCandidate(index, moved, _push(obj, yaw, travel, lateral, config), travel,
-                         (float(goal_xy[0]), float(goal_xy[1])))
+    push = _push(obj, yaw, travel, lateral, config, table_top_z_m)
+    return PushCandidate(index, moved, push, travel, (float(goal_xy[0]), float(goal_xy[1])))
 
 
 def sample_candidates(
@@ -248,7 +270,8 @@ def sample_candidates(
             travel = float(min(exit_m, high) + rng.uniform(*config.clear_extra_m))
             goal = centre + d * travel
         travel = float(np.clip(travel, low, high))
-        candidates.append(_candidate(index, moved, obj, yaw, travel, goal, rng, config))
+        candidates.append(_candidate(index, moved, obj, yaw, travel, goal, rng, config,
+                                     scene.table.top_z_m))
     return candidates
 
 
@@ -281,7 +304,7 @@ def _clearing_candidates(action: GroundAction, scene: Scene, scene_names: dict[s
         travel = max(gap, 0.0) / max(float(d @ normal), 0.2) + rng.uniform(*config.clear_extra_m)
         travel = float(np.clip(travel, low, high))
         candidates.append(_candidate(index, obj.name, obj, yaw, travel, centre + d * travel, rng,
-                                     config))
+                                     config, scene.table.top_z_m))
     return candidates
 
 
@@ -300,7 +323,7 @@ def _free_candidates(scene: Scene, moved: str, rng: np.random.Generator, n: int,
         travel = float(rng.uniform(*(travel_m or config.free_travel_m)))
         goal = centre + np.array([np.cos(yaw), np.sin(yaw)]) * travel
         candidates.append(_candidate(first_index + index, moved, obj, yaw, travel, goal, rng,
-                                     config))
+                                     config, scene.table.top_z_m))
     return candidates
 
 
@@ -341,7 +364,7 @@ def resample_around(
         yaw = float(np.arctan2(offset[1], offset[0]) + rng.normal(0.0, config.resample_yaw_rad))
         travel = float(np.clip(offset @ [np.cos(yaw), np.sin(yaw)], low, high))
         candidates.append(_candidate(first_index + k, moved, obj, yaw, travel, goal, rng,
-                                     config))
+                                     config, scene.table.top_z_m))
     return candidates
 
 
@@ -371,6 +394,6 @@ def resample_free_around(
         travel = float(rng.uniform(min_travel_m, max(min_travel_m, seed.travel_m)))
         goal = centre + np.array([np.cos(yaw), np.sin(yaw)]) * travel
         candidates.append(_candidate(first_index + k, moved, obj, yaw, travel, goal, rng,
-                                     config))
+                                     config, scene.table.top_z_m))
     return candidates
 

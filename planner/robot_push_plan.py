@@ -1,8 +1,8 @@
 """The robot's arm motion for a candidate push (§5.2.3), planned in a model world.
 
 A candidate push a = (d, e) names the point e where the hand's front face stops, with the
-hand frame `SamplingConfig.push_height_m` above the pushed object's bottom (the paddle's
-convention, `prediction.push.PushAction`). The robot's push skill wants the TCP instead:
+hand frame at the paddle's height (`planner.push_sampling.hand_height_m`, the convention
+of `prediction.push.PushAction`). The robot's push skill wants the TCP instead:
 `push_end_m` puts it `PUSH.hand_half_width_m` behind e and at the height that keeps the
 closed fingers `fingertip_clearance_m` over the object's bottom. Of every arm, hand yaw and
 IK solution (`robot.skills.push.push_plans`) the robot takes the largest Δq_min among the
