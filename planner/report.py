@@ -12,6 +12,9 @@ Pictures (PNG, beside the HTML):
 - ``yaw_profile_K.png`` Δq_min against the hand yaw for each arm, for the run's first
   robot push K (thesis Fig. 5.8; its numbers are `report.json`'s ``yaw_profile``).
 
+Videos (MP4): ``action_K.mp4``, the robot doing action K, seen from beside the table
+(`planner.action_film`; ``videos=False`` or `run --no-videos` leaves them out).
+
 The JSON holds every number the HTML shows; with the same scenario and seed it is the
 same except for the timings.
 """
@@ -21,13 +24,14 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from planner.action_film import write_video
 from planner.report_json import report_json, stroke_text, strokes_evidence
 from planner.report_pictures import render_pictures
 from planner.run_records import RunResult
 from planner.scenario import task_text
 from robot.skills.push_yaw_profile import YAW_PROFILE_SAMPLES
 
-__all__ = ["ReportFiles", "report_json", "write_report"]
+__all__ = ["ReportFiles", "report_json", "write_report", "write_videos"]
 
 
 @dataclass(frozen=True)
@@ -47,6 +51,14 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
             return ""
         return (f'<figure><img src="{e(name)}" alt="{e(caption)}">'
                 f"<figcaption>{e(caption)}</figcaption></figure>")
+
+    def video(step: int) -> str:
+        name = data["videos"].get(str(step))
+        if not name:
+            return ""
+        return (f'<figure><video src="{e(name)}" controls muted loop preload="metadata" '
+                f'width="480"></video><figcaption>the robot doing action {step} (real '
+                "time)</figcaption></figure>")
 
     colour = "#1a7f37" if result.succeeded else "#b42318"
     parts = [
@@ -94,6 +106,7 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
             secured = f" Securing hand: {e(entry['secured'])}." if entry["secured"] else ""
             parts.append(f"<p>Executed by {e(record.execution.executor_text)} "
                          f"({e(entry['executor_detail'])}).{secured} {e(record.verdict)}.</p>")
+            parts.append(video(record.step))
             parts.append(image(pictures["scenes"].get(record.step),
                                f"after action {record.step}"))
             continue
@@ -131,6 +144,7 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
             parts.append(image(profile["file"], "Δq_min against the hand yaw for each arm "
                                f"(thesis Fig. 5.8), planned again in {profile['time_s']} s "
                                "over finely sampled yaws; gaps: no plan"))
+        parts.append(video(record.step))
         parts.append(image(pictures["scenes"].get(record.step), f"after push {record.step}"))
     if pictures["failed"]:
         parts.append("<h2>Actions without a valid push</h2>")
@@ -174,13 +188,37 @@ def _strokes_html(record, entry: dict) -> str:
             "what it sees.</p>")
 
 
+def write_videos(result: RunResult, out_dir: Path) -> tuple[dict[str, str], list[Path],
+                                                             list[str]]:
+    """`action_K.mp4` for every executed action the world filmed: {step: file name}, the
+    files, and notes on those that could not be made."""
+    videos, written, notes = {}, [], []
+    if result.film is None:
+        return videos, written, notes
+    for record in result.executions:
+        take = result.film.take(record.step)
+        if take is None:
+            continue
+        path = out_dir / f"action_{record.step}.mp4"
+        try:
+            written.append(write_video(result.film, take, path))
+        except Exception as error:  # noqa: BLE001 (no GL, no encoder: the report goes on)
+            notes.append(f"no video of action {record.step}: {type(error).__name__}: {error}")
+            continue
+        videos[str(record.step)] = path.name
+    return videos, written, notes
+
+
 def write_report(result: RunResult, out_dir: Path,
-                 yaw_samples: int = YAW_PROFILE_SAMPLES) -> ReportFiles:
-    """Writes `out_dir/report.json`, `out_dir/report.html` and the pictures; the yaw profile
-    over `yaw_samples` yaws (0: none)."""
+                 yaw_samples: int = YAW_PROFILE_SAMPLES, videos: bool = True) -> ReportFiles:
+    """Writes `out_dir/report.json`, `out_dir/report.html`, the pictures and (`videos`) one
+    video per action; the yaw profile over `yaw_samples` yaws (0: none)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     data = report_json(result)
     pictures, written, notes = render_pictures(result, out_dir, yaw_samples)
+    films, filmed, film_notes = write_videos(result, out_dir) if videos else ({}, [], [])
+    data["videos"] = films
+    written, notes = [*written, *filmed], [*notes, *film_notes]
     data["pictures"] = {
         "scenes": {str(k): v for k, v in pictures["scenes"].items()},
         "pushes": {str(k): v for k, v in pictures["pushes"].items()},

@@ -165,7 +165,8 @@ class RobotBody:
         tracking), not where the objects went: that takes a look."""
         from robot.skills.push import execute_push_plan
 
-        outcome = execute_push_plan(self._world.world, self._world.data, self.robot, plan)
+        with self._world.filming():
+            outcome = execute_push_plan(self._world.world, self._world.data, self.robot, plan)
         return replace(outcome, object_poses={})
 
     def push_with_hand(self, candidate: PushCandidate) -> str:
@@ -178,11 +179,12 @@ class RobotBody:
         planned in the model of `perceived`."""
         from robot.skills.secured_push import execute_secured_push
 
-        outcome = execute_secured_push(
-            self._world.world, self._world.data, self.robot, candidate.moved, secured,
-            np.asarray(candidate.push.direction), self.push_end_m(candidate, perceived), graph,
-            model=self.model_of(perceived))
-        return outcome
+        model = self.model_of(perceived)
+        with self._world.filming():
+            return execute_secured_push(
+                self._world.world, self._world.data, self.robot, candidate.moved, secured,
+                np.asarray(candidate.push.direction), self.push_end_m(candidate, perceived),
+                graph, model=model)
 
     def lift(self, name: str, perceived: Scene):
         """Grasp-and-lift of `name` with an arm that holds nothing, planned in the model of
@@ -191,9 +193,11 @@ class RobotBody:
         from robot.skills.grasp import execute_grasp
 
         busy = {hand.removesuffix("_hand") for hand in self._world.held.values()}
-        outcome = execute_grasp(self._world.world, self._world.data, self.robot, name,
-                                tuple(side for side in SIDES if side not in busy),
-                                model=self.model_of(perceived))
+        model = self.model_of(perceived)
+        with self._world.filming():
+            outcome = execute_grasp(self._world.world, self._world.data, self.robot, name,
+                                    tuple(side for side in SIDES if side not in busy),
+                                    model=model)
         if outcome.success:
             self._world.held[name] = f"{outcome.arm}_hand"
         return replace(outcome, object_poses={})
@@ -202,8 +206,10 @@ class RobotBody:
         """Algorithm 5: lift `name` while the second hand secures `secured`."""
         from robot.skills.bimanual import execute_bimanual
 
-        outcome = execute_bimanual(self._world.world, self._world.data, self.robot, name,
-                                   secured, graph, model=self.model_of(perceived))
+        model = self.model_of(perceived)
+        with self._world.filming():
+            outcome = execute_bimanual(self._world.world, self._world.data, self.robot, name,
+                                       secured, graph, model=model)
         if outcome.grasp is not None and outcome.grasp.success:
             self._world.held[name] = f"{outcome.action_hand}_hand"
         return outcome
@@ -216,5 +222,6 @@ class RobotBody:
     def hand_over(self, name: str) -> str:
         """Gives the held `name` away (a person takes it); the hand that held it."""
         hand = self._world.held[name]
-        self._world.put_away(name)
+        with self._world.filming():
+            self._world.put_away(name)
         return hand

@@ -5,6 +5,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
+from typing import Any
 
 from perception.errors import InputError
 from perception.scene import Scene
@@ -258,6 +259,9 @@ class RunResult:
     """The scorer's verdict in the true world (`planner.scorer`)."""
     identity_notes: tuple[str, ...] = ()
     """What loading noted about telling the objects apart (look-alikes, default colours)."""
+    film: Any = field(default=None, repr=False, compare=False)
+    """What the robot did, for the report's videos (`planner.action_film.Film`; the
+    scorer's, from the world)."""
 
     @property
     def believed_done(self) -> bool:

@@ -52,4 +52,4 @@ def score_run(world: SimWorld, result: RunResult, context: RefinementContext | N
         holds = goal_holds(context, final, hidden=_true_hidden(world, hidden))
         score = RunScore(holds, "" if holds else "the final scene does not satisfy it")
     return dataclasses.replace(result, initial_scene=trace[0], final_scene=world.scene(),
-                               executions=tuple(executions), score=score)
+                               executions=tuple(executions), score=score, film=world.film())

@@ -8,11 +8,14 @@ to `robot.skills.grasp`, the secured actions to Algorithm 5 (`robot.skills.biman
 robot's hand would (the simulation parks it far from the table, floating).
 """
 
+from contextlib import contextmanager
+
 import mujoco
 import numpy as np
 
 from perception.errors import StacktampError
 from perception.scene import Scene
+from planner.action_film import Film, Recorder, Take
 from planner.effect_models import PADDLE_HAND, ReachingPushSimulator
 from planner.push_sampling import PushCandidate
 from planner.scenario import Scenario
@@ -61,6 +64,9 @@ class SimWorld:
         self.world = world
         self.executor = executor
         self.settle_result = settle(world, self.data)
+        self.recorder = Recorder(world.model, self.data)
+        self.takes: list[Take | None] = []
+        """What the robot did during each action, for the report's videos (`acted`)."""
         self.camera_world = build_world(scenario.scene)
         self.camera_data = self.camera_world.new_data()
         self.sync_camera()
@@ -106,8 +112,11 @@ class SimWorld:
         qpos = self.world.object_qpos(self.data).copy()
         names = [obj.name for obj in self.scene().objects]
         qpos[[names.index(obj.name) for obj in visible.objects]] = outcome.qpos_after
-        self.set_object_qpos(qpos)
-        settle(self.world, self.data, RestCriteria(max_time_s=1.0))
+        # filmed from here: the push itself ran in `mujoco.rollout`'s threads, whose data
+        # the control callback cannot see; the video shows before, after and the settling
+        with self.filming():
+            self.set_object_qpos(qpos)
+            settle(self.world, self.data, RestCriteria(max_time_s=1.0))
         return "" if outcome.settled else "objects still moving when the push ended"
 
     # --- sensing (for `planner.robot_body`) ------------------------------------------------
@@ -123,10 +132,23 @@ class SimWorld:
         return render_depth(self.camera_world, self.camera_data, view, 640, 480,
                             noise_model(noise), rng)
 
+    @contextmanager
+    def filming(self):
+        """The world's motion inside the block goes into the current action's take."""
+        with self.recorder.recording():
+            yield
+
     def acted(self) -> None:
         """Records the true scene on the table after a command of the robot's body, for the
-        scorer."""
+        scorer, and the action's take, for the report."""
         self.trace.append(self.visible_scene())
+        self.takes.append(self.recorder.take())
+
+    def film(self) -> Film:
+        """The run's takes, aligned with `trace`."""
+        table = self.scenario.scene.table
+        return Film(self.world.model, tuple(self.takes), table.top_z_m,
+                    (float(table.center_xy_m[0]), float(table.center_xy_m[1])))
 
     def put_away(self, name: str) -> None:
         """Hands the held `name` over: it floats far from the table; the hand opens and the

@@ -73,9 +73,11 @@ def run(args: argparse.Namespace) -> int:
     for line in _summary(result):
         out.print(line)
     if args.out is not None:
-        files = write_report(result, args.out, yaw_samples=args.yaw_profile)
+        files = write_report(result, args.out, yaw_samples=args.yaw_profile,
+                             videos=args.videos)
+        videos = sum(path.suffix == ".mp4" for path in files.pictures)
         out.print(f"wrote {files.json_path} and {files.html_path} "
-                  f"({len(files.pictures)} pictures)")
+                  f"({len(files.pictures) - videos} pictures, {videos} videos)")
         for note in files.notes:
             out.print(f"note: {note}")
     return EXIT_SUCCESS if result.succeeded else EXIT_FAILURE
@@ -183,7 +185,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=None,
                         help="random seed (default: the scenario's seed)")
     parser.add_argument("--out", type=output_folder, default=None,
-                        help="folder for report.json, report.html and the pictures")
+                        help="folder for report.json, report.html, the pictures and a video "
+                        "of every action (action_K.mp4)")
+    parser.add_argument("--no-videos", dest="videos", action="store_false",
+                        help="--out: leave out the videos (about a second of rendering per "
+                        "action)")
     parser.add_argument("--yaw-profile", type=_yaw_samples, default=0, metavar="N",
                         help="--out: also draw Δq_min against the hand yaw for each arm for "
                         "the first robot push (thesis Fig. 5.8), planned again over N yaws "

@@ -61,6 +61,11 @@ def test_one_push_scene_reaches_its_goal_with_the_robot(tmp_path):
                if v is not None)
     assert profile["best"]["min_limit_distance_rad"] == pytest.approx(peak)
     assert profile["executed"]["arm"] == record.execution.arm
+    # the robot's push filmed: a video of about as many frames as the push took
+    assert data["videos"] == {"1": "action_1.mp4"} and "action_1.mp4" in html
+    take = result.film.take(1)
+    assert take is not None and take.frames > 12
+    assert (tmp_path / "action_1.mp4").stat().st_size > 10_000
 
 
 def test_a_failed_look_after_a_push_still_records_the_push(monkeypatch):
