@@ -1,10 +1,11 @@
 """Films of what the robot did: one video per executed action, for the person who reads
 the report.
 
-The world (`planner.sim_world`) records while the body acts: a MuJoCo control callback
-keeps the world's joint positions every 1/`fps` simulated seconds (the robot's arms and
-the objects; nothing is rendered meanwhile, and the callback is installed only while an
-action runs, so dry runs on other threads never call into Python). After the run the
+The world (`planner.sim_world`) records while the body acts: an observer of the world's
+`MjData` (`robot.step_observers`, told after every control period of the skills and of
+settling) keeps the world's joint positions every 1/`fps` simulated seconds (the robot's
+arms and the objects; nothing is rendered meanwhile, and no other simulation, the
+robot's own model of the scene or a dry run, is watched). After the run the
 report renders each action's frames from one observer camera, beside the table facing
 the robot, and writes them as H.264 MP4 (`imageio-ffmpeg`). This reads the true world,
 like the scorer, and decides nothing.
@@ -17,6 +18,8 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+
+from robot.step_observers import observing
 
 __all__ = ["FILM", "Film", "FilmOptions", "Recorder", "Take", "write_video"]
 
@@ -76,25 +79,23 @@ class Recorder:
         self._frames: list[np.ndarray] = []
         self._next_s = 0.0
 
-    def _on_control(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        if data is not self.data or data.time < self._next_s:
-            return  # another simulation (the robot's own model of the scene), or too soon
+    def _on_step(self, data: mujoco.MjData) -> None:
+        if data.time < self._next_s:
+            return
         if len(self._frames) < self.options.max_frames:
             self._frames.append(data.qpos.copy())
         self._next_s = data.time + 1.0 / self.options.fps
 
     @contextmanager
     def recording(self) -> Iterator[None]:
-        """Records every step of `data` inside the block (the callback is MuJoCo's one
-        global control callback: it is restored afterwards)."""
-        previous = mujoco.get_mjcb_control()
+        """Records `data` after every control period inside the block
+        (`robot.step_observers`)."""
         self._frames.append(self.data.qpos.copy())
         self._next_s = self.data.time + 1.0 / self.options.fps
-        mujoco.set_mjcb_control(self._on_control)
         try:
-            yield
+            with observing(self.data, self._on_step):
+                yield
         finally:
-            mujoco.set_mjcb_control(previous)
             self._frames.append(self.data.qpos.copy())
 
     def take(self) -> Take | None:

@@ -38,8 +38,9 @@
 
 `task.clear_table: true` repeats 2-5 with the goal `(lifted X)` for X the first object of
 the safe order (thesis §5.1.1, with the second hand of §5.1.2 securing what X holds from
-above) of what is seen, and hands over X and whatever the plan lifted off it first, until
-the table is empty.
+above) of what is seen outside the place regions, and puts X and whatever the plan lifted
+off it first down on free spots of the place regions (`robot.skills.place`,
+`planner.place_regions`), until the camera sees no object outside them.
 
 Every run stops: a wall-clock limit (`time_limit_s`) is checked between steps and inside
 refinement, and the planner's timeout is bounded by it.
@@ -63,7 +64,8 @@ from planner.lift_refinement import LIFT_ACTIONS, same_attempt
 from planner.object_descriptions import describe_objects, identity_notes
 from planner.obstruction import Obstruction, sweep_obstruction
 from planner.oracle import OracleSensor
-from planner.perceiving import perceive_world
+from planner.perceiving import perceive_world, robot_camera
+from planner.place_regions import free_spots, in_place_region, placed_footprint
 from planner.push_sampling import FREE_PUSH_ACTIONS
 from planner.refinement import (
     RefinedAction,
@@ -99,6 +101,7 @@ from planner.strips import progress
 from planner.stroke_following import after_stroke, next_stroke_context
 from planner.symbolic import GroundAction
 from robot.reach_map import load_reach_map
+from robot.skills.place import PLACE
 
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
            "RunOptions", "RunResult", "RunStatus", "run_scenario"]
@@ -159,6 +162,8 @@ class _Run:
         """Actions the robot refused (`ActionRefused`), forbidden at the next planning
         round."""
         self.refusals: list[tuple[int, str]] = []
+        self.put_down_footprints: list = []
+        """Where the robot put objects down (clear-table), as its own motion says."""
         self.learned: list[Obstruction] = []
         """Obstructions the robot's refusals showed (`sweep_obstruction`), for the next
         planning round."""
@@ -212,7 +217,8 @@ class _Run:
         times) while an object the goal names is not seen (too few points in one noisy
         depth image)."""
         known = {d.name.lower() for d in self.descriptions}
-        gone = {name.lower() for name in (*self.body.held, *self.body.handed_over)}
+        gone = {name.lower() for name in (*self.body.held, *self.body.handed_over,
+                                          *self.body.placed)}
         named = goal_words(self.context.goal_text if self.context else self.goal_text)
         for _ in range(looks):
             self.check_time("perceiving")
@@ -341,14 +347,18 @@ class _Run:
 
     def clear_table(self, perception: PerceptionRecord) -> str:
         """Thesis §5.1.1: lift the first object of the safe order with a second hand (the
-        planner chooses one hand or a secured lift), hand it over, look again; until the
-        table is empty."""
-        while perception.scene.objects:
-            seen = [obj.name for obj in perception.scene.objects]
+        planner chooses one hand or a secured lift), put it down in a place region, look
+        again; until the camera sees no object outside the place regions."""
+        regions = self.scenario.task.place_regions
+        while True:
+            left = {obj.name for obj in perception.scene.objects
+                    if not in_place_region(obj, regions)}
+            if not left:
+                break
             # the robot has two hands: support from above that one can secure is no
             # reason to take the object below first (thesis §5.1.2)
             order = [name for name in perception.support.safe_order(second_hand=True)
-                     if name in seen]
+                     if name in left]
             target = order[0]
             self.context = self.context_for(f"(lifted {target.lower()})")
             self.pursue(perception)
@@ -356,18 +366,35 @@ class _Run:
             # to carry nothing), in the order they were lifted; a securing hand keeps
             # holding what it secures
             for name in list(self.body.held):
-                self.body.hand_over(name)
+                self.put_down(name)
                 pddl = name.lower()
                 for hand in self.config.grounding.hands:
                     if ("supp", hand, pddl) in self.hidden.facts:
                         self.hidden = self.hidden.without("supp", hand, pddl).freeing(hand)
-            # what is gone is lifted for good: no later goal names it
-            for name in self.body.handed_over:
+            # what is put down is done with: no later goal names it
+            for name in self.body.placed:
                 self.hidden = self.hidden.without("lifted", name.lower())
             perception = self.perceive(len(self.executions))
-        return (f"the camera sees the table clear: {', '.join(self.body.handed_over)} taken "
-                "in that order (the first of the safe order each time, after what rested on "
-                "it)")
+        return (f"the camera sees no object left outside the place regions: "
+                f"{', '.join(self.body.placed)} lifted and put down in that order (the first "
+                "of the safe order each time, after what rested on it)")
+
+    def put_down(self, name: str) -> None:
+        """Puts the held `name` down on a free spot of a place region (its hand's side
+        first), from what the robot saw last."""
+        scene = self.perceptions[-1].scene
+        held = self.body.held_object(name)
+        side = 1.0 if self.body.held[name] == "left_hand" else -1.0
+        spots = free_spots(held, self.scenario.task.place_regions, scene, side,
+                           self.put_down_footprints,
+                           lambda points: robot_camera(self.scenario).sees(points, margin=1.0),
+                           PLACE.turns_rad)
+        outcome = self.body.put_down(name, spots, scene)
+        if not outcome.success:
+            raise _Stop(RunStatus.EXECUTION_DIVERGED, f"cannot put {name} down in a place "
+                        f"region ({len(spots)} free spots tried): {outcome.reason}")
+        self.put_down_footprints.append(placed_footprint(held, outcome.spot_xy_m,
+                                                         outcome.turn_rad))
 
     def refuse(self, action: RefinedAction, refused: ActionRefused,
                perception: PerceptionRecord) -> None:

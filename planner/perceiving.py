@@ -29,7 +29,7 @@ from planner.robot_body import RobotBody
 from planner.run_records import GROUND_TRUTH_MODE, PerceptionRecord, RunStatus, RunStopped
 from planner.scenario import Scenario
 
-__all__ = ["SUPPORT_STRATEGY", "perceive_world"]
+__all__ = ["SUPPORT_STRATEGY", "perceive_world", "robot_camera"]
 
 SUPPORT_STRATEGY = "a10n+spa"
 
@@ -105,6 +105,18 @@ def _estimated(name: str, fitted, shape: str | None, rgba) -> SceneObject:
     primitive, pose = fitted.mean_primitive(shape if shape in fitted.gaussians else None)
     return SceneObject(name, primitive, pose, PHYSICS_PRIORS.mass_kg(primitive),
                        PHYSICS_PRIORS.friction_mean, (0.0, 0.0, 0.0), rgba)
+
+
+def robot_camera(scenario: Scenario):
+    """The camera the robot looks with: the scenario's free camera, else its head's (as
+    `robot.depth_camera.head_camera` places it over this table)."""
+    from robot.depth_camera import HEAD_CAMERA_EYE_M, FreeCamera
+
+    camera = scenario.perception.camera
+    if camera is not None:
+        return FreeCamera(camera.eye_m, camera.target_m, camera.fovy_deg)
+    (cx, cy), top_z = scenario.scene.table.center_xy_m, scenario.scene.table.top_z_m
+    return FreeCamera(HEAD_CAMERA_EYE_M, (float(cx), float(cy), float(top_z)))
 
 
 def _robot_look(body: RobotBody, scenario: Scenario, table: Table,

@@ -18,12 +18,13 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 
-from perception.scene import Scene
+from perception.scene import Scene, SceneObject
 from perception.support_graph import SupportGraph
 from planner.push_sampling import PushCandidate
 from planner.sim_world import SimWorld
 from planner.symbolic import GroundAction
 from robot.depth_camera import DepthImage, View
+from robot.skills.place import HeldGrasp
 from robot.world import World
 
 __all__ = ["RobotBody"]
@@ -34,6 +35,9 @@ class RobotBody:
 
     def __init__(self, world: SimWorld) -> None:
         self._world = world
+        self._grasps: dict[str, tuple[HeldGrasp, SceneObject]] = {}
+        """What the robot knows of each object it holds: its grasp, and the object as seen
+        when it was lifted."""
         self._compiled: dict[int, tuple[Scene, World, mujoco.MjData]] = {}
         """id(scene) -> (scene, its robot world, data settled at the start posture): each
         imagined scene is compiled once (0.3-0.6 s) and its settled data copied per use."""
@@ -53,6 +57,11 @@ class RobotBody:
     def held(self) -> dict[str, str]:
         """Object -> hand for what the robot's hands hold (it closed them on it)."""
         return dict(self._world.held)
+
+    @property
+    def placed(self) -> tuple[str, ...]:
+        """What the robot put down in a place region, in that order."""
+        return tuple(self._world.placed_names)
 
     @property
     def handed_over(self) -> tuple[str, ...]:
@@ -200,6 +209,7 @@ class RobotBody:
                                     model=model)
         if outcome.success:
             self._world.held[name] = f"{outcome.arm}_hand"
+            self._remember_grasp(name, outcome, perceived)
         return replace(outcome, object_poses={})
 
     def lift_secured(self, name: str, secured: str, graph: SupportGraph, perceived: Scene):
@@ -212,6 +222,46 @@ class RobotBody:
                                        secured, graph, model=model)
         if outcome.grasp is not None and outcome.grasp.success:
             self._world.held[name] = f"{outcome.action_hand}_hand"
+            self._remember_grasp(name, outcome.grasp, perceived)
+        return outcome
+
+    def _remember_grasp(self, name: str, grasp, perceived: Scene) -> None:
+        """The grasp by the robot's own kinematics, the object as it was seen."""
+        obj = perceived.object(name)
+        self._grasps[name] = (HeldGrasp(grasp.arm, grasp.grasp_tcp_m, grasp.grasp_rotation,
+                                        obj.pose.position_m,
+                                        float(grasp.grasp_tcp_m[2] - obj.bottom_z_m)), obj)
+
+    def held_object(self, name: str) -> SceneObject:
+        """The held `name` as the robot saw it before lifting it, where it hangs now (moved
+        with the hand since the grasp)."""
+        from perception.pose import Pose
+
+        grasp, obj = self._grasps[name]
+        tcp = self._world.data.site(f"tcp_{grasp.side}").xpos  # its encoders' kinematics
+        return obj.with_pose(Pose(obj.pose.position_m + (tcp - grasp.tcp_m),
+                                  obj.pose.quat_wxyz))
+
+    def put_down(self, name: str, spots, perceived: Scene):
+        """Carries the held `name` to the first of `spots` (x, y, turn) its arm reaches and
+        puts it down (`robot.skills.place`), planned in the model of `perceived`."""
+        from robot.skills.place import execute_place_plan, plan_place
+
+        grasp, _ = self._grasps[name]
+        other_busy = any(hand != f"{grasp.side}_hand" for hand in self._world.held.values())
+        model, data = self.model_of(perceived)
+        tallest = max((o.top_z_m for o in perceived.objects), default=perceived.table.top_z_m)
+        reasons: list[str] = []
+        plan = plan_place(self.robot, model, data, grasp, spots, perceived.table.top_z_m,
+                          tallest, with_torso=not other_busy, reasons=reasons)
+        if plan is None:
+            outcome = execute_place_plan(self._world.world, self._world.data, self.robot, None)
+            return replace(outcome, reason=f"{outcome.reason} ({'; '.join(reasons[:3])})")
+        with self._world.filming():
+            outcome = execute_place_plan(self._world.world, self._world.data, self.robot,
+                                         plan, with_torso=not other_busy)
+        self._world.put_down(name)  # filmed as part of the lift before it
+        del self._grasps[name]
         return outcome
 
     def mark_step(self) -> None:

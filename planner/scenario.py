@@ -10,6 +10,7 @@ from perception.errors import InputError
 from perception.pose import Pose, quat_from_yaw, rotation_from_quat
 from perception.primitives import primitive_from_size
 from perception.scene import DEFAULT_FRICTION, TABLE, Scene, SceneObject, Table
+from planner.place_regions import PlaceRegion, default_place_regions, in_place_region
 from planner.scenario_bounds import (
     check_com_offset,
     check_height,
@@ -67,6 +68,8 @@ class TaskConfig:
     problem_path: Path | None
     clear_table: bool = False
     """Take every object off the table, in the safe order (thesis §5.1.1)."""
+    place_regions: tuple[PlaceRegion, ...] = ()
+    """clear_table: where the robot puts down what it lifts (`planner.place_regions`)."""
 
 
 @dataclass(frozen=True)
@@ -275,7 +278,10 @@ def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig 
                                f"predicate lifted (as {CLEAR_TABLE_DOMAIN}); "
                                f"{domain_path.name} has none")
         return TaskConfig(domain_path=domain_path, goal=None, problem_path=None,
-                          clear_table=True)
+                          clear_table=True, place_regions=_place_regions(task, scene, source))
+    if task.place_regions is not None:
+        raise source.error(("task", "place_regions"), "found place regions for a task that "
+                           "is not clear_table; expected them only with clear_table: true")
     if (task.goal is None) == (task.problem is None):
         raise source.error(("task",), "expected exactly one of goal (a PDDL formula), "
                            "problem (a path to a PDDL problem file) and clear_table: true")
@@ -289,6 +295,31 @@ def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig 
     if task.goal is not None:
         _check_goal(task.goal, domain_path, scene, source)
     return TaskConfig(domain_path=domain_path, goal=task.goal, problem_path=problem_path)
+
+
+def _place_regions(task, scene: Scene, source: YamlSource) -> tuple[PlaceRegion, ...]:
+    """The task's place regions (default: `default_place_regions`), each on the table and
+    free of objects at the start."""
+    given = task.place_regions is not None
+    regions = (tuple(PlaceRegion(tuple(r.center), tuple(r.size)) for r in task.place_regions)
+               if given else default_place_regions(scene.table))
+    where = ("task", "place_regions")
+    if not regions:
+        raise source.error(("table", "size"), "found a table too small for the default "
+                           "place regions of clear_table; expected task.place_regions")
+    top = scene.table.top_polygon()
+    for index, region in enumerate(regions):
+        key = (*where, index) if given else where
+        name = f"place region {index}" + ("" if given else " (the default)")
+        if not top.contains(region.polygon()):
+            raise source.error(key, f"found {name} at {region.to_json()} reaching off the "
+                               "table; expected it on the table top")
+        for k, obj in enumerate(scene.objects):
+            if in_place_region(obj, (region,)):
+                raise source.error(("objects", k, "pos"), f"found {obj.name!r} in {name} "
+                                   f"{region.to_json()}; expected the place regions free at "
+                                   "the start (move the object or give task.place_regions)")
+    return regions
 
 
 def _perception(parsed: ScenarioFile, source: YamlSource) -> PerceptionConfig:

@@ -79,6 +79,12 @@ class PerceptionFile(_Strict):
     """A free depth-camera pose; without it the head-like default view is used."""
 
 
+class PlaceRegionFile(_Strict):
+    center: Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
+    size: Annotated[list[PositiveFloat], Field(min_length=2, max_length=2)]
+    """Full extents along world x and y (m); checked to lie on the table."""
+
+
 class TaskFile(_Strict):
     domain: str | None = None
     """Default: robot-actions for clear_table, else push-planning."""
@@ -86,6 +92,10 @@ class TaskFile(_Strict):
     problem: str | None = None
     clear_table: bool = False
     """Take every object off the table in the safe order (thesis §5.1.1)."""
+    place_regions: Annotated[list[PlaceRegionFile], Field(min_length=1, max_length=8)] | None \
+        = None
+    """clear_table: where the robot puts what it lifts (default: a strip at each side of
+    the table, `planner.place_regions.default_place_regions`)."""
 
 
 class PlannerFile(_Strict):

@@ -14,6 +14,7 @@ is in a hand or was handed over).
 import dataclasses
 
 from planner.grounding import HiddenState
+from planner.place_regions import in_place_region
 from planner.refinement import goal_holds
 from planner.refinement_types import RefinementContext
 from planner.run_records import RunResult, RunScore
@@ -27,6 +28,27 @@ def _true_hidden(world: SimWorld, believed: HiddenState) -> HiddenState:
     lifted = {("lifted", name.lower()) for name in (*world.held, *world.put_away_names)}
     facts = {atom for atom in believed.facts if atom[0] != "lifted"} | lifted
     return HiddenState(frozenset(facts), believed.busy_hands)
+
+
+def _cleared(world: SimWorld, final, regions) -> RunScore:
+    """Clear-table: every object put down at rest in a place region, none in a hand, none
+    taken out of the world, none resting on another (support by removal, in a world built
+    from the final scene)."""
+    from robot.settle import build_and_settle
+    from robot.support_truth import support_by_removal
+
+    problems = [f"{name} still in a hand" for name in world.held]
+    problems += [f"{name} handed over, not put down" for name in world.put_away_names]
+    problems += [f"{o.name} not in a place region" for o in final.objects
+                 if not in_place_region(o, regions)]
+    if final.objects:
+        built, data, rest = build_and_settle(final)
+        if not rest.at_rest:
+            problems.append(f"{', '.join(rest.moving)} not at rest")
+        graph = support_by_removal(built, data.qpos.copy())
+        problems += [f"{edge.supported} rests on {edge.supporter}" for edge in graph.edges
+                     if edge.supporter != "table" and edge.probability > 0.5]
+    return RunScore(not problems, "; ".join(problems))
 
 
 def score_run(world: SimWorld, result: RunResult, context: RefinementContext | None,
@@ -44,8 +66,7 @@ def score_run(world: SimWorld, result: RunResult, context: RefinementContext | N
         executions.append(dataclasses.replace(record, before=before, after=after,
                                               goal_holds=holds))
     if result.scenario.task is not None and result.scenario.task.clear_table:
-        left = [o.name for o in final.objects]
-        score = RunScore(not left, f"{', '.join(left)} still on the table" if left else "")
+        score = _cleared(world, final, result.scenario.task.place_regions)
     elif context is None:
         score = RunScore(False, "the run ended before it planned")
     else:

@@ -43,6 +43,8 @@ class SimWorld:
         self.held: dict[str, str] = {}
         """Lifted objects -> the hand holding them."""
         self.put_away_names: list[str] = []
+        self.placed_names: list[str] = []
+        """Objects the robot put down in a place region, in that order."""
         self.trace: list[Scene] = []
         """The true scene after each command to the body (`acted`): the scorer's, never the
         executive's."""
@@ -112,8 +114,8 @@ class SimWorld:
         qpos = self.world.object_qpos(self.data).copy()
         names = [obj.name for obj in self.scene().objects]
         qpos[[names.index(obj.name) for obj in visible.objects]] = outcome.qpos_after
-        # filmed from here: the push itself ran in `mujoco.rollout`'s threads, whose data
-        # the control callback cannot see; the video shows before, after and the settling
+        # filmed from here: the push itself ran in `mujoco.rollout`, whose steps no
+        # observer sees; the video shows before, after and the settling
         with self.filming():
             self.set_object_qpos(qpos)
             settle(self.world, self.data, RestCriteria(max_time_s=1.0))
@@ -149,6 +151,17 @@ class SimWorld:
         table = self.scenario.scene.table
         return Film(self.world.model, tuple(self.takes), table.top_z_m,
                     (float(table.center_xy_m[0]), float(table.center_xy_m[1])))
+
+    def put_down(self, name: str) -> None:
+        """The robot opened its hand on the table (`robot.skills.place`): `name` is no
+        longer held. The put-down is filmed into the take of the action before it."""
+        self.held.pop(name)
+        self.placed_names.append(name)
+        take = self.recorder.take()
+        if take is not None and self.takes:
+            last = self.takes[-1]
+            self.takes[-1] = take if last is None else Take(
+                np.vstack([last.qpos, take.qpos]), last.fps)
 
     def put_away(self, name: str) -> None:
         """Hands the held `name` over: it floats far from the table; the hand opens and the

@@ -57,6 +57,19 @@ class FreeCamera:
                                                np.asarray(self.target_m, float)))
 
 
+    def sees(self, points_m: np.ndarray, aspect: float = 4 / 3,
+             margin: float = 0.9) -> np.ndarray:
+        """Which world points (N, 3) project inside the central `margin` of an image of
+        width/height `aspect` (bool, shape (N,)); occlusion is not considered."""
+        local = (np.asarray(points_m, dtype=float).reshape(-1, 3) - self.eye_m) @ self.rotation
+        depth = -local[:, 2]
+        half_y = np.tan(np.radians(self.fovy_deg) / 2) * margin
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inside = (np.abs(local[:, 0] / depth) <= half_y * aspect) & \
+                (np.abs(local[:, 1] / depth) <= half_y)
+        return (depth > 0) & inside
+
+
 View = NamedCamera | FreeCamera
 
 HEAD_CAMERA_EYE_M = (0.1, 0.0, 1.55)

@@ -7,6 +7,7 @@ import numpy as np
 
 from perception.scene import Scene
 from robot.physics import PHYSICS, PhysicsConfig
+from robot.step_observers import notify
 from robot.world import World, build_world
 
 
@@ -48,6 +49,7 @@ def settle(world: World, data: mujoco.MjData, criteria: RestCriteria = REST) -> 
     still_since_s = np.full(len(world.scene.objects), start_s)
     while True:
         mujoco.mj_step(model, data, nstep=criteria.check_every_steps)
+        notify(data)
         linear, angular = object_speeds(world, data)
         moving = (linear > criteria.linear_speed_m_s) | (angular > criteria.angular_speed_rad_s)
         still_since_s[moving] = data.time

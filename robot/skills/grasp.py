@@ -85,6 +85,9 @@ class GraspOutcome:
     """How far the hand lifted the object (the planned lift; 0 when it was not held). The
     robot knows it holds the object by its gripper's travel, not by where the object is."""
     reason: str
+    grasp_tcp_m: np.ndarray | None = None
+    """Where the TCP was when the gripper closed (the robot's forward kinematics)."""
+    grasp_rotation: np.ndarray | None = None
 
 
 def plan_candidates(
@@ -233,6 +236,8 @@ def execute_grasp_plan(
                    options.settle_s, motion, on_step)  # let the arm catch up before closing
     set_gripper(data, handles, side, options.gripper_closed_m)
     hold(world, data, options.close_s, motion, on_step)
+    tcp = data.site(f"tcp_{side}")
+    grasp_tcp_m, grasp_rotation = tcp.xpos.copy(), tcp.xmat.reshape(3, 3).copy()
     travel = gripper_travel_m(model, data, side)
     if travel > HAND_GEOMETRY[robot].stroke_m - options.missed_margin_m:
         return GraspOutcome(False, GraspStatus.MISSED, side, kind, world.object_poses(data), 0.0,
@@ -254,4 +259,5 @@ def execute_grasp_plan(
     torso = " and the torso" if set(plan.joint_names) - set(arm) else ""
     return GraspOutcome(True, GraspStatus.SUCCEEDED, side, kind, poses, lift,
                         f"{kind} grasp with the {side} arm{torso}, lifted {lift:.3f} m and held "
-                        f"{options.hold_s} s (Δq_min {plan.min_limit_distance_rad:.3f} rad)")
+                        f"{options.hold_s} s (Δq_min {plan.min_limit_distance_rad:.3f} rad)",
+                        grasp_tcp_m, grasp_rotation)

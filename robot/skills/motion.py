@@ -19,6 +19,7 @@ from robot.ik import IkSolver
 from robot.models.hands import gripper_joint_names
 from robot.models.robot_data import RobotName, Side
 from robot.scene_world import RobotHandles, arm_limit_distance_rad
+from robot.step_observers import notify
 from robot.world import World
 
 
@@ -168,6 +169,7 @@ def _ramp(
         s = smooth_step(k / n) * arc[-1]
         data.ctrl[actuators] = [np.interp(s, arc, column) for column in joint_waypoints.T]
         mujoco.mj_step(model, data, nstep=options.control_every_steps)
+        notify(data)
         if on_step is not None:
             on_step(data)
 
@@ -203,6 +205,7 @@ def hold(
     n = max(1, int(np.ceil(duration_s / (world.model.opt.timestep * options.control_every_steps))))
     for _ in range(n):
         mujoco.mj_step(world.model, data, nstep=options.control_every_steps)
+        notify(data)
         if on_step is not None:
             on_step(data)
 
@@ -232,6 +235,7 @@ def hold_on_target(
         error = q_target - handles.q(data)[rows]
         data.ctrl[actuators] += options.hold_integral_gain * error
         mujoco.mj_step(world.model, data, nstep=options.control_every_steps)
+        notify(data)
         if on_step is not None:
             on_step(data)
 

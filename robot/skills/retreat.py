@@ -28,6 +28,7 @@ from robot.skills.motion import (
     solve_path,
     track,
 )
+from robot.step_observers import notify
 from robot.world import World
 
 
@@ -107,7 +108,10 @@ def execute_retreat(
             set_gripper(data, handles, side, 0.0)
     track(world, data, handles, names, handles.q(data)[rows], home, options.move_time_s,
           options.motion)
-    mujoco.mj_step(model, data, nstep=int(0.3 / model.opt.timestep))
+    total = int(0.3 / model.opt.timestep)  # 0.3 s for the arms to come to rest
+    for part in range(10):  # told to the observers in tenths
+        mujoco.mj_step(model, data, nstep=total // 10 + (part < total % 10))
+        notify(data)
     error = float(np.abs(handles.q(data)[rows] - home).max())
     return RetreatOutcome(True, RetreatStatus.RETREATED,
                           f"{list(sides)} back at the start posture", error)

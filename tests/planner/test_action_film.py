@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from planner.action_film import Film, FilmOptions, Recorder, write_video
+from robot.step_observers import notify
 
 BALL = """<mujoco><worldbody><light pos="0 0 3"/><geom type="plane" size="1 1 .1"/>
 <body pos="0 0 1"><freejoint/><geom size=".05" rgba="1 0 0 1"/></body></worldbody></mujoco>"""
@@ -14,11 +15,13 @@ def test_a_take_holds_the_recorded_data_at_the_frame_rate_and_nothing_else():
     model = mujoco.MjModel.from_xml_string(BALL)
     data, other = mujoco.MjData(model), mujoco.MjData(model)
     recorder = Recorder(model, data, FilmOptions(fps=10.0))
-    before = mujoco.get_mjcb_control()
     with recorder.recording():
-        mujoco.mj_step(model, data, nstep=int(round(1.0 / model.opt.timestep)))  # 1 s
-        mujoco.mj_step(model, other, nstep=500)  # another simulation: not filmed
-    assert mujoco.get_mjcb_control() is before
+        for _ in range(100):  # 1 s, told every 10 ms as the skills' control loops do
+            mujoco.mj_step(model, data, nstep=5)
+            notify(data)
+            mujoco.mj_step(model, other, nstep=5)
+            notify(other)  # another simulation: not filmed
+    notify(data)  # nor after the action
     take = recorder.take()
     assert 10 <= take.frames <= 13  # start, 10 frames a second, end
     heights = take.qpos[:, 2]
@@ -34,7 +37,9 @@ def test_a_video_has_one_frame_per_recorded_pose(tmp_path):
     data = mujoco.MjData(model)
     recorder = Recorder(model, data, FilmOptions(fps=24.0))
     with recorder.recording():
-        mujoco.mj_step(model, data, nstep=250)
+        for _ in range(50):
+            mujoco.mj_step(model, data, nstep=5)
+            notify(data)
     take = recorder.take()
     options = FilmOptions(width_px=160, height_px=120)
     path = write_video(Film(model, (None, take), 0.0, (0.0, 0.0)), take, tmp_path / "a.mp4",
