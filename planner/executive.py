@@ -350,6 +350,7 @@ class _Run:
         planner chooses one hand or a secured lift), put it down in a place region, look
         again; until the camera sees no object outside the place regions."""
         regions = self.scenario.task.place_regions
+        self.body.arm_preference = self.arms_with_room
         while True:
             left = {obj.name for obj in perception.scene.objects
                     if not in_place_region(obj, regions)}
@@ -378,6 +379,18 @@ class _Run:
         return (f"the camera sees no object left outside the place regions: "
                 f"{', '.join(self.body.placed)} lifted and put down in that order (the first "
                 "of the safe order each time, after what rested on it)")
+
+    def arms_with_room(self, name: str, scene: Scene, free: tuple[str, ...]
+                       ) -> tuple[str, ...]:
+        """Of the `free` arms, those whose side of the table has room to put `name` down
+        (as it lies now), the most room first; all of them when none has."""
+        room = {side: len(free_spots(scene.object(name), self.scenario.task.place_regions,
+                                     scene, 1.0 if side == "left" else -1.0,
+                                     self.put_down_footprints, None, PLACE.turns_rad))
+                for side in free}
+        with_room = tuple(sorted((side for side in free if room[side]),
+                                 key=lambda side: -room[side]))
+        return with_room or free
 
     def put_down(self, name: str) -> None:
         """Puts the held `name` down on a free spot of a place region (its hand's side

@@ -20,8 +20,8 @@ from perception.scene import Scene, SceneObject, Table
 __all__ = ["PlaceRegion", "default_place_regions", "free_spots", "in_place_region",
            "placed_footprint"]
 
-SPOT_MARGIN_M = 0.02
-"""Clearance around a put-down object's footprint."""
+SPOT_MARGIN_M = 0.03
+"""Clearance around a put-down object's footprint: room for the fingers beside it."""
 SPOT_SPACING_M = 0.03
 
 
@@ -72,19 +72,17 @@ def free_spots(held: SceneObject, regions: Sequence[PlaceRegion], scene: Scene,
                preferred_y_sign: float = 0.0, occupied: Sequence[shapely.Polygon] = (),
                sees: Callable[[np.ndarray], np.ndarray] | None = None,
                turns_rad: Sequence[float] = (0.0,),
-               limit: int = 12) -> list[tuple[float, float, float]]:
-    """Up to `limit` spots (x, y of the held object's centre, and the turn about the
-    vertical it is put down with) where its footprint (`held`'s as it hangs now, turned by
-    the first of `turns_rad` that fits) lies in a region clear of `scene`'s objects and of
+               limit: int = 40) -> list[tuple[float, float, float]]:
+    """Up to `limit` spots (x, y of the held object's centre, and a turn about the vertical
+    it is put down with: each of `turns_rad` that fits, in that order) where its footprint
+    (`held`'s as it hangs now, turned) lies in a region clear of `scene`'s objects and of
     `occupied` (what the robot put down before: a camera sees a put-down object's far side
     poorly). Only regions on the side of `preferred_y_sign`, where there are any (the arm
     does not reach across the table: what it carries would sweep what lies between); in
     a region, with `sees` (world points (N, 3) -> bool (N,), the
-    robot's camera), the spots where the camera will see the object whole first; then the
-    nearest to where the object is (the shortest carry, which the arm that lifted it
-    reaches best)."""
+    robot's camera), the spots where the camera will see the object whole first; then in
+    packing order, from the region's far corner at the table's centre line."""
     height = 2 * held.primitive.half_height_m(held.pose.rotation)
-    start = held.pose.position_m[:2]
     others = [obj.footprint().buffer(SPOT_MARGIN_M) for obj in scene.objects]
     others += [footprint.buffer(SPOT_MARGIN_M) for footprint in occupied]
     ordered = sorted(regions, key=lambda r: -np.sign(r.center_xy_m[1]) * preferred_y_sign)
@@ -95,22 +93,22 @@ def free_spots(held: SceneObject, regions: Sequence[PlaceRegion], scene: Scene,
     for rank, region in enumerate(ordered):
         area = region.polygon()
         x0, y0, x1, y1 = area.bounds
-        xs = np.arange(x0, x1 + 1e-9, SPOT_SPACING_M)
-        ys = sorted(np.arange(y0, y1 + 1e-9, SPOT_SPACING_M), key=abs)  # inner edge first
+        # packed from the far corner at the table's centre line: a row along the inner
+        # edge, far to near, then the next row out; what comes later finds room together
+        xs = np.arange(x0, x1 + 1e-9, SPOT_SPACING_M)[::-1]
+        ys = sorted(np.arange(y0, y1 + 1e-9, SPOT_SPACING_M), key=abs)
         for x in xs:
             for y in ys:
-                fits = (turn for turn in turns_rad if _fits(
-                    placed_footprint(held, (x, y), turn), area, others))
-                turn = next(fits, None)
-                if turn is None:
-                    continue
-                placed = placed_footprint(held, (x, y), turn)
-                seen = sees is None or bool(sees(_top_corners(placed, scene.table.top_z_m
-                                                              + height)).all())
-                carry = float(np.hypot(x - start[0], y - start[1]))
-                spots.append((rank, not seen, carry, float(x), float(y), float(turn)))
-                others.append(placed.buffer(SPOT_MARGIN_M))  # one object per spot
-    spots.sort(key=lambda spot: spot[:3])
+                fitting = [placed_footprint(held, (x, y), turn) for turn in turns_rad]
+                fitting = [(turn, placed) for turn, placed in zip(turns_rad, fitting,
+                                                                  strict=True)
+                           if _fits(placed, area, others)]
+                for turn, placed in fitting:  # the arm may reach one turn and not another
+                    seen = sees is None or bool(sees(_top_corners(placed, scene.table.top_z_m
+                                                                  + height)).all())
+                    spots.append((rank, not seen, float(x), float(y), float(turn)))
+
+    spots.sort(key=lambda spot: spot[:2])  # stable: the packing order within a region
     return [(x, y, turn) for *_, x, y, turn in spots[:limit]]
 
 

@@ -35,6 +35,9 @@ class RobotBody:
 
     def __init__(self, world: SimWorld) -> None:
         self._world = world
+        self.arm_preference = None
+        """(object, perceived scene, free arms) -> the arms a lift tries first (clear-table:
+        those with room to put it down), or None: every free arm alike."""
         self._grasps: dict[str, tuple[HeldGrasp, SceneObject]] = {}
         """What the robot knows of each object it holds: its grasp, and the object as seen
         when it was lifted."""
@@ -199,14 +202,20 @@ class RobotBody:
         """Grasp-and-lift of `name` with an arm that holds nothing, planned in the model of
         `perceived`."""
         from robot.models.robot_data import SIDES
-        from robot.skills.grasp import execute_grasp
+        from robot.skills.grasp import GraspStatus, execute_grasp
 
         busy = {hand.removesuffix("_hand") for hand in self._world.held.values()}
+        free = tuple(side for side in SIDES if side not in busy)
+        preferred = free if self.arm_preference is None else \
+            self.arm_preference(name, perceived, free)
         model = self.model_of(perceived)
         with self._world.filming():
             outcome = execute_grasp(self._world.world, self._world.data, self.robot, name,
-                                    tuple(side for side in SIDES if side not in busy),
-                                    model=model)
+                                    preferred, model=model)
+            if outcome.status in (GraspStatus.NO_GRASP, GraspStatus.NO_TRAJECTORY) \
+                    and preferred != free:  # nothing moved: the other arm may
+                outcome = execute_grasp(self._world.world, self._world.data, self.robot,
+                                        name, free, model=model)
         if outcome.success:
             self._world.held[name] = f"{outcome.arm}_hand"
             self._remember_grasp(name, outcome, perceived)

@@ -31,6 +31,8 @@ class RunJob:
 
     scenario_path: Path
     options: RunOptions
+    repeat: int = 0
+    """Which repetition of the same run (a soak repeats one run in one process)."""
 
 
 def run_one(job: RunJob, record: Callable) -> dict:

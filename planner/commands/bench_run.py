@@ -64,10 +64,11 @@ def _entries(path: Path) -> list[dict]:
     return entries
 
 
-def _done(path: Path) -> set[tuple[str, int]]:
+def _done(path: Path) -> set[tuple[str, int, int]]:
     if not path.exists():
         return set()
-    return {(entry["scenario_file"], entry["seed"]) for entry in _entries(path)}
+    return {(entry["scenario_file"], entry["seed"], entry.get("repeat", 0))
+            for entry in _entries(path)}
 
 
 def append_record(path: Path, entry: dict) -> None:
@@ -131,6 +132,9 @@ def run_bench(args: argparse.Namespace) -> int:
 
     if args.seeds < 1:
         raise InputError(f"--seeds: expected >= 1, got {args.seeds}")
+    if args.repeat > 1 and args.workers > 1:
+        raise InputError("--repeat: a soak repeats each run in one process; expected "
+                         "--workers 1")
     files = args.scenarios or sorted(SCENARIOS_DIR.glob("*.yaml"))
     for f in files:
         load_scenario(Path(f))  # every file read before any run starts
@@ -138,15 +142,20 @@ def run_bench(args: argparse.Namespace) -> int:
     jobs = [RunJob(Path(f), RunOptions(seed=seed, effects=args.effects,
                                        time_limit_s=args.time_limit, check_top_k=args.check,
                                        drawn_scenes=args.drawn_scenes,
-                                       executor=args.executor, perception=args.perception))
+                                       executor=args.executor, perception=args.perception),
+                   repeat)
             for f in files for seed in range(args.first_seed, args.first_seed + args.seeds)
-            if (Path(f).stem, seed) not in done]
+            for repeat in range(args.repeat) if (Path(f).stem, seed, repeat) not in done]
     for job, record in run_jobs(jobs, _record, args.workers, args.ray_address):
         entry = {"scenario_file": job.scenario_path.stem} | record
+        if args.repeat > 1:
+            entry["repeat"] = job.repeat
         append_record(args.out, entry)
         if not args.json:
-            print(f"{job.scenario_path.stem} seed {job.options.seed}: {entry['outcome']} "
-                  f"({entry['time_s']} s)"
+            again = f" (repeat {job.repeat})" if args.repeat > 1 else ""
+            print(f"{job.scenario_path.stem} seed {job.options.seed}{again}: "
+                  f"{entry['outcome']} ({entry['time_s']} s, peak "
+                  f"{entry['process']['peak_rss_mb']:.0f} MB)"
                   f"{'' if entry['succeeded'] else ': ' + entry['reason'][:160]}", flush=True)
     table = summary(args.out)
     if args.json:
@@ -199,6 +208,10 @@ def register_run_bench(benches) -> None:
                         "ray://HOST:10001, or local (an instance of --workers CPUs); the "
                         "scenario files must be at the same paths on every node; needs pip "
                         "install 'stacktamp[ray]'")
+    parser.add_argument("--repeat", type=integer_at_least(1), default=1, metavar="R",
+                        help="run each (scenario, seed) R times, one after another in one "
+                        "process (--workers 1): a soak, whose runs are the same, so that "
+                        "growing peak memory or open files show a leak (default 1)")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.set_defaults(func=run_bench)
 

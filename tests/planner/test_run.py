@@ -240,3 +240,23 @@ def test_the_arm_a_load_leaves_free_is_refused_and_the_load_handed_over(tmp_path
     assert actions[2].args[0] == "board"
     ((_, reason),) = result.refusals
     assert "cannot (lift board" in reason
+
+
+@pytest.mark.slow
+def test_clearing_the_table_puts_every_object_down_in_a_place_region():
+    """Both boxes lifted, the top one first, and put down at rest in the default place
+    regions; none is removed from the world (~20 s)."""
+    from planner.place_regions import in_place_region
+
+    scenario = load_scenario(Path(__file__).parent / "scenarios" / "clear-two.yaml")
+    result = run_scenario(scenario)
+    assert result.succeeded, (result.reason, result.score)
+    lifted = [record.action.args[0] for record in result.executions]
+    assert lifted == ["top", "base"]
+    final = {obj.name: obj for obj in result.final_scene.objects}
+    assert set(final) == {"top", "base"}
+    regions = scenario.task.place_regions
+    for obj in final.values():
+        assert in_place_region(obj, regions)
+        assert obj.bottom_z_m == pytest.approx(scenario.scene.table.top_z_m, abs=0.005)
+    assert "put down" in result.reason

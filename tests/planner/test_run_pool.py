@@ -34,6 +34,31 @@ def test_two_workers_give_the_records_of_one(tmp_path: Path) -> None:
     assert len(_records(alone)) == 2
 
 
+@pytest.mark.slow
+def test_a_soak_repeats_each_run_in_one_process_and_resumes(tmp_path: Path) -> None:
+    from planner.cli import main
+
+    out = tmp_path / "soak.jsonl"
+    arguments = ["bench", "run", str(ONE_PUSH), "--seeds", "1", "--repeat", "2", "--json",
+                 "--executor", "hand", "--perception", "oracle", "--out", str(out)]
+    assert main(arguments) == 0
+    lines = [json.loads(line) for line in out.read_text().splitlines()]
+    assert [line["repeat"] for line in lines] == [0, 1]
+    assert len({line["process"]["pid"] for line in lines}) == 1
+    first, again = ({k: v for k, v in line.items() if k not in _TIMINGS | {"repeat"}}
+                    for line in lines)
+    assert first == again  # the same run twice
+    assert main(arguments) == 0  # resumed: nothing left to run
+    assert len(out.read_text().splitlines()) == 2
+
+
+def test_a_soak_runs_in_one_process(capsys) -> None:
+    from planner.cli import main
+
+    assert main(["bench", "run", str(ONE_PUSH), "--repeat", "3", "--workers", "2"]) == 2
+    assert "--workers 1" in capsys.readouterr().err
+
+
 def test_workers_must_be_positive(capsys) -> None:
     from planner.cli import main
 
