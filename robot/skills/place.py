@@ -181,6 +181,8 @@ def plan_place(robot: RobotName, world: World, data: mujoco.MjData, held: HeldGr
     # the arm keeps off the perceived objects all the way (the held one is not among
     # them: the camera does not see it); the table is left out, the hand ends just above it
     clearance = WorldClearance(world, handles, ignore=(TABLE, *ignore))
+    # from the release on the fingers are open: wider than on the object
+    opened = WorldClearance(world, handles, ignore=(TABLE, *ignore), grippers={held.side: 0.0})
     start = data.site(f"tcp_{held.side}").xpos.copy()
     rotation_now = data.site(f"tcp_{held.side}").xmat.reshape(3, 3).copy()
     offset = held.tcp_m - held.object_m  # TCP relative to the object's centre, at grasp
@@ -202,8 +204,10 @@ def plan_place(robot: RobotName, world: World, data: mujoco.MjData, held: HeldGr
             if reasons is not None:
                 reasons.append(f"({x:.2f}, {y:.2f}): no IK along the path")
             continue
-        touched = next((hit for q in qs[::options.clearance_every]
-                        for hit in clearance.contacts(data, _posture(solver, handles, q))), None)
+        checks = [(clearance, q) for q in qs[:release_index:options.clearance_every]]
+        checks += [(opened, q) for q in qs[release_index::options.clearance_every]]
+        touched = next((hit for check, q in checks
+                        for hit in check.contacts(data, _posture(solver, handles, q))), None)
         if touched is not None:  # the arm would sweep through what it passes over
             if reasons is not None:
                 reasons.append(f"({x:.2f}, {y:.2f}): the arm's {touched[0]} would touch "
