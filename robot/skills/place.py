@@ -12,7 +12,8 @@ down to it, each waypoint solved by IK warm-started from the robot's current pos
 (the arm and, when the other hand holds nothing, the torso). Of the spots given (each
 with its turn), the first that IK follows all the way, with the arm off every other
 perceived object (`WorldClearance`), is taken. After the release the
-hand rises `above_m` and the robot returns to its start posture (`robot.skills.retreat`).
+hand rises back to the transit height and the robot returns to its start posture
+(`robot.skills.retreat`).
 """
 
 from __future__ import annotations
@@ -144,8 +145,9 @@ def _posture(solver, handles: RobotHandles, q_full: np.ndarray) -> dict[str, flo
 
 def place_waypoints(start_m: np.ndarray, release_m: np.ndarray, transit_z_m: float,
                     options: PlaceOptions = PLACE) -> tuple[np.ndarray, int, int]:
-    """TCP path start -> up -> over -> above the release -> release -> above again, shape
-    (K, 3); the index of the release pose and of the first slow waypoint."""
+    """TCP path start -> up -> over -> above the release -> release -> above again -> up
+    to the transit height, shape (K, 3); the index of the release pose and of the first
+    slow waypoint."""
     above = release_m + [0.0, 0.0, options.above_m]
     height = max(transit_z_m, float(start_m[2]), float(above[2]))
     corners = [np.asarray(start_m, float), np.array([start_m[0], start_m[1], height]),
@@ -159,6 +161,9 @@ def place_waypoints(start_m: np.ndarray, release_m: np.ndarray, transit_z_m: flo
     path.append(segment_m(above, release_m, spacing))
     release = sum(len(p) for p in path) - 1
     path.append(segment_m(release_m, above, spacing))
+    if height - above[2] > 1e-3:  # back up to the transit height: the arm's return to its
+        # posture, a joint-space move, then starts above everything on the table
+        path.append(segment_m(above, np.array([above[0], above[1], height]), spacing))
     return np.vstack(path), release, slow_from
 
 
