@@ -39,14 +39,14 @@ class PlaceRegion:
 
 
 def default_place_regions(table: Table) -> tuple[PlaceRegion, ...]:
-    """A 50 x 30 cm strip at each side of the table (its robot-side edge 25 cm from the
-    table's near edge), 30-60 cm left and right of its centre line, cut to the table."""
+    """A 50 x 40 cm strip at each side of the table (its robot-side edge 25 cm from the
+    table's near edge), 30-70 cm left and right of its centre line, cut to the table."""
     (cx, cy), (sx, sy, _) = table.center_xy_m, table.size_m
     near = cx - sx / 2
     x0, x1 = near + 0.25, min(near + 0.75, cx + sx / 2 - 0.02)
     regions = []
     for sign in (1.0, -1.0):
-        y0, y1 = sorted((cy + sign * 0.30, cy + sign * min(0.60, sy / 2 - 0.02)))
+        y0, y1 = sorted((cy + sign * 0.30, cy + sign * min(0.70, sy / 2 - 0.02)))
         if x1 - x0 > 0.05 and y1 - y0 > 0.05:
             regions.append(PlaceRegion(((x0 + x1) / 2, (y0 + y1) / 2), (x1 - x0, y1 - y0)))
     return tuple(regions)
