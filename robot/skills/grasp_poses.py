@@ -51,7 +51,8 @@ class GraspOptions:
     fingertip_clearance_m: float = 0.01
     """Gap between the lowest finger (or palm) point and the object's support."""
     min_finger_overlap_m: float = 0.02
-    """The fingers must reach this far past the object's top (top grasp) or near face."""
+    """The fingers must reach this far past the object's top (top grasp; or half the
+    object's height, if less) or near face."""
     top_headings: int = 8
     """Hand headings tried for a top grasp of a cylinder or sphere."""
     side_spread_rad: float = np.pi / 6
@@ -155,7 +156,10 @@ def top_grasps(
         fingers = finger_points_m(robot, side, rotation, 0.0)
         z = max(top + options.palm_clearance_m - palm[:, 2].min(),
                 bottom + options.fingertip_clearance_m - fingers[:, 2].min())
-        if z + fingers[:, 2].min() > top - options.min_finger_overlap_m:
+        # a thin object (a 3 cm board) is held by half its height: asking the full
+        # overlap made its grasp hang on a millimetre of perceived thickness
+        overlap = min(options.min_finger_overlap_m, 0.5 * (top - bottom))
+        if z + fingers[:, 2].min() > top - overlap:
             continue  # the palm keeps the fingers from reaching far enough down
         tcp = np.array([center[0], center[1], z])
         out.append(GraspCandidate(GraspKind.TOP, side, tcp, rotation, -UP, width))

@@ -97,3 +97,13 @@ def test_armar6_side_grasp_lifts_a_box() -> None:
     outcome = execute_grasp(world, data, "armar6", "cube", kinds=(GraspKind.SIDE,))
     assert outcome.success and outcome.kind is GraspKind.SIDE, outcome.reason
     assert outcome.lift_m >= 0.09
+
+
+@pytest.mark.parametrize("thickness_m", [0.029, 0.03, 0.031])
+def test_a_thin_board_has_a_top_grasp_whatever_millimetre_the_camera_sees(thickness_m):
+    board = box("board", (0.08, 0.20, thickness_m), 0.6, 0.0, TABLE_TOP_Z_M + 0.13, 0.1)
+    grasps = top_grasps("armar6", "left", board)
+    assert grasps
+    for grasp in grasps:  # the fingers reach at least half the board's thickness down
+        fingers = finger_points_m("armar6", "left", grasp.rotation, 0.0) + grasp.tcp_m
+        assert fingers[:, 2].min() <= board.top_z_m - thickness_m / 2 + 1e-9
