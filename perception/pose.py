@@ -44,8 +44,13 @@ class Pose:
 
     @property
     def rotation(self) -> np.ndarray:
-        """Rotation matrix, shape (3, 3)."""
-        return rotation_from_quat(self.quat_wxyz)
+        """Rotation matrix, shape (3, 3), read-only (computed once: refinement asks every
+        predicted object's many times)."""
+        cached = self.__dict__.get("_rotation")
+        if cached is None:
+            cached = _frozen(rotation_from_quat(self.quat_wxyz))
+            object.__setattr__(self, "_rotation", cached)  # frozen: a cache, not state
+        return cached
 
     def transform_points(self, points_local_m: np.ndarray) -> np.ndarray:
         """Maps points (N, 3) from the body frame into the world frame."""
