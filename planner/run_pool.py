@@ -90,9 +90,11 @@ def _open_files() -> int | None:
 def _share_cpus(workers: int) -> None:
     """A worker's share of this machine's CPUs for its simulation threads; on Linux the
     worker ends with the process that started it."""
+    from planner.process_memory import fix_mmap_threshold
     from prediction.push.simulate import SIMULATION_THREADS_VARIABLE, simulation_threads
 
     os.environ[SIMULATION_THREADS_VARIABLE] = str(max(1, simulation_threads() // workers))
+    fix_mmap_threshold()
     _end_with_parent()
 
 
