@@ -138,6 +138,9 @@ def write_video(film: Film, take: Take, path: Path, options: FilmOptions = FILM)
                 mujoco.mj_kinematics(model, data)
                 mujoco.mj_camlight(model, data)
                 renderer.update_scene(data, camera=camera)
+                # shadows and reflections cost 75 of 95 ms a frame in software GL
+                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
                 writer.send(np.ascontiguousarray(renderer.render()))
     finally:
         writer.close()

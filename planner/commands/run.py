@@ -188,8 +188,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="folder for report.json, report.html, the pictures and a video "
                         "of every action (action_K.mp4)")
     parser.add_argument("--no-videos", dest="videos", action="store_false",
-                        help="--out: leave out the videos (about a second of rendering per "
-                        "action)")
+                        help="--out: leave out the videos (their rendering takes about "
+                        "0.3 s per second of action)")
     parser.add_argument("--yaw-profile", type=_yaw_samples, default=0, metavar="N",
                         help="--out: also draw Δq_min against the hand yaw for each arm for "
                         "the first robot push (thesis Fig. 5.8), planned again over N yaws "
