@@ -110,13 +110,12 @@ def _estimated(name: str, fitted, shape: str | None, rgba) -> SceneObject:
 def robot_camera(scenario: Scenario):
     """The camera the robot looks with: the scenario's free camera, else its head's (as
     `robot.depth_camera.head_camera` places it over this table)."""
-    from robot.depth_camera import HEAD_CAMERA_EYE_M, FreeCamera
+    from robot.depth_camera import FreeCamera, head_camera_over
 
     camera = scenario.perception.camera
     if camera is not None:
         return FreeCamera(camera.eye_m, camera.target_m, camera.fovy_deg)
-    (cx, cy), top_z = scenario.scene.table.center_xy_m, scenario.scene.table.top_z_m
-    return FreeCamera(HEAD_CAMERA_EYE_M, (float(cx), float(cy), float(top_z)))
+    return head_camera_over(scenario.scene.table)
 
 
 def _robot_look(body: RobotBody, scenario: Scenario, table: Table,

@@ -76,10 +76,15 @@ HEAD_CAMERA_EYE_M = (0.1, 0.0, 1.55)
 """A humanoid head's viewpoint above the robot base (ARMAR-III's head is about 1.5 m up)."""
 
 
+def head_camera_over(table, fovy_deg: float = 45.0) -> FreeCamera:
+    """A free camera at the head pose looking at the centre of `table`'s top."""
+    (cx, cy), top_z = table.center_xy_m, table.top_z_m
+    return FreeCamera(HEAD_CAMERA_EYE_M, (float(cx), float(cy), float(top_z)), fovy_deg)
+
+
 def head_camera(world: World, fovy_deg: float = 45.0) -> FreeCamera:
     """A free camera at the head pose looking at the centre of the table top."""
-    (cx, cy), top_z = world.scene.table.center_xy_m, world.scene.table.top_z_m
-    return FreeCamera(HEAD_CAMERA_EYE_M, (float(cx), float(cy), float(top_z)), fovy_deg)
+    return head_camera_over(world.scene.table, fovy_deg)
 
 
 @dataclass(frozen=True)

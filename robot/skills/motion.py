@@ -329,13 +329,18 @@ class WorldClearance:
             if mujoco.mj_geomDistance(model, scratch, g1, g2, margin_m + 0.01, None) < margin_m
         ]
 
-    def clear(self, data: mujoco.MjData, solver: IkSolver, q_full: np.ndarray,
-              margin_m: float = 0.0) -> bool:
-        """No robot geom within `margin_m` of the world at the solver's full robot q."""
+    def contacts_at(self, data: mujoco.MjData, solver: IkSolver, q_full: np.ndarray,
+                    margin_m: float = 0.0) -> list[tuple[str, str]]:
+        """`contacts` with the robot at the solver's full robot q."""
         model = solver.full_model
         posture = {name: float(q_full[model.joint(name).qposadr[0]])
                    for name in self.handles.joint_names}
-        return not self.contacts(data, posture, margin_m)
+        return self.contacts(data, posture, margin_m)
+
+    def clear(self, data: mujoco.MjData, solver: IkSolver, q_full: np.ndarray,
+              margin_m: float = 0.0) -> bool:
+        """No robot geom within `margin_m` of the world at the solver's full robot q."""
+        return not self.contacts_at(data, solver, q_full, margin_m)
 
     def joint_move_clear(self, data: mujoco.MjData, names: Sequence[str], q_from: np.ndarray,
                          q_to: np.ndarray, steps: int, margin_m: float = 0.0) -> bool:

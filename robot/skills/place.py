@@ -138,11 +138,6 @@ def _turning(start: np.ndarray, end: np.ndarray, count: int, by: int) -> list[np
     return list(turn(fractions).as_matrix())
 
 
-def _posture(solver, handles: RobotHandles, q_full: np.ndarray) -> dict[str, float]:
-    model = solver.full_model
-    return {name: float(q_full[model.joint(name).qposadr[0]]) for name in handles.joint_names}
-
-
 def place_waypoints(start_m: np.ndarray, release_m: np.ndarray, transit_z_m: float,
                     options: PlaceOptions = PLACE) -> tuple[np.ndarray, int, int]:
     """TCP path start -> up -> over -> above the release -> release -> above again -> up
@@ -212,7 +207,7 @@ def plan_place(robot: RobotName, world: World, data: mujoco.MjData, held: HeldGr
         checks = [(clearance, q) for q in qs[:release_index:options.clearance_every]]
         checks += [(opened, q) for q in qs[release_index::options.clearance_every]]
         touched = next((hit for check, q in checks
-                        for hit in check.contacts(data, _posture(solver, handles, q))), None)
+                        for hit in check.contacts_at(data, solver, q)), None)
         if touched is not None:  # the arm would sweep through what it passes over
             if reasons is not None:
                 reasons.append(f"({x:.2f}, {y:.2f}): the arm's {touched[0]} would touch "
