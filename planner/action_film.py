@@ -19,6 +19,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from robot.renderers import shared_renderer
 from robot.step_observers import observing
 
 __all__ = ["FILM", "Film", "FilmOptions", "Recorder", "Take", "write_video"]
@@ -131,17 +132,16 @@ def write_video(film: Film, take: Take, path: Path, options: FilmOptions = FILM)
                                          macro_block_size=8, ffmpeg_log_level="error")
     writer.send(None)
     try:
-        with mujoco.Renderer(model, height=options.height_px,
-                             width=options.width_px) as renderer:
-            for qpos in take.qpos:
-                data.qpos[:] = qpos
-                mujoco.mj_kinematics(model, data)
-                mujoco.mj_camlight(model, data)
-                renderer.update_scene(data, camera=camera)
-                # shadows and reflections cost 75 of 95 ms a frame in software GL
-                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-                writer.send(np.ascontiguousarray(renderer.render()))
+        renderer = shared_renderer(model, options.height_px, options.width_px)
+        for qpos in take.qpos:
+            data.qpos[:] = qpos
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_camlight(model, data)
+            renderer.update_scene(data, camera=camera)
+            # shadows and reflections cost 75 of 95 ms a frame in software GL
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+            writer.send(np.ascontiguousarray(renderer.render()))
     finally:
         writer.close()
     tmp.replace(path)

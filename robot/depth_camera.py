@@ -15,6 +15,7 @@ from perception.depth_noise import CameraIntrinsics, DepthNoiseModel, apply_dept
 from perception.errors import InputError
 from perception.pose import rotation_from_quat
 from perception.scene import TABLE
+from robot.renderers import shared_renderer
 from robot.world import World, look_at_quat
 
 BACKGROUND = -1
@@ -150,6 +151,11 @@ class PointCloud:
         return {name: int(np.sum(self.labels == i)) for i, name in enumerate(self.label_names)}
 
 
+GEOM_TYPE = int(mujoco.mjtObj.mjOBJ_GEOM)
+"""A segmentation pixel's object type for a geom, as a plain int: compared with the enum
+itself, numpy calls its `__eq__` once per pixel (0.7 s for a 640 x 480 image)."""
+
+
 def _geom_labels(world: World) -> tuple[np.ndarray, tuple[str, ...]]:
     """Label (index into names) of each geom id, shape (ngeom,), and the label names."""
     model = world.model
@@ -198,17 +204,18 @@ def render_depth(
     if noise is not None and rng is None:
         raise InputError("render_depth: a noise model needs an explicit rng")
     geom_labels, names = _geom_labels(world)
-    with mujoco.Renderer(model, height=height_px, width=width_px) as renderer:
-        renderer.update_scene(data, camera=view.name if isinstance(view, NamedCamera) else -1)
-        if isinstance(view, FreeCamera):
-            _set_gl_camera(renderer.scene, view)
-        colour = renderer.render().astype(float) / 255.0
-        renderer.enable_depth_rendering()
-        depth = renderer.render().astype(float)
-        renderer.disable_depth_rendering()
-        renderer.enable_segmentation_rendering()
-        segmentation = renderer.render()
-    is_geom = (segmentation[..., 1] == mujoco.mjtObj.mjOBJ_GEOM) & (segmentation[..., 0] >= 0)
+    renderer = shared_renderer(model, height_px, width_px)
+    renderer.update_scene(data, camera=view.name if isinstance(view, NamedCamera) else -1)
+    if isinstance(view, FreeCamera):
+        _set_gl_camera(renderer.scene, view)
+    colour = renderer.render().astype(float) / 255.0
+    renderer.enable_depth_rendering()
+    depth = renderer.render().astype(float)
+    renderer.disable_depth_rendering()
+    renderer.enable_segmentation_rendering()
+    segmentation = renderer.render()
+    renderer.disable_segmentation_rendering()
+    is_geom = (segmentation[..., 1] == GEOM_TYPE) & (segmentation[..., 0] >= 0)
     labels = np.full(depth.shape, BACKGROUND, dtype=int)
     labels[is_geom] = geom_labels[segmentation[..., 0][is_geom]]
     depth[~is_geom] = np.nan
@@ -233,19 +240,20 @@ def visible_shares(world: World, data: mujoco.MjData, view: FreeCamera, width_px
         renderer.update_scene(work, camera=-1)
         _set_gl_camera(renderer.scene, view)
         segmentation = renderer.render()
-        geoms = segmentation[..., 0][(segmentation[..., 1] == mujoco.mjtObj.mjOBJ_GEOM)
+        geoms = segmentation[..., 0][(segmentation[..., 1] == GEOM_TYPE)
                                      & (segmentation[..., 0] >= 0)]
         return np.bincount(labels[geoms] + 1, minlength=len(names) + 1)[2:]
 
     addresses = world.qpos_addresses[:, None] + np.arange(3)
-    with mujoco.Renderer(world.model, height=height_px, width=width_px) as renderer:
-        renderer.enable_segmentation_rendering()
-        together = counts(renderer)
-        alone = np.zeros(len(objects))
-        for k in range(len(objects)):
-            work.qpos[:] = data.qpos
-            away = [i for i in range(len(objects)) if i != k]
-            work.qpos[addresses[away]] = data.qpos[addresses[away]] + [0.0, 0.0, 100.0]
-            alone[k] = counts(renderer)[k]
+    renderer = shared_renderer(world.model, height_px, width_px)
+    renderer.enable_segmentation_rendering()
+    together = counts(renderer)
+    alone = np.zeros(len(objects))
+    for k in range(len(objects)):
+        work.qpos[:] = data.qpos
+        away = [i for i in range(len(objects)) if i != k]
+        work.qpos[addresses[away]] = data.qpos[addresses[away]] + [0.0, 0.0, 100.0]
+        alone[k] = counts(renderer)[k]
+    renderer.disable_segmentation_rendering()
     return {name: float(together[k] / alone[k]) if alone[k] else 0.0
             for k, name in enumerate(objects)}

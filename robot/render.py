@@ -6,6 +6,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from robot.renderers import shared_renderer
 from robot.world import OVERVIEW_CAMERA, World
 
 
@@ -42,9 +43,9 @@ def render_world(
     width: int = 960, height: int = 720,
 ) -> Picture:
     """Renders the world from a named camera, with the pixel position of each object."""
-    with mujoco.Renderer(world.model, height=height, width=width) as renderer:
-        renderer.update_scene(data, camera=camera)
-        rgb = renderer.render().copy()
+    renderer = shared_renderer(world.model, height, width)
+    renderer.update_scene(data, camera=camera)
+    rgb = renderer.render().copy()
     centres = world.object_qpos(data)[:, :3]
     pixels = project_to_pixels(world.model, data, camera, centres, width, height)
     labels = tuple(

@@ -165,9 +165,10 @@ def _ramp(
     `arc` (K,) increasing from 0, with cosine time scaling over `duration_s`."""
     model = world.model
     n = max(1, int(np.ceil(duration_s / (model.opt.timestep * options.control_every_steps))))
-    for k in range(1, n + 1):
-        s = smooth_step(k / n) * arc[-1]
-        data.ctrl[actuators] = [np.interp(s, arc, column) for column in joint_waypoints.T]
+    s = smooth_step(np.arange(1, n + 1) / n) * arc[-1]  # all targets at once: the same floats
+    targets = np.stack([np.interp(s, arc, column) for column in joint_waypoints.T], axis=1)
+    for target in targets:
+        data.ctrl[actuators] = target
         mujoco.mj_step(model, data, nstep=options.control_every_steps)
         notify(data)
         if on_step is not None:
