@@ -125,15 +125,17 @@ def compile_for(problem: Problem, engine: str) -> Compilation:
     map_backs: list[Callable[[ActionInstance], ActionInstance | None]] = []
     steps: list[str] = []
     current = problem
+    kind = current.kind  # computed from the whole problem each time it is asked for
     for step in COMPILATION_STEPS:
-        needed = (current.kind.features & step.features) - supported
+        needed = (kind.features & step.features) - supported
         if not needed:
             continue
         compiler = factory.Compiler(name=step.compiler)
-        if not compiler.supports(current.kind):
+        if not compiler.supports(kind):
             continue
         result = compiler.compile(current, step.kind)
         current = result.problem
+        kind = current.kind
         map_backs.append(result.map_back_action_instance)
         steps.append(step.compiler)
 
@@ -145,11 +147,11 @@ def compile_for(problem: Problem, engine: str) -> Compilation:
             mapped = function(mapped)
         return mapped
 
-    ok = bool(engine_class.supports(current.kind))
+    ok = bool(engine_class.supports(kind))
     return Compilation(
         problem=current,
         steps=tuple(steps),
         supported=ok,
-        missing=frozenset() if ok else frozenset(current.kind.features - supported),
+        missing=frozenset() if ok else frozenset(kind.features - supported),
         map_back=map_back if map_backs else _identity,
     )

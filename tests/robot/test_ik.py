@@ -42,3 +42,31 @@ def test_unreachable_target_gives_failure_result():
 def test_unknown_side_is_rejected():
     with pytest.raises(ValueError):
         arm_solver("armar6", "middle")
+
+
+def test_stopping_a_stalled_attempt_changes_no_outcome():
+    """An attempt stuck where the tolerances do not hold stops early; every solve, reachable
+    or not, ends as it does when attempts run to `max_iterations`."""
+    fewer = sum(_solves_stopped_early(name) for name in ROBOT_NAMES)
+    assert fewer > 0
+
+
+def _solves_stopped_early(name: str) -> int:
+    from robot.ik import IkOptions
+
+    stopping = arm_solver(name, "left", options=IkOptions(max_attempts=3))
+    running = arm_solver(name, "left", options=IkOptions(max_attempts=3, stall_step_rad=-1.0))
+    far = np.eye(4)
+    far[:3, 3] = [3.0, 0.0, 1.0]
+    targets = [*sample_reachable_targets(stopping, 6, seed=3), {"left": far}]
+    starts = np.random.default_rng(1).uniform(stopping._lower, stopping._upper, (3, len(
+        stopping.active)))
+    fewer = 0
+    for target in targets:
+        for start in [None, *starts]:
+            quick, full = stopping.solve(target, start), running.solve(target, start)
+            assert quick.success == full.success
+            if quick.success:
+                np.testing.assert_array_equal(quick.q, full.q)
+            fewer += quick.iterations < full.iterations
+    return fewer
