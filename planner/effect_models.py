@@ -15,8 +15,10 @@ path starts no more than 12 cm behind e and so misses objects pushed further.
 only when used, so the planner runs before that model exists.
 """
 
+import contextlib
 import dataclasses
 import importlib
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol, runtime_checkable
@@ -165,6 +167,27 @@ def predict_each(effects: EffectModel, scenes: Sequence[Scene],
     return out
 
 
+def prefetch_learned_model(effects: str) -> None:
+    """Starts importing the learned model's code (torch: about 2.5 s) on a background
+    thread when `effects` may use it, so that the import overlaps building the world and
+    the first look. `_load_predictor` then finds it imported, or imports it itself (and
+    reports any error) if the prefetch failed. `effect_model` waits for it to end: a
+    process forked mid-import (the planner's child) would inherit its module locks held."""
+    global _prefetch
+    if effects == "simulated" or _prefetch is not None:
+        return
+
+    def quietly_import() -> None:
+        with contextlib.suppress(Exception):  # the import in `_load_predictor` reports it
+            importlib.import_module("prediction.predictor")
+
+    _prefetch = threading.Thread(target=quietly_import, name="prefetch-torch", daemon=True)
+    _prefetch.start()
+
+
+_prefetch: threading.Thread | None = None
+
+
 def _load_predictor(model_path: Path | None):
     import torch
 
@@ -216,6 +239,8 @@ def checker_for(name: str, check_top_k: int) -> EffectModel | None:
 
 def effect_model(name: str, model_path: Path | None = None) -> EffectModel:
     """The effect model called `name` (`simulated` or `learned`)."""
+    if _prefetch is not None:
+        _prefetch.join()
     if name == "simulated":
         return SimulatedEffects()
     if name == "learned":

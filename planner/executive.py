@@ -57,7 +57,12 @@ from perception.scene import Scene
 from planner.action_execution import execute_action
 from planner.belief import goal_is_close, goal_words
 from planner.drawn_scenes import resting_drawn_scenes, scenes_close
-from planner.effect_models import checker_for, effect_model, resolve_effects
+from planner.effect_models import (
+    checker_for,
+    effect_model,
+    prefetch_learned_model,
+    resolve_effects,
+)
 from planner.forbid import ForbiddenAction, action_context
 from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
 from planner.lift_refinement import LIFT_ACTIONS, same_attempt
@@ -545,6 +550,7 @@ def run_scenario(scenario: Scenario, options: RunOptions = DEFAULT_OPTIONS) -> R
     """Runs the whole pipeline on `scenario` (see the module docstring), then scores it in
     the true world (`planner.scorer`). Bad input raises `InputError`; every other outcome
     is a `RunResult`."""
+    prefetch_learned_model(options.effects)
     world = SimWorld(scenario, options.executor)
     oracle = (OracleSensor(world) if options.perception == "oracle"
               or scenario.perception.mode == GROUND_TRUTH_MODE else None)
