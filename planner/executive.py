@@ -56,6 +56,7 @@ from perception.physics_priors import PHYSICS_PRIORS
 from perception.scene import Scene
 from planner.action_execution import execute_action
 from planner.belief import goal_is_close, goal_words
+from planner.clear_table_loop import ClearingTable
 from planner.drawn_scenes import resting_drawn_scenes, scenes_close
 from planner.effect_models import (
     checker_for,
@@ -69,8 +70,7 @@ from planner.lift_refinement import LIFT_ACTIONS, same_attempt
 from planner.object_descriptions import describe_objects, identity_notes
 from planner.obstruction import Obstruction, sweep_obstruction
 from planner.oracle import OracleSensor
-from planner.perceiving import perceive_world, robot_camera
-from planner.place_regions import free_spots, in_place_region, placed_footprint
+from planner.perceiving import perceive_world
 from planner.push_sampling import FREE_PUSH_ACTIONS
 from planner.refinement import (
     RefinedAction,
@@ -106,7 +106,6 @@ from planner.strips import progress
 from planner.stroke_following import after_stroke, next_stroke_context
 from planner.symbolic import GroundAction
 from robot.reach_map import load_reach_map
-from robot.skills.place import PLACE
 
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
            "RunOptions", "RunResult", "RunStatus", "run_scenario"]
@@ -117,7 +116,7 @@ def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
                         options.follow_tolerance_rad)
 
 
-class _Run:
+class _Run(ClearingTable):
     """The state of one `run_scenario` call."""
 
     def __init__(self, scenario: Scenario, options: RunOptions, body: RobotBody,
@@ -350,70 +349,6 @@ class _Run:
                             last.plan_index)
             perception = self.perceptions[-1]
 
-    def clear_table(self, perception: PerceptionRecord) -> str:
-        """Thesis §5.1.1: lift the first object of the safe order with a second hand (the
-        planner chooses one hand or a secured lift), put it down in a place region, look
-        again; until the camera sees no object outside the place regions."""
-        regions = self.scenario.task.place_regions
-        self.body.arm_preference = self.arms_with_room
-        while True:
-            left = {obj.name for obj in perception.scene.objects
-                    if not in_place_region(obj, regions)}
-            if not left:
-                break
-            # the robot has two hands: support from above that one can secure is no
-            # reason to take the object below first (thesis §5.1.2)
-            order = [name for name in perception.support.safe_order(second_hand=True)
-                     if name in left]
-            target = order[0]
-            self.context = self.context_for(f"(lifted {target.lower()})")
-            self.pursue(perception)
-            # the target, and what the plan lifted off it first (a lift needs its object
-            # to carry nothing), in the order they were lifted; a securing hand keeps
-            # holding what it secures
-            for name in list(self.body.held):
-                self.put_down(name)
-                pddl = name.lower()
-                for hand in self.config.grounding.hands:
-                    if ("supp", hand, pddl) in self.hidden.facts:
-                        self.hidden = self.hidden.without("supp", hand, pddl).freeing(hand)
-            # what is put down is done with: no later goal names it
-            for name in self.body.placed:
-                self.hidden = self.hidden.without("lifted", name.lower())
-            perception = self.perceive(len(self.executions))
-        return (f"the camera sees no object left outside the place regions: "
-                f"{', '.join(self.body.placed)} lifted and put down in that order (the first "
-                "of the safe order each time, after what rested on it)")
-
-    def arms_with_room(self, name: str, scene: Scene, free: tuple[str, ...]
-                       ) -> tuple[str, ...]:
-        """Of the `free` arms, those whose side of the table has room to put `name` down
-        (as it lies now), the most room first; all of them when none has."""
-        room = {side: len(free_spots(scene.object(name), self.scenario.task.place_regions,
-                                     scene, 1.0 if side == "left" else -1.0,
-                                     self.put_down_footprints, None, PLACE.turns_rad))
-                for side in free}
-        with_room = tuple(sorted((side for side in free if room[side]),
-                                 key=lambda side: -room[side]))
-        return with_room or free
-
-    def put_down(self, name: str) -> None:
-        """Puts the held `name` down on a free spot of a place region (its hand's side
-        first), from what the robot saw last."""
-        scene = self.perceptions[-1].scene
-        held = self.body.held_object(name)
-        side = 1.0 if self.body.held[name] == "left_hand" else -1.0
-        spots = free_spots(held, self.scenario.task.place_regions, scene, side,
-                           self.put_down_footprints,
-                           lambda points: robot_camera(self.scenario).sees(points, margin=1.0),
-                           PLACE.turns_rad)
-        outcome = self.body.put_down(name, spots, scene)
-        if not outcome.success:
-            raise _Stop(RunStatus.EXECUTION_DIVERGED, f"cannot put {name} down in a place "
-                        f"region ({len(spots)} free spots tried): {outcome.reason}")
-        self.put_down_footprints.append(placed_footprint(held, outcome.spot_xy_m,
-                                                         outcome.turn_rad))
-
     def refuse(self, action: RefinedAction, refused: ActionRefused,
                perception: PerceptionRecord) -> None:
         """Notes a refused action for the next planning round: an obstruction when the arm
@@ -450,6 +385,43 @@ class _Run:
         finally:
             self.expected = None
 
+    def judge_execution(self, action: RefinedAction, execution: PushExecution,
+                        perception: PerceptionRecord, rest: list[GroundAction], done: bool,
+                        stroke: int, planned: int, last: bool):
+        """After an action: whether its effects hold in what was seen, whether the rest of
+        the plan still applies, the stroke verdict (`after_stroke`), whether the next push
+        stays as refined, and the verdict's text."""
+        perceived = perception.scene
+        check = check_effects(action.action, self.context.domain, perceived, None,
+                              self.config.grounding)
+        state = ground_scene(perceived, self.context.domain, perception.support,
+                             self.config.grounding, hidden=self.hidden)
+        still = progress(self.context.domain, state.facts, rest, self.context.goal,
+                         state.objects)
+        keep = False
+        pending = after_stroke(action, execution.success, execution.expected, perceived,
+                               check.achieved, stroke, planned, self.context)
+        if done:
+            verdict = f"the goal {render(self.context.goal)} holds in the perceived scene: done"
+        elif pending is not None:
+            verdict = pending.text
+        elif check.achieved and still.valid:
+            keep = not last and action.stroke_count == 1 and \
+                _close(execution.expected, perceived, self.options)
+            verdict = ("the effects hold and the scene is where the prediction put it: the "
+                       "next push stays as refined" if keep else
+                       "the effects hold but the scene differs from the prediction: the "
+                       "rest of the plan is refined again from what was seen")
+        else:
+            if not check.achieved:
+                why = check.describe()
+            elif not rest:
+                why = "the plan is done but the goal does not hold in the perceived scene"
+            else:
+                why = f"the rest of the plan no longer applies ({', '.join(still.unmet)})"
+            verdict = f"{why}: replanning from what was seen"
+        return check, still, pending, keep, verdict
+
     def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> str | None:
         """Executes the refined plan; the reason when the goal holds, None to replan."""
         plan = list(task.plan)
@@ -471,36 +443,10 @@ class _Run:
             done = self.believed_done(perception)
             perception = self.perceptions[-1]  # a close call was looked at again
             perceived = perception.scene
-            check = check_effects(action.action, self.context.domain, perceived, None,
-                                  self.config.grounding)
             rest = plan[index + 1:]
-            state = ground_scene(perceived, self.context.domain, perception.support,
-                                 self.config.grounding, hidden=self.hidden)
-            still = progress(self.context.domain, state.facts, rest, self.context.goal,
-                             state.objects)
-            keep = False
-            pending = after_stroke(action, execution.success, execution.expected, perceived,
-                                   check.achieved, stroke, planned, self.context)
-            if done:
-                verdict = (f"the goal {render(self.context.goal)} holds in the perceived "
-                           "scene: done")
-            elif pending is not None:
-                verdict = pending.text
-            elif check.achieved and still.valid:
-                keep = position + 1 < len(refined) and action.stroke_count == 1 and \
-                    _close(execution.expected, perceived, self.options)
-                verdict = ("the effects hold and the scene is where the prediction put it: the "
-                           "next push stays as refined" if keep else
-                           "the effects hold but the scene differs from the prediction: the "
-                           "rest of the plan is refined again from what was seen")
-            else:
-                if not check.achieved:
-                    why = check.describe()
-                elif not rest:
-                    why = "the plan is done but the goal does not hold in the perceived scene"
-                else:
-                    why = f"the rest of the plan no longer applies ({', '.join(still.unmet)})"
-                verdict = f"{why}: replanning from what was seen"
+            last = position + 1 == len(refined)
+            check, still, pending, keep, verdict = self.judge_execution(
+                action, execution, perception, rest, done, stroke, planned, last)
             self.executions.append(ExecutionRecord(
                 len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
                 action, execution, perception, check, done, verdict, self.hidden,
