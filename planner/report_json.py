@@ -11,7 +11,8 @@ from planner.run_records import ExecutionRecord, RunResult
 from planner.scenario import task_text
 from planner.stroke_following import horizontal_offsets_m
 
-__all__ = ["REPORT_VERSION", "decisions", "report_json", "stroke_text", "strokes_evidence"]
+__all__ = ["REPORT_VERSION", "decisions", "report_json", "stroke_text", "strokes_evidence",
+           "time_summary", "timings"]
 
 REPORT_VERSION = 1
 
@@ -175,7 +176,9 @@ def _rounds_json(result: RunResult) -> list[dict]:
     return rounds
 
 
-def _timings(result: RunResult) -> dict:
+def timings(result: RunResult) -> dict:
+    """Where the run's time went [s]: in all, and each look, planning call, action refined
+    (attempts kept from an earlier round counted once) and action executed."""
     planning = [e.plan_result.planning_time_s for r in result.rounds for e in r.task.episodes]
     refinement, seen = [], set()
     for planning_round in result.rounds:
@@ -197,6 +200,21 @@ def _timings(result: RunResult) -> dict:
         "refinement_per_action": [_r(t, 3) for t in refinement],
         "execution": [_r(e.execution.time_s, 3) for e in result.executions],
     }
+
+
+def time_summary(result: RunResult) -> str:
+    """One line of `timings`, e.g. "time: 39.8 s; perception 5.6 s (4 looks), ..."."""
+    times = timings(result)
+
+    def part(name: str, key: str, unit: str) -> str:
+        values = times[key]
+        return (f"{name} {sum(values):.1f} s ({len(values)} {unit}"
+                f"{'' if len(values) == 1 else 's'})")
+
+    return (f"time: {times['total']:.1f} s; " + ", ".join([
+        part("perception", "perception", "look"), part("planning", "planning", "call"),
+        part("refinement", "refinement_per_action", "action"),
+        part("execution", "execution", "action")]))
 
 
 def decisions(result: RunResult) -> list[str]:
@@ -323,7 +341,7 @@ def report_json(result: RunResult) -> dict:
         "replans": result.replans,
         "refusals": [{"after_actions": step, "reason": why} for step, why in result.refusals],
         "refinement_replans": sum(r.task.replans for r in result.rounds if r.kind == "plan"),
-        "timings_s": _timings(result),
+        "timings_s": timings(result),
         "initial_scene": _scene_json(result.initial_scene),
         "final_scene": _scene_json(result.final_scene),
         "perceptions": [{

@@ -110,7 +110,7 @@ def _perception_text(perception: str, scenario) -> str:
 
 
 def _summary(result) -> list[str]:
-    from planner.report_json import stroke_text, strokes_evidence
+    from planner.report_json import stroke_text, strokes_evidence, time_summary
 
     lines = []
     refusals = list(result.refusals)
@@ -154,6 +154,7 @@ def _summary(result) -> list[str]:
     lines.append(f"robot believed: {result.status.value}: {result.reason} "
                  f"({result.time_s:.1f} s, {replans} after execution; effects "
                  f"{result.effects_model}; {actors})")
+    lines.append(time_summary(result))
     if result.score is not None:
         lines.append(f"[{colour}]scored: {result.outcome}[/{colour}] — {result.score.text}")
     return lines

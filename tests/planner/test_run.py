@@ -1,6 +1,7 @@
 """`stacktamp run` end to end (planner.executive, planner.report, planner.commands.run)."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -115,8 +116,13 @@ def test_cli_success_and_report(tmp_path, capsys):
     out = tmp_path / "report"
     assert cli.main(["run", str(ONE_PUSH), "--executor", "hand", "--samples", "12",
                      "--out", str(out)]) == 0
-    assert "succeeded" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "succeeded" in printed
     assert (out / "report.json").is_file() and (out / "report.html").is_file()
+    # where the time went: the parts are sequential pieces of the run
+    line = next(text for text in printed.splitlines() if text.startswith("time: "))
+    total, *parts = (float(x) for x in re.findall(r"([0-9.]+) s\b", line))
+    assert len(parts) == 4 and 0 < sum(parts) <= total + 0.1
 
 
 def test_cli_unreachable_goal_fails_with_a_reason(tmp_path, capsys):
