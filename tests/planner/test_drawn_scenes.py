@@ -98,7 +98,7 @@ def test_refusals_are_printed_where_they_happened():
     def executed(step):
         return SimpleNamespace(step=step, round=0, action=f"(push a{step})", verdict="done",
                                execution=SimpleNamespace(fall=None, executor_text="the robot",
-                                                         executor="robot"),
+                                                         executor="robot", time_s=0.25),
                                refined=SimpleNamespace(strokes=()), stroke=1,
                                strokes_planned=1)
 
@@ -106,7 +106,8 @@ def test_refusals_are_printed_where_they_happened():
                              refusals=((1, "no push stands"), (2, "still none")),
                              succeeded=False, status=RunStatus.REFINEMENT_FAILED,
                              reason="gave up", replans=2, time_s=1.0, effects_model="learned",
-                             score=None, outcome="refinement failed", rounds=())
+                             score=None, outcome="refinement failed", rounds=(),
+                             perceptions=(SimpleNamespace(time_s=0.125),))
     lines = _summary(result)
     assert [line.split(":")[0] for line in lines[:4]] == [
         "action 1", "after 1 actions, refused", "action 2", "after 2 actions, refused"]
