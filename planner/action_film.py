@@ -133,14 +133,15 @@ def write_video(film: Film, take: Take, path: Path, options: FilmOptions = FILM)
     writer.send(None)
     try:
         renderer = shared_renderer(model, options.height_px, options.width_px)
+        # shadows and reflections cost 75 of 95 ms a frame in software GL (the scene keeps
+        # its flags across update_scene)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         for qpos in take.qpos:
             data.qpos[:] = qpos
             mujoco.mj_kinematics(model, data)
             mujoco.mj_camlight(model, data)
             renderer.update_scene(data, camera=camera)
-            # shadows and reflections cost 75 of 95 ms a frame in software GL
-            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
             writer.send(np.ascontiguousarray(renderer.render()))
     finally:
         writer.close()

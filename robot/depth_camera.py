@@ -214,7 +214,6 @@ def render_depth(
     renderer.disable_depth_rendering()
     renderer.enable_segmentation_rendering()
     segmentation = renderer.render()
-    renderer.disable_segmentation_rendering()
     is_geom = (segmentation[..., 1] == GEOM_TYPE) & (segmentation[..., 0] >= 0)
     labels = np.full(depth.shape, BACKGROUND, dtype=int)
     labels[is_geom] = geom_labels[segmentation[..., 0][is_geom]]
@@ -254,6 +253,5 @@ def visible_shares(world: World, data: mujoco.MjData, view: FreeCamera, width_px
         away = [i for i in range(len(objects)) if i != k]
         work.qpos[addresses[away]] = data.qpos[addresses[away]] + [0.0, 0.0, 100.0]
         alone[k] = counts(renderer)[k]
-    renderer.disable_segmentation_rendering()
     return {name: float(together[k] / alone[k]) if alone[k] else 0.0
             for k, name in enumerate(objects)}

@@ -31,7 +31,7 @@ def shared_renderer(model: mujoco.MjModel, height_px: int, width_px: int) -> muj
         kept = _kept.renderers = OrderedDict()
     key = (id(model), height_px, width_px)
     entry = kept.get(key)
-    if entry is None or entry[0] is not model:  # the entry holds its model: ids stay unique
+    if entry is None:  # an entry holds its model, so no other model can take that id
         renderer = mujoco.Renderer(model, height=height_px, width=width_px)
         entry = (model, renderer, renderer.scene.flags.copy())
         kept[key] = entry
