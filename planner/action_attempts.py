@@ -11,13 +11,12 @@ import numpy as np
 
 from perception.errors import InputError
 from perception.scene import Scene
+from planner.action_bindings import Refinement, bind
 from planner.candidate_judging import judge_candidate
 from planner.effect_models import EffectModel
 from planner.grounding import NOTHING_HIDDEN, HiddenState
-from planner.lift_refinement import SECURED_ACTIONS
 from planner.push_reach import reachable_mask
 from planner.push_sampling import (
-    FREE_PUSH_ACTIONS,
     PushCandidate,
     resample_around,
     resample_free_around,
@@ -88,7 +87,7 @@ def _second_round(action: GroundAction, start: Scene, scene_names: dict[str, str
     past where they fell short; for push / push-secured the least disturbing pushes,
     shorter."""
     config, n = context.config, context.config.samples_per_action
-    if action.name in FREE_PUSH_ACTIONS:
+    if bind(action).refinement is Refinement.FREE_PUSH:
         harmful = sorted((e for e in evaluations if e.rejection is Rejection.DISTURBS),
                          key=lambda e: e.disturbance_m)[:config.second_round_seeds]
         return resample_free_around(start, evaluations[0].candidate.moved, rng, n,
@@ -183,9 +182,10 @@ def _predict_reachable(effects: EffectModel, start: Scene, candidates: Sequence[
 def _predict(effects: EffectModel, start: Scene, candidates: Sequence[PushCandidate],
              action: GroundAction) -> list[Scene]:
     pushes = [c.push for c in candidates]
-    if action.name in SECURED_ACTIONS:  # the second hand holds the secured object in place
+    secured = bind(action).secured
+    if secured is not None:  # the second hand holds the secured object in place
         names = {obj.name.lower(): obj.name for obj in start.objects}
-        predicted = effects.predict(start, pushes, held=(names[action.args[1]],))
+        predicted = effects.predict(start, pushes, held=(names[secured],))
     else:
         predicted = effects.predict(start, pushes)
     if len(predicted) != len(candidates):

@@ -22,6 +22,7 @@ import numpy as np
 
 from perception.scene import Scene
 from perception.support_graph import SupportGraph
+from planner.action_bindings import bind
 from planner.candidate_judging import judge_candidate
 from planner.drawn_scenes import sampled_dry_runs
 from planner.lift_refinement import SECURED_ACTIONS, UNSAMPLED_ACTIONS
@@ -156,7 +157,7 @@ def _execute_with_robot_hands(body: RobotBody, refined: RefinedAction, perceived
                              expected_scene=refined.predicted,
                              fall=_fall_note(outcome, refined.lift.secured))
     names = {obj.name.lower(): obj.name for obj in perceived.objects}
-    secured = names.get(action.args[1], action.args[1])
+    secured = names.get(bind(action).secured, bind(action).secured)
     misses = []
     for evaluation in refined.next_best()[:1 + options.secured_alternatives]:
         outcome = body.push_secured(evaluation.candidate, perceived, secured, support)

@@ -7,6 +7,7 @@ import numpy as np
 import shapely
 
 from perception.scene import Scene
+from planner.action_bindings import Refinement, bind, bound_or_none
 from planner.grounding import (
     NOTHING_HIDDEN,
     HiddenState,
@@ -14,11 +15,10 @@ from planner.grounding import (
     ground_scene,
     side_region,
 )
-from planner.lift_refinement import SECURED_ACTIONS
+from planner.pddl.atoms import format_atom
+from planner.pddl.progression import progress
 from planner.push_reach import candidate_arms, hand_path_m
 from planner.push_sampling import (
-    CLEAR_PATH,
-    FREE_PUSH_ACTIONS,
     PushCandidate,
     cleared_path,
     extent_behind_m,
@@ -30,7 +30,6 @@ from planner.refinement_types import (
     RefinementContext,
     Rejection,
 )
-from planner.strips import format_atom, progress
 from planner.symbolic import GroundAction
 from robot.reach_map import push_arms
 from robot.skills.push import PUSH, push_tcp_height_m
@@ -52,21 +51,22 @@ def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: 
     """How deep the pushed object ends inside region(obj, s) (push-to-side: its centre) or
     how far clear of it (make-side-free: its footprint; clear-path: of the path), capped; 0
     when not."""
-    if action.name in FREE_PUSH_ACTIONS:
+    bound = bind(action)
+    if bound.refinement is Refinement.FREE_PUSH:
         return 0.0
     names = {obj.name.lower(): obj.name for obj in predicted.objects}
-    if action.name == CLEAR_PATH:
+    if bound.refinement is Refinement.OUT_OF_PATH:
         path = cleared_path(action, predicted, names, config.grounding, config.sampling)
         margin = predicted.object(candidate.moved).footprint().distance(path)
         return float(min(margin, config.robustness_cap_m))
     try:
-        reference = predicted.object(names.get(action.args[1], action.args[1]))
+        reference = predicted.object(names.get(bound.reference, bound.reference))
         moved = predicted.object(candidate.moved)
     except KeyError:
         return 0.0
-    region = side_region(reference, action.args[2], config.grounding)
+    region = side_region(reference, bound.side, config.grounding)
     footprint = moved.footprint()
-    if action.name == "push-to-side":
+    if bound.refinement is Refinement.INTO_REGION:
         centre = footprint.centroid
         margin = region.exterior.distance(centre) if region.covers(centre) else 0.0
     else:
@@ -79,10 +79,12 @@ def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
     """Whether the pushed object ends where the next push-to-side would sweep its target,
     or, when it is that target, where the robot's hand could not start the straight push
     into the next region."""
-    if not rest or rest[0].name != "push-to-side":
+    following = bound_or_none(rest[0]) if rest else None
+    if following is None or following.refinement is not Refinement.INTO_REGION:
         return False
     names = {obj.name.lower(): obj.name for obj in predicted.objects}
-    target_name, reference_name = (names.get(a, a) for a in rest[0].args[:2])
+    target_name, reference_name = (names.get(a, a)
+                                   for a in (following.moved, following.reference))
     if candidate.moved == reference_name:
         return False
     try:
@@ -90,7 +92,7 @@ def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
     except KeyError:
         return False
     if candidate.moved == target_name:
-        goal = side_region(reference, rest[0].args[2], config.grounding).centroid
+        goal = side_region(reference, following.side, config.grounding).centroid
         # the same object next: could the hand start the straight push to the region?
         if config.reach is None:
             return False
@@ -102,7 +104,7 @@ def _in_next_corridor(candidate: PushCandidate, predicted: Scene,
         begin = centre - d * (extent_behind_m(target, d[:2]) + PUSH.approach_offset_m)
         begin[2] = target.bottom_z_m + push_tcp_height_m(config.reach.robot)
         return not push_arms(config.reach, begin, begin, d).any()
-    corridor = push_path(target, reference, rest[0].args[2], config.grounding)
+    corridor = push_path(target, reference, following.side, config.grounding)
     return bool(corridor.intersects(predicted.object(candidate.moved).footprint()))
 
 
@@ -122,9 +124,10 @@ def judge_candidate(
     top = predicted.table.top_polygon()
     disturbance, blamed_motion = 0.0, []
     named = {scene_names.get(arg, arg) for arg in action.args}
-    # push-secured: the second hand holds its second argument, whatever the push does to it
-    secured = scene_names.get(action.args[1]) if action.name in SECURED_ACTIONS else None
-    if action.name in FREE_PUSH_ACTIONS or action.name == CLEAR_PATH:
+    bound = bind(action)
+    # push-secured: the second hand holds the secured object, whatever the push does to it
+    secured = scene_names.get(bound.secured) if bound.secured is not None else None
+    if bound.refinement in (Refinement.FREE_PUSH, Refinement.OUT_OF_PATH):
         named = {candidate.moved}  # clear-path: the push it makes way for needs the others
     for before, after in zip(start.objects, predicted.objects, strict=True):
         if before.name in (candidate.moved, secured):
@@ -172,18 +175,18 @@ def judge_candidate(
         return verdict(Rejection.DISTURBS, detail, [name for name, _, _ in blamed_motion])
     if not final:
         return verdict(None, "valid as a stroke that leads on (nothing fell or was disturbed)")
-    if action.name in FREE_PUSH_ACTIONS:
+    if bound.refinement is Refinement.FREE_PUSH:
         moved_m = float(np.linalg.norm(predicted.object(candidate.moved).pose.position_m[:2]
                                        - start.object(candidate.moved).pose.position_m[:2]))
         if moved_m < config.pushed_min_m:
-            return verdict(Rejection.EFFECTS, f"(pushed {action.args[0]}) not achieved: it "
+            return verdict(Rejection.EFFECTS, f"(pushed {bound.moved}) not achieved: it "
                            f"moved {100 * moved_m:.1f} cm")
-    if action.name == CLEAR_PATH:
+    if bound.refinement is Refinement.OUT_OF_PATH:
         path = cleared_path(action, predicted, scene_names, config.grounding, config.sampling)
         if path.buffer(config.effect_margin_m).intersects(
                 predicted.object(candidate.moved).footprint()):
             return verdict(Rejection.EFFECTS, f"{candidate.moved} still in the path of "
-                           f"{action.args[1]} to the {action.args[3]} of {action.args[2]}")
+                           f"{bound.pushed} to the {bound.side} of {bound.reference}")
     strict = config.grounding.with_margin(config.effect_margin_m)
     check = check_effects(action, context.domain, predicted, None, strict)
     if not check.achieved:
@@ -192,7 +195,7 @@ def judge_candidate(
         return verdict(Rejection.EFFECTS, ", ".join(missing))
     state = ground_scene(predicted, context.domain, support, config.grounding,
                          hidden=hidden.after(context.domain, action, config.grounding))
-    outcome = progress(context.domain, state.facts, rest, context.goal, state.objects)
+    outcome = progress(context.domain, state.facts, rest, context.goal_text, state.objects)
     if not outcome.valid:
         where = ("the goal" if outcome.failed_at is None
                  else f"{rest[outcome.failed_at]} (next action +{outcome.failed_at + 1})")

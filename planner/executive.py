@@ -70,6 +70,7 @@ from planner.lift_refinement import LIFT_ACTIONS, same_attempt
 from planner.object_descriptions import describe_objects, identity_notes
 from planner.obstruction import Obstruction, sweep_obstruction
 from planner.oracle import OracleSensor
+from planner.pddl.progression import normal_goal, progress
 from planner.perceiving import perceive_world
 from planner.push_sampling import FREE_PUSH_ACTIONS
 from planner.refinement import (
@@ -100,9 +101,7 @@ from planner.run_records import (
 from planner.run_records import RunStopped as _Stop
 from planner.scenario import Scenario
 from planner.scorer import score_run
-from planner.sexpr import render
 from planner.sim_world import SimWorld
-from planner.strips import progress
 from planner.stroke_following import after_stroke, next_stroke_context
 from planner.symbolic import GroundAction
 from robot.reach_map import load_reach_map
@@ -321,7 +320,7 @@ class _Run(ClearingTable):
             return self.result(stop.status, stop.reason, stop.failed_at)
 
     def pursue(self, perception: PerceptionRecord) -> str:
-        """Plans, executes and replans until `self.context.goal` holds in the perceived
+        """Plans, executes and replans until `self.context.goal_text` holds in the perceived
         scene (the reason) or the run fails (`_Stop`)."""
         if self.believed_done(perception):
             return "the goal holds in the perceived scene at the start"
@@ -396,13 +395,14 @@ class _Run(ClearingTable):
                               self.config.grounding)
         state = ground_scene(perceived, self.context.domain, perception.support,
                              self.config.grounding, hidden=self.hidden)
-        still = progress(self.context.domain, state.facts, rest, self.context.goal,
+        still = progress(self.context.domain, state.facts, rest, self.context.goal_text,
                          state.objects)
         keep = False
         pending = after_stroke(action, execution.success, execution.expected, perceived,
                                check.achieved, stroke, planned, self.context)
         if done:
-            verdict = f"the goal {render(self.context.goal)} holds in the perceived scene: done"
+            verdict = (f"the goal {normal_goal(self.context.goal_text)} holds in the "
+                       "perceived scene: done")
         elif pending is not None:
             verdict = pending.text
         elif check.achieved and still.valid:
@@ -452,7 +452,7 @@ class _Run(ClearingTable):
                 action, execution, perception, check, done, verdict, self.hidden,
                 stroke=stroke, strokes_planned=planned))
             if done:
-                return (f"the goal {render(self.context.goal)} holds after "
+                return (f"the goal {normal_goal(self.context.goal_text)} holds after "
                         f"{len(self.executions)} actions")
             going_on = pending is not None and pending.go_on
             if not going_on and (pending is not None or not (check.achieved and still.valid)):

@@ -12,7 +12,7 @@ relative to the other). Facts about third objects do not count, so the planner c
 lift a ban by changing something unrelated; nor do learned ``obstructs`` facts
 (`planner.obstruction`), which say what is in the way, not where the objects are.
 
-The planner gets the problem ground (`planner.grounded_problem`), and a banned ground
+The planner gets the problem ground (`planner.pddl.planning_task`), and a banned ground
 action is replaced by copies whose preconditions allow exactly the situations that match
 none of its failing contexts (`escape_conditions`): the disjunction "some context atom
 differs from each failing context", written out along the trie of the contexts (at most
@@ -20,12 +20,12 @@ one copy per context and atom). The domain files are not changed.
 """
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from planner.grounding import OBSTRUCTS, SymbolicState
-from planner.sexpr import SExpr
-from planner.strips import Atom, Domain, format_atom
+from planner.pddl.atoms import Atom, format_atom
+from planner.pddl.domain import Domain
 from planner.symbolic import GroundAction
 
 __all__ = ["ForbiddenAction", "Literal", "action_context", "escape_conditions"]
@@ -102,24 +102,15 @@ def _escapes(contexts: list[dict[Atom, bool]], atoms: list[Atom], depth: int,
     return paths
 
 
-def escape_conditions(action: GroundAction, precondition: SExpr,
+def escape_conditions(action: GroundAction, fixed: Mapping[Atom, bool],
                       bans: Sequence[ForbiddenAction]) -> list[tuple[Literal, ...]]:
     """Conjunctions of literals under which `action` stays allowed despite those of `bans`
     that name it: together they cover exactly the situations whose context matches none
     of the failing contexts (``[()]``, no condition, when none names it). Context atoms
-    that the action's ground `precondition` fixes at its top level are not repeated."""
+    whose value the action's ground precondition fixes (`fixed`) are not repeated."""
     group = [ban for ban in bans if ban.action == action]
     if not group:
         return [()]
-    parts = precondition[1:] if precondition[:1] == ["and"] else [precondition]
-    fixed: dict[Atom, bool] = {}
-    for part in parts:
-        if not isinstance(part, list) or not part or part[0] == "=":
-            continue
-        if part[0] == "not" and isinstance(part[1], list) and part[1][:1] != ["="]:
-            fixed[tuple(part[1])] = False
-        elif part[0] not in ("not", "and", "or", "imply"):
-            fixed[tuple(part)] = True
     atoms = sorted(set().union(*(ban.context_true | ban.context_false for ban in group)))
     contexts = [{atom: atom in ban.context_true for atom in atoms} for ban in group]
     fixed = {atom: value for atom, value in fixed.items() if atom in set(atoms)}

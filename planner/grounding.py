@@ -39,7 +39,8 @@ from perception.errors import InputError
 from perception.scene import TABLE, Scene, SceneObject
 from perception.support import SupportEstimate
 from perception.support_graph import SupportGraph
-from planner.strips import Atom, Domain, format_atom
+from planner.pddl.atoms import Atom, format_atom
+from planner.pddl.domain import Domain
 from planner.symbolic import GroundAction
 
 __all__ = ["DEFAULT_GROUNDING", "SIDES", "EffectCheck", "GroundingConfig", "HiddenState",

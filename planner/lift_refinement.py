@@ -19,18 +19,18 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 
 from perception.scene import Scene
-from planner.strips import Atom
+from planner.action_bindings import Refinement, bind, names_of
+from planner.pddl.atoms import Atom
 from planner.symbolic import GroundAction
 
-__all__ = ["HAND_OVER", "LIFT_ACTIONS", "SECURED_ACTIONS", "UNSAMPLED_ACTIONS", "LiftChoice",
+__all__ = ["LIFT_ACTIONS", "SECURED_ACTIONS", "UNSAMPLED_ACTIONS", "LiftChoice",
            "refine_lift", "same_attempt"]
 
-LIFT_ACTIONS = ("lift", "lift-secured")
-HAND_OVER = "hand-over"
-UNSAMPLED_ACTIONS = (*LIFT_ACTIONS, HAND_OVER)
+LIFT_ACTIONS = names_of([Refinement.LIFT])
+UNSAMPLED_ACTIONS = names_of([Refinement.LIFT, Refinement.HAND_OVER])
 """Actions without a continuous parameter to sample: refined by `refine_lift`."""
-SECURED_ACTIONS = ("push-secured", "lift-secured")
-"""Actions whose second argument the second hand secures (Algorithm 5)."""
+SECURED_ACTIONS = names_of(secured=True)
+"""Actions with an object the second hand secures (Algorithm 5)."""
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ class LiftChoice:
 
     @property
     def handed_over(self) -> bool:
-        return self.action.name == HAND_OVER
+        return bind(self.action).refinement is Refinement.HAND_OVER
 
     def describe(self) -> str:
         if self.handed_over:
@@ -64,9 +64,9 @@ class LiftChoice:
 def refine_lift(index: int, action: GroundAction, start: Scene) -> LiftChoice:
     """The lift or hand-over `action` (plan position `index`) from `start`."""
     names = {obj.name.lower(): obj.name for obj in start.objects}
-    lifted = names.get(action.args[0], action.args[0])
-    secured = names.get(action.args[1], action.args[1]) if action.name == "lift-secured" \
-        else None
+    bound = bind(action)
+    lifted = names.get(bound.moved, bound.moved)
+    secured = names.get(bound.secured, bound.secured) if bound.secured is not None else None
     predicted = Scene(start.table, tuple(o for o in start.objects if o.name != lifted))
     return LiftChoice(index, action, lifted, secured, start, predicted)
 
@@ -77,14 +77,16 @@ def same_attempt(action: GroundAction, objects: Mapping[str, str],
     (`objects` and `facts` of that state): a lift's grasp planner tries every free arm, and
     the supporter named does not change the grasp, so every lift of the object from a
     supporter with a free hand; a secured lift, with the hands either way round."""
-    if action.name == "lift":
-        lifted = action.args[0]
+    bound = bind(action)
+    if bound.refinement is not Refinement.LIFT:
+        return (action,)
+    if bound.secured is None:
         supporters = sorted(atom[1] for atom in facts if atom[0] == "supp"
-                            and atom[2] == lifted and objects.get(atom[1]) != "hand")
+                            and atom[2] == bound.moved and objects.get(atom[1]) != "hand")
         hands = sorted(atom[1] for atom in facts if atom[0] == "hand-free")
-        tried = [GroundAction("lift", (lifted, b, h)) for b in supporters for h in hands]
+        tried = [bind(bound.with_role("reference", b)).with_role("hand", h)
+                 for b in supporters for h in hands]
         return tuple(dict.fromkeys([action, *tried]))
-    if action.name == "lift-secured":
-        a, b, hand, securing = action.args
-        return (action, GroundAction(action.name, (a, b, securing, hand)))
-    return (action,)
+    swapped = bind(bound.with_role("hand", bound.second_hand)).with_role("second_hand",
+                                                                          bound.hand)
+    return (action, swapped)

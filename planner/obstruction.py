@@ -15,15 +15,16 @@ in most of those it tried, that object is in the way of the push as the robot mu
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from planner.action_bindings import Refinement, bind, bound_or_none, names_of
 from planner.grounding import OBSTRUCTS
+from planner.pddl.atoms import Atom, format_atom
+from planner.pddl.domain import Domain
 from planner.refinement_types import ActionAttempt, Rejection
-from planner.strips import Atom, Domain, format_atom
 from planner.symbolic import GroundAction
 
 __all__ = ["MAJORITY_SHARE", "MIN_HIT_SHARE", "OBSTRUCTS", "Obstruction", "find_obstruction",
            "learns_obstructions", "sweep_obstruction"]
 
-OBSTRUCTED_ACTION = "push-to-side"
 HITS = (Rejection.DISTURBS, Rejection.FELL)
 MAJORITY_SHARE = 0.5
 """The obstacle is blamed in more than this share of the candidates that hit something: one
@@ -53,7 +54,8 @@ class Obstruction:
 
     @property
     def atom(self) -> Atom:
-        return (OBSTRUCTS, self.obstacle, *self.action.args)
+        bound = bind(self.action)
+        return (OBSTRUCTS, self.obstacle, bound.moved, bound.reference, bound.side)
 
     def evidence(self) -> str:
         """Why the fact was learned: the counts."""
@@ -75,17 +77,18 @@ class Obstruction:
 
 
 def learns_obstructions(domain: Domain) -> bool:
-    """Whether the domain has the `obstructs` predicate over a push-to-side's arguments."""
-    arity = len(domain.actions[OBSTRUCTED_ACTION].parameters) \
-        if OBSTRUCTED_ACTION in domain.actions else -1
-    return domain.predicates.get(OBSTRUCTS) == arity + 1
+    """Whether the domain can say so: `obstructs` over the obstacle and the pushed object,
+    reference and side of a push into a region, and an action that clears the path."""
+    return (domain.predicates.get(OBSTRUCTS) == 4
+            and any(name in domain.actions for name in names_of([Refinement.OUT_OF_PATH]))
+            and any(name in domain.actions for name in names_of([Refinement.INTO_REGION])))
 
 
 def find_obstruction(attempt: ActionAttempt, domain: Domain) -> Obstruction | None:
     """The object the failed `attempt` shows in the way (see the module docstring), or None:
     another action, too few hits, no majority, or the domain cannot say so."""
     action = attempt.action
-    if action.name != OBSTRUCTED_ACTION or attempt.ranked or not learns_obstructions(domain):
+    if not _obstructable(action) or attempt.ranked or not learns_obstructions(domain):
         return None
     hits = [e for e in attempt.evaluations if e.rejection in HITS]
     if not hits or len(hits) < MIN_HIT_SHARE * len(attempt.evaluations):
@@ -102,13 +105,20 @@ def sweep_obstruction(action: GroundAction, swept: Sequence[frozenset[str]],
     tried and refused (`swept`: per push, the objects its arms' motions would touch, PDDL
     names; empty where something else stopped it), or None: another action, no majority,
     or the domain cannot say so."""
-    if action.name != OBSTRUCTED_ACTION or not swept or not learns_obstructions(domain):
+    if not _obstructable(action) or not swept or not learns_obstructions(domain):
         return None
     majority = _majority([set(objects) for objects in swept], set(action.args))
     if majority is None:
         return None
     return Obstruction(majority[0], action, majority[1], sum(bool(o) for o in swept),
                        len(swept), by_arm=True)
+
+
+def _obstructable(action: GroundAction) -> bool:
+    """Whether an object can be learned to be in the way of `action`: a push into a side
+    region."""
+    bound = bound_or_none(action)
+    return bound is not None and bound.refinement is Refinement.INTO_REGION
 
 
 def _majority(groups: Sequence[set[str]], excluded: set[str]) -> tuple[str, int] | None:

@@ -23,7 +23,9 @@ __all__ = [
     "PddlText",
     "domain_names",
     "problem_text",
+    "domain_name",
     "read_domain",
+    "read_domain_text",
     "read_problem",
     "read_problem_from_parts",
     "read_problem_text",
@@ -142,13 +144,18 @@ def read_problem(domain_path: str | Path, problem_path: str | Path) -> Problem:
     return _parse(domain, problem)
 
 
+def read_domain_text(domain: PddlText) -> Problem:
+    """A domain given as text, as a problem without objects, initial state or goal."""
+    return _parse(domain, None)
+
+
 def read_problem_text(domain: PddlText, problem: PddlText) -> Problem:
     """A domain and a problem given as text."""
     return _parse(domain, problem)
 
 
-def _domain_name(domain: PddlText) -> str:
-    parsed = _parse(domain, None)
+def domain_name(parsed: Problem) -> str:
+    """The name a problem file gives in ``(:domain NAME)`` for the domain `parsed`."""
     name = parsed.name
     return name[: -len("_domain")] if name.endswith("_domain") else name
 
@@ -195,7 +202,7 @@ def read_problem_from_parts(
     grounded from its scene. See `problem_text` for the form of each part."""
     if not isinstance(domain, PddlText):
         domain = PddlText.from_file(domain, "domain")
-    text = problem_text(_domain_name(domain), goal, objects, init, name=name)
+    text = problem_text(domain_name(_parse(domain, None)), goal, objects, init, name=name)
     origin = f"problem generated from goal {goal.strip()!r} and {len(objects)} objects"
     return _parse(domain, PddlText(text=text, origin=origin))
 

@@ -33,22 +33,20 @@ from shapely.geometry import Polygon
 
 from perception.errors import InputError
 from perception.scene import Scene, SceneObject
+from planner.action_bindings import Refinement, Skill, bind, bound_or_none, names_of
 from planner.effect_models import PADDLE_HAND
 from planner.grounding import DEFAULT_GROUNDING, GroundingConfig, side_region
 from planner.symbolic import GroundAction
 from prediction.push import PushAction
 from robot.skills.push import PUSH
 
-__all__ = ["CLEAR_PATH", "FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "SAMPLING", "PushCandidate",
+__all__ = ["FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "SAMPLING", "PushCandidate",
            "SamplingConfig", "UnsupportedAction", "cleared_path", "moved_object", "push_path",
            "hand_height_m", "resample_around", "sample_candidates", "sample_detours"]
 
-CLEAR_PATH = "clear-path"
-"""push-planning's action that pushes an obstacle out of a push-to-side's path."""
-PUSH_ACTIONS = ("push-to-side", "make-side-free", "push-out-of-side", CLEAR_PATH, "push",
-                "push-secured")
-"""Symbolic actions realized by one push of their first argument."""
-FREE_PUSH_ACTIONS = ("push", "push-secured")
+PUSH_ACTIONS = names_of(skill=Skill.PUSH)
+"""Symbolic actions realized by pushing the object they move."""
+FREE_PUSH_ACTIONS = names_of([Refinement.FREE_PUSH])
 """robot-actions pushes (Listing 1): the effect is only that the object moved (`pushed`)."""
 
 
@@ -130,13 +128,14 @@ class PushCandidate:
 
 
 def moved_object(action: GroundAction, scene_names: dict[str, str]) -> str:
-    """Scene name of the object a push action moves (its first argument)."""
-    if action.name not in PUSH_ACTIONS:
+    """Scene name of the object a push action moves."""
+    bound = bound_or_none(action)
+    if bound is None or bound.binding.skill is not Skill.PUSH:
         raise UnsupportedAction(
             f"{action}: the executive realizes {', '.join(PUSH_ACTIONS)} by pushing; "
             f"{action.name} is not supported yet"
         )
-    return scene_names.get(action.args[0], action.args[0])
+    return scene_names.get(bound.moved, bound.moved)
 
 
 def push_path(target: SceneObject, reference: SceneObject, side: str,
@@ -161,8 +160,10 @@ def cleared_path(action: GroundAction, scene: Scene, scene_names: dict[str, str]
     """clear-path ?c ?tgt ?obj ?s: the path (`push_path`, with the hand's start) of the
     push-to-side ?tgt ?obj ?s it clears, in `scene`."""
     config = config or SAMPLING
-    target, reference = (scene.object(scene_names.get(a, a)) for a in action.args[1:3])
-    return push_path(target, reference, action.args[3], grounding, config.path_behind_m)
+    bound = bind(action)
+    target, reference = (scene.object(scene_names.get(a, a))
+                         for a in (bound.pushed, bound.reference))
+    return push_path(target, reference, bound.side, grounding, config.path_behind_m)
 
 
 def extent_behind_m(obj: SceneObject, direction_xy: np.ndarray) -> float:
@@ -240,22 +241,23 @@ def sample_candidates(
     if n < 1:
         raise InputError(f"samples per action: found {n}, expected an integer >= 1")
     moved = moved_object(action, scene_names)
-    if action.name in FREE_PUSH_ACTIONS:
+    bound = bind(action)
+    if bound.refinement is Refinement.FREE_PUSH:
         return _free_candidates(scene, moved, rng, n, config)
-    reference = scene_names.get(action.args[1], action.args[1])
-    side = action.args[2]
+    reference = scene_names.get(bound.reference, bound.reference)
+    side = bound.side
     try:
         obj, ref = scene.object(moved), scene.object(reference)
     except KeyError as error:
         raise InputError(f"{action}: {error.args[0]}") from None
-    if action.name == CLEAR_PATH:
+    if bound.refinement is Refinement.OUT_OF_PATH:
         return _clearing_candidates(action, scene, scene_names, obj, rng, n, grounding, config)
     region = side_region(ref, side, grounding)
     centre = obj.pose.position_m[:2]
     low, high = config.travel_range_m
     candidates = []
     for index in range(n):
-        if action.name == "push-to-side":
+        if bound.refinement is Refinement.INTO_REGION:
             rminx, rminy, rmaxx, rmaxy = region.bounds
             goal = rng.uniform([rminx, rminy], [rmaxx, rmaxy])
             offset = goal - centre
@@ -281,9 +283,11 @@ def _clearing_candidates(action: GroundAction, scene: Scene, scene_names: dict[s
                          ) -> list[PushCandidate]:
     """clear-path: pushes of `obj` sideways out of the path it obstructs."""
     path = cleared_path(action, scene, scene_names, grounding, config)
-    target, reference = (scene.object(scene_names.get(a, a)) for a in action.args[1:3])
+    bound = bind(action)
+    target, reference = (scene.object(scene_names.get(a, a))
+                         for a in (bound.pushed, bound.reference))
     start = target.pose.position_m[:2]
-    goal = side_region(reference, action.args[3], grounding).centroid
+    goal = side_region(reference, bound.side, grounding).centroid
     axis = np.array([goal.x, goal.y]) - start
     axis = axis / max(float(np.linalg.norm(axis)), 1e-9)
     centre = obj.pose.position_m[:2]

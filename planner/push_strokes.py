@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perception.scene import Scene
+from planner.action_bindings import Refinement, bind, names_of
 from planner.candidate_judging import judge_candidate
 from planner.effect_models import EffectModel, predict_each
 from planner.grounding import NOTHING_HIDDEN, HiddenState
@@ -58,7 +59,7 @@ from planner.symbolic import GroundAction
 
 __all__ = ["DETOUR_SHARE", "STROKE_ACTIONS", "search_strokes"]
 
-STROKE_ACTIONS = ("push-to-side", "make-side-free", "push-out-of-side")
+STROKE_ACTIONS = names_of(strokes=True)
 """Actions refinement may realise in several strokes."""
 DETOUR_SHARE = 4
 """Detours sampled: `samples_per_action` / this."""
@@ -172,13 +173,13 @@ def _first_strokes(search: _Search) -> list[CandidateEvaluation]:
 def _blocked(search: _Search, scene: Scene) -> bool:
     """Whether the straight way of the pushed object to the region (push-to-side) meets
     another object in `scene`."""
-    action = search.action
-    if action.name != "push-to-side":
+    bound = bind(search.action)
+    if bound.refinement is not Refinement.INTO_REGION:
         return False
     names = {obj.name.lower(): obj.name for obj in scene.objects}
     target = scene.object(search.attempt.moved)
-    reference = scene.object(names.get(action.args[1], action.args[1]))
-    path = push_path(target, reference, action.args[2], search.context.config.grounding)
+    reference = scene.object(names.get(bound.reference, bound.reference))
+    path = push_path(target, reference, bound.side, search.context.config.grounding)
     return any(path.intersects(obj.footprint().buffer(-0.002)) for obj in scene.objects
                if obj.name != target.name)
 

@@ -22,7 +22,7 @@ scene,
    effects are not required: a large box pushed to one side may still reach into the
    corner of a neighbouring region, which matters only if the rest of the plan says so),
 4. the rest of the plan stays executable from the grounded predicted state and reaches
-   the goal (symbolic progression, `planner.strips.progress`).
+   the goal (symbolic progression, `planner.pddl.progression.progress`).
 
 The valid candidate of least cost is chosen: the motion of the other objects (the
 thesis's "least pose change of not involved objects", m + `rotation_weight_m_per_rad`
@@ -80,7 +80,6 @@ from perception.scene import Scene
 from planner.action_attempts import evaluate_action
 from planner.candidate_judging import judge_candidate
 from planner.forbid import ForbiddenAction, action_context
-from planner.grounded_problem import GroundedProblem
 from planner.grounding import (
     NOTHING_HIDDEN,
     HiddenState,
@@ -88,6 +87,9 @@ from planner.grounding import (
 )
 from planner.lift_refinement import UNSAMPLED_ACTIONS, LiftChoice, refine_lift
 from planner.obstruction import Obstruction, find_obstruction
+from planner.pddl import progression
+from planner.pddl.planning_task import PlanningTask
+from planner.pddl.progression import progress
 from planner.push_sampling import (
     UnsupportedAction,
     moved_object,
@@ -105,7 +107,6 @@ from planner.refinement_types import (
     TaskRefinement,
     TimeLimitReached,
 )
-from planner.strips import evaluate, progress
 from planner.symbolic import GroundAction, PlanResult, PlanStatus, solve
 
 __all__ = [
@@ -288,8 +289,8 @@ def _plan(context: RefinementContext, scene: Scene, support, bans: Sequence[Forb
           hidden: HiddenState = NOTHING_HIDDEN) -> tuple[PlanResult, tuple[GroundAction, ...]]:
     state = ground_scene(scene, context.domain, support, context.config.grounding,
                          hidden=hidden)
-    grounded = GroundedProblem.build(context.domain, state.objects, state.facts, context.goal,
-                                     bans)
+    grounded = PlanningTask.build(context.domain, state.objects, state.facts,
+                                  context.goal_text, bans)
     timeout_s = max(1.0, min(context.config.planner_timeout_s, context.remaining_s()))
     result = solve(grounded.problem, engine=context.config.engine, timeout_s=timeout_s)
     return result, tuple(grounded.action_of(a) for a in result.plan)
@@ -411,4 +412,5 @@ def goal_holds(context: RefinementContext, scene: Scene, support=None,
     """Whether the goal holds in the grounded scene (with what the camera cannot show)."""
     state = ground_scene(scene, context.domain, support, context.config.grounding,
                          hidden=hidden)
-    return evaluate(context.goal, state.facts)
+    return progression.goal_holds(context.domain, state.objects, state.facts,
+                                  context.goal_text)

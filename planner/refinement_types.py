@@ -18,13 +18,12 @@ from planner.grounding import (
     GroundingConfig,
 )
 from planner.lift_refinement import LiftChoice
+from planner.pddl.domain import Domain
 from planner.push_sampling import (
     SAMPLING,
     PushCandidate,
     SamplingConfig,
 )
-from planner.sexpr import SExpr, parse_sexpr
-from planner.strips import Domain
 from planner.symbolic import DEFAULT_ENGINE, GroundAction, PlanResult
 
 if TYPE_CHECKING:
@@ -137,7 +136,7 @@ class RefinementContext:
     domain: Domain
     domain_path: Path
     goal_text: str
-    goal: SExpr
+    """The goal formula, PDDL."""
     effects: EffectModel
     config: RefinementConfig = RefinementConfig()
     deadline_s: float | None = None
@@ -160,8 +159,8 @@ class RefinementContext:
                config: RefinementConfig = RefinementConfig(),
                deadline_s: float | None = None,
                checker: EffectModel | None = None) -> "RefinementContext":
-        return cls(Domain.from_file(domain_path), Path(domain_path), goal,
-                   parse_sexpr(goal), effects, config, deadline_s, checker)
+        return cls(Domain.from_file(domain_path), Path(domain_path), goal, effects, config,
+                   deadline_s, checker)
 
     def check_time(self) -> None:
         if self.deadline_s is not None and time.monotonic() > self.deadline_s:

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from perception.scene import Scene
+from planner.action_bindings import bound_or_none
 from planner.grounding import DEFAULT_GROUNDING, SIDES, side_region
 from planner.refinement import ActionAttempt, CandidateEvaluation
 from planner.run_records import RunResult
@@ -59,14 +60,14 @@ def draw_candidates(
 
     start = attempt.start
     figure, axes = plt.subplots(figsize=(7.6, 6.0), dpi=110)
-    reference = attempt.action.args[1] if len(attempt.action.args) > 1 else None
+    bound = bound_or_none(attempt.action)
+    reference, side = (bound.reference, bound.side) if bound is not None else (None, None)
     names = {obj.name.lower(): obj.name for obj in start.objects}
-    if reference in names and len(attempt.action.args) > 2 and attempt.action.args[2] in SIDES:
-        region = side_region(start.object(names[reference]), attempt.action.args[2],
-                             DEFAULT_GROUNDING)
+    if reference in names and side in SIDES:
+        region = side_region(start.object(names[reference]), side, DEFAULT_GROUNDING)
         xy = _plot_xy(np.asarray(region.exterior.coords)[:, :2])
         axes.fill(xy[:, 0], xy[:, 1], color="tab:green", alpha=0.12, lw=0,
-                  label=f"region({reference}, {attempt.action.args[2]})")
+                  label=f"region({reference}, {side})")
     for obj in start.objects:
         _draw_footprint(axes, obj, facecolor=obj.rgba[:3], alpha=0.55, edgecolor="black", lw=1)
         centre = _plot_xy(obj.pose.position_m[:2])[0]

@@ -20,6 +20,7 @@ import numpy as np
 
 from perception.scene import Scene, SceneObject
 from perception.support_graph import SupportGraph
+from planner.action_bindings import bind
 from planner.push_sampling import PushCandidate
 from planner.sim_world import SimWorld
 from planner.symbolic import GroundAction
@@ -78,12 +79,14 @@ class RobotBody:
     def with_hands_used(self, lift: GroundAction) -> GroundAction:
         """The done `lift` (or `lift-secured`) with the hands the robot used: its grasp
         planner chooses the arm, not the plan."""
-        hand = self._world.held[self.held_name(lift.args[0])]
-        if lift.args[2] == hand:
+        bound = bind(lift)
+        hand = self._world.held[self.held_name(bound.moved)]
+        if bound.hand == hand:
             return lift
-        if lift.name == "lift":
-            return GroundAction(lift.name, (*lift.args[:2], hand))
-        return GroundAction(lift.name, (*lift.args[:2], lift.args[3], lift.args[2]))
+        if bound.second_hand is None:
+            return bound.with_role("hand", hand)
+        return bind(bound.with_role("hand", bound.second_hand)).with_role("second_hand",
+                                                                           bound.hand)
 
     # --- sensing --------------------------------------------------------------------------
 

@@ -10,6 +10,10 @@ from perception.errors import InputError
 from perception.pose import Pose, quat_from_yaw, rotation_from_quat
 from perception.primitives import primitive_from_size
 from perception.scene import DEFAULT_FRICTION, TABLE, Scene, SceneObject, Table
+from planner.grounding import DEFAULT_GROUNDING
+from planner.pddl.atoms import format_atom, formula_atoms
+from planner.pddl.domain import Domain
+from planner.pddl.progression import task_problem
 from planner.place_regions import PlaceRegion, default_place_regions, in_place_region
 from planner.scenario_bounds import (
     check_com_offset,
@@ -20,7 +24,6 @@ from planner.scenario_bounds import (
 )
 from planner.scenario_schema import ObjectFile, ScenarioFile
 from planner.schema_errors import describe_validation_error
-from planner.sexpr import SExprError, domain_predicates, goal_atoms, parse_sexpr, render
 from planner.yaml_source import YamlSource, read_yaml
 
 REPOSITORY = Path(__file__).resolve().parents[1]
@@ -235,32 +238,40 @@ def _domain_path(domain: str, source: YamlSource) -> Path:
 def _check_goal(goal: str, domain_path: Path, scene: Scene, source: YamlSource) -> None:
     key = ("task", "goal")
     try:
-        atoms = goal_atoms(parse_sexpr(goal))
-    except SExprError as error:
+        atoms = formula_atoms(goal)
+    except ValueError as error:
         raise source.error(key, f"found {goal!r}: {error}; expected a PDDL goal formula such "
                            "as (on-side large_box small_box right)") from None
     try:
-        predicates = domain_predicates(parse_sexpr(domain_path.read_text(encoding="utf-8")))
-    except (SExprError, OSError) as error:
+        domain = Domain.from_file(domain_path)
+    except InputError as error:
         raise source.error(("task", "domain"), f"cannot read PDDL domain {domain_path}: "
                            f"{error}") from None
+    predicates = domain.predicates
     known = {name.lower() for name in scene.names} | {TABLE, *SIDES, *HANDS}
     for atom in atoms:
         name, arguments = atom[0], atom[1:]
         if predicates and name not in predicates:
-            raise source.error(key, f"found predicate {name!r} in {render(atom)}, which domain "
-                               f"{domain_path.name} does not declare; expected one of: "
-                               f"{', '.join(sorted(predicates))}")
+            raise source.error(key, f"found predicate {name!r} in {format_atom(atom)}, which "
+                               f"domain {domain_path.name} does not declare; expected one "
+                               f"of: {', '.join(sorted(predicates))}")
         if predicates and len(arguments) != predicates[name]:
-            raise source.error(key, f"found {render(atom)} with {len(arguments)} arguments; "
-                               f"expected {predicates[name]} for {name!r}")
+            raise source.error(key, f"found {format_atom(atom)} with {len(arguments)} "
+                               f"arguments; expected {predicates[name]} for {name!r}")
         for argument in arguments:
             if not argument.startswith("?") and argument not in known:
                 raise source.error(
-                    key, f"found unknown object {argument!r} in {render(atom)}; expected one of "
-                    f"the scene's objects ({', '.join([TABLE, *scene.names])}) or a side "
-                    f"({', '.join(SIDES)})",
+                    key, f"found unknown object {argument!r} in {format_atom(atom)}; expected "
+                    f"one of the scene's objects ({', '.join([TABLE, *scene.names])}) or a "
+                    f"side ({', '.join(SIDES)})",
                 )
+    objects = {TABLE: "item", **{n.lower(): "movable" for n in scene.names},
+               **{hand.lower(): "hand" for hand in DEFAULT_GROUNDING.hands}}
+    try:
+        task_problem(domain, objects, goal)  # what unified-planning makes of it
+    except InputError as error:
+        raise source.error(key, f"found {goal!r}, which the domain {domain_path.name} does "
+                           f"not accept: {error}") from None
 
 
 def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig | None:
@@ -272,7 +283,11 @@ def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig 
             raise source.error(("task",), "clear_table: true takes no goal or problem (the "
                                "goal is the table cleared)")
         domain_path = _domain_path(task.domain or CLEAR_TABLE_DOMAIN, source)
-        predicates = domain_predicates(parse_sexpr(domain_path.read_text(encoding="utf-8")))
+        try:
+            predicates = Domain.from_file(domain_path).predicates
+        except InputError as error:
+            raise source.error(("task", "domain"), f"cannot read PDDL domain {domain_path}: "
+                               f"{error}") from None
         if "lifted" not in predicates:
             raise source.error(("task", "domain"), f"clear_table needs a domain with the "
                                f"predicate lifted (as {CLEAR_TABLE_DOMAIN}); "

@@ -82,8 +82,8 @@ def _largest_move_m(world, data, scene: Scene) -> float:
 def refusal(scenario: Scenario) -> str | None:
     """Why a loaded task is not kept (see the module docstring), or None."""
     from planner.grounding import ground_scene
-    from planner.sexpr import parse_sexpr
-    from planner.strips import Domain, evaluate
+    from planner.pddl.domain import Domain
+    from planner.pddl.progression import goal_holds
     from robot.depth_camera import head_camera, visible_shares
     from robot.scene_world import build_robot_world, new_robot_data
     from robot.settle import build_and_settle, settle
@@ -93,8 +93,8 @@ def refusal(scenario: Scenario) -> str | None:
     if not result.at_rest or _largest_move_m(world, data, scene) > MAX_MOVE_M:
         return "not stable on the table"
     domain = Domain.from_file(scenario.task.domain_path)
-    if evaluate(parse_sexpr(scenario.task.goal), ground_scene(world.current_scene(data),
-                                                              domain).facts):
+    state = ground_scene(world.current_scene(data), domain)
+    if goal_holds(domain, state.objects, state.facts, scenario.task.goal):
         return "the goal holds at the start"
     shares = visible_shares(world, data, head_camera(world))
     if min(shares.values()) < MIN_VISIBLE_SHARE:

@@ -20,8 +20,8 @@ from planner.grounding import (
     on_side,
     side_region,
 )
+from planner.pddl.domain import Domain
 from planner.pddl_io import DOMAINS_DIR
-from planner.strips import Domain
 from planner.symbolic import GroundAction
 
 TABLE = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))

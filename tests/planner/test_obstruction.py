@@ -8,13 +8,12 @@ import numpy as np
 import pytest
 
 from perception.scene import Scene
-from planner.grounded_problem import GroundedProblem
 from planner.grounding import HiddenState, ground_scene
 from planner.obstruction import find_obstruction, sweep_obstruction
+from planner.pddl.planning_task import PlanningTask
 from planner.push_sampling import cleared_path, push_path, sample_candidates
 from planner.refinement import RefinementStatus, plan_and_refine
 from planner.refinement_types import ActionAttempt, CandidateEvaluation, Rejection
-from planner.sexpr import parse_sexpr
 from planner.symbolic import GroundAction
 from robot.reach_map import REACH_GRID, ReachMap
 from tests.planner.test_refinement import DOMAIN, TABLE, KinematicEffects, box, context
@@ -79,14 +78,14 @@ def test_only_a_push_to_side_is_obstructed() -> None:
 # --- the domain and the grounded problem ----------------------------------------------------
 
 
-def _problem(facts_hidden: frozenset) -> GroundedProblem:
+def _problem(facts_hidden: frozenset) -> PlanningTask:
     state = ground_scene(blocked_scene(), DOMAIN, hidden=HiddenState(facts_hidden))
     assert set(state.objects) == {"table", "red_box", "green_box", "blue_box", "left_hand",
                                   "right_hand"}  # the side an obstructs fact names is none
-    return GroundedProblem.build(DOMAIN, state.objects, state.facts, parse_sexpr(GOAL))
+    return PlanningTask.build(DOMAIN, state.objects, state.facts, GOAL)
 
 
-def _action(problem: GroundedProblem, name: str):
+def _action(problem: PlanningTask, name: str):
     return next(a for a in problem.problem.actions if a.name == name)
 
 

@@ -3,12 +3,12 @@ status 2 (malformed s-expressions, unknown predicates, wrong arity), never a tra
 
 from pathlib import Path
 
+import pyparsing
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from planner.cli import main
-from planner.sexpr import parse_sexpr, render
 from tests.fuzzing import Outcomes, mutated_text, slow
 
 BENCHMARKS = Path(__file__).parent / "pddl-benchmarks"
@@ -28,11 +28,20 @@ def _lists(tree, prefix=()):
     return found
 
 
+
+def _uncommented(text: str) -> str:
+    return " ".join(line.split(";", 1)[0] for line in text.splitlines())
+
+
+def render(tree) -> str:
+    return tree if isinstance(tree, str) else "(" + " ".join(render(t) for t in tree) + ")"
+
+
 @st.composite
 def mutated_sexpr(draw: st.DrawFn, text: str) -> str:
     """The problem with atoms renamed, dropped, duplicated or added (unknown predicates,
     wrong arity, unknown objects), written back as text."""
-    tree = parse_sexpr(text)
+    tree = pyparsing.nested_expr().parse_string(_uncommented(text)).as_list()[0]
     for _ in range(draw(st.integers(0, 3))):  # none: the problem rewritten, still valid
         path = draw(st.sampled_from(_lists(tree)))
         node = tree

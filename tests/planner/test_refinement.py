@@ -12,9 +12,8 @@ from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
 from planner.effect_models import EffectModel, LearnedEffects, SimulatedEffects
-from planner.forbid import action_context
-from planner.grounded_problem import GroundedProblem
-from planner.grounding import SymbolicState, check_effects, ground_scene
+from planner.grounding import check_effects, ground_scene
+from planner.pddl.domain import Domain
 from planner.pddl_io import DOMAINS_DIR
 from planner.push_sampling import UnsupportedAction, extent_behind_m, sample_candidates
 from planner.refinement import (
@@ -25,9 +24,7 @@ from planner.refinement import (
     plan_and_refine,
     refine_plan,
 )
-from planner.sexpr import parse_sexpr
-from planner.strips import Domain, progress
-from planner.symbolic import GroundAction, PlanStatus, solve
+from planner.symbolic import GroundAction
 from prediction.push import PushAction
 
 DOMAIN_PATH = DOMAINS_DIR / "push-planning.pddl"
@@ -449,123 +446,6 @@ def test_time_limit_stops_refinement():
     ctx = dataclasses.replace(context(KinematicEffects()), deadline_s=0.0)
     result = refine_plan([MSF], THESIS_SCENE, ctx, np.random.default_rng(0))
     assert result.status is RefinementStatus.TIME_LIMIT
-
-
-# --- bans and the ground problem -----------------------------------------------------------
-
-
-def _plan(state: SymbolicState, bans=()):
-    goal = parse_sexpr("(on-side large_box small_box right)")
-    grounded = GroundedProblem.build(DOMAIN, state.objects, state.facts, goal, bans)
-    result = solve(grounded.problem, timeout_s=30)
-    assert result.status is PlanStatus.SOLVED, result.reason
-    plan = tuple(grounded.action_of(a) for a in result.plan)
-    assert progress(DOMAIN, state.facts, plan, goal, state.objects).valid
-    return plan
-
-
-def test_a_ban_holds_only_in_its_context():
-    state = ground_scene(THESIS_SCENE, DOMAIN)
-    assert _plan(state) == (MSF, PTS_RIGHT)
-    after_msf = dataclasses.replace(state, facts=DOMAIN.operator(MSF).apply(state.facts))
-    ban = action_context(DOMAIN, after_msf, PTS_RIGHT, "no valid push")
-    assert ("occupies", "large_box", "small_box", "left") in ban.context_true
-    replanned = _plan(state, [ban])
-    assert len(replanned) == 3 and replanned[-1] == PTS_RIGHT  # allowed from elsewhere
-    # a second ban of the same action in the new context forces yet another detour
-    k = len(replanned) - 1
-    there = dataclasses.replace(state, facts=progress(DOMAIN, state.facts, replanned[:k],
-                                                     objects=state.objects).final)
-    second = action_context(DOMAIN, there, PTS_RIGHT, "no valid push")
-    third = _plan(state, [ban, second])
-    assert third[-1] == PTS_RIGHT and third[:-1] != replanned[:-1]
-
-
-def test_ground_problem_solves_the_robot_actions_domain():
-    domain = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")
-    objects = {"table": "item", "box3": "movable", "box4": "movable",
-               "left_hand": "hand", "right_hand": "hand"}
-    facts = {("supp", "table", "box3"), ("supp", "box3", "box4"), ("supp", "box4", "box3"),
-             ("hand-free", "left_hand"), ("hand-free", "right_hand")}
-    goal = parse_sexpr("(lifted box4)")
-    grounded = GroundedProblem.build(domain, objects, facts, goal)
-    result = solve(grounded.problem, timeout_s=30)
-    assert result.status is PlanStatus.SOLVED, result.reason
-    (action,) = (grounded.action_of(a) for a in result.plan)
-    assert action.name == "lift-secured" and action.args[:2] == ("box4", "box3")
-
-
-def test_ground_problem_lifts_the_load_before_the_object_it_rests_on():
-    domain = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")
-    objects = {"table": "item", "box3": "movable", "box4": "movable",
-               "left_hand": "hand", "right_hand": "hand"}
-    facts = {("supp", "table", "box3"), ("supp", "box3", "box4"),
-             ("hand-free", "left_hand"), ("hand-free", "right_hand")}
-    goal = parse_sexpr("(lifted box3)")
-    grounded = GroundedProblem.build(domain, objects, facts, goal)
-    result = solve(grounded.problem, timeout_s=30)
-    assert result.status is PlanStatus.SOLVED, result.reason
-    plan = tuple(grounded.action_of(a) for a in result.plan)
-    assert [a.args[0] for a in plan] == ["box4", "box3"]
-    assert progress(domain, facts, plan, goal, objects).valid
-    # lifting the bottom first is refused, and the refusal names the load
-    direct = progress(domain, facts, [GroundAction("lift", ("box3", "table", "left_hand"))],
-                      goal, objects)
-    assert not direct.valid and direct.unmet == ("(not (supp box3 box4))",)
-
-
-def test_quantifiers_expand_over_the_objects_of_their_type():
-    domain = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")
-    objects = {"table": "item", "a": "movable", "b": "movable", "h": "hand"}
-    lift = GroundAction("lift", ("a", "table", "h"))
-    expanded = domain.operator(lift, objects).precondition
-    # (forall (?o - item) ...) over the items table, a, b; hands are not items
-    assert ["and", ["not", ["supp", "a", "table"]], ["not", ["supp", "a", "a"]],
-            ["not", ["supp", "a", "b"]]] in expanded
-    facts = frozenset({("supp", "table", "a"), ("hand-free", "h")})
-    assert domain.operator(lift, objects).applicable(facts)
-    assert not domain.operator(lift, objects).applicable(facts | {("supp", "a", "b")})
-    # without the objects the effects are known but the precondition cannot be tested
-    unexpanded = domain.operator(lift)
-    assert ("lifted", "a") in unexpanded.add
-    with pytest.raises(InputError, match="quantifier"):
-        unexpanded.applicable(facts)
-
-
-def test_a_lifted_object_rests_on_nothing_whichever_supporter_the_lift_names():
-    domain = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")
-    objects = {"table": "item", "board": "movable", "a": "movable", "b": "movable",
-               "h": "hand"}
-    facts = frozenset({("supp", "a", "board"), ("supp", "b", "board"), ("hand-free", "h")})
-    lift = domain.operator(GroundAction("lift", ("board", "a", "h")), objects)
-    after = lift.apply(facts)
-    assert not any(atom[0] == "supp" and atom[2] == "board" and atom[1] != "h"
-                   for atom in after)
-    assert ("supp", "h", "board") in after  # the hand's support is added after the deletes
-    # without the objects only the supporter the lift names is deleted
-    assert ("supp", "b", "board") in domain.operator(
-        GroundAction("lift", ("board", "a", "h"))).apply(facts)
-
-
-def test_conditional_effects_are_rejected_with_the_action_named(tmp_path):
-    path = tmp_path / "d.pddl"
-    path.write_text("(define (domain d) (:requirements :strips) (:predicates (p) (q))"
-                    " (:action a :parameters () :precondition (p) :effect (when (p) (q))))")
-    with pytest.raises(InputError, match="a: effect"):
-        Domain.from_file(path)
-
-
-def test_simplify_decides_equalities_and_contradictions():
-    from planner.grounded_problem import simplify
-
-    assert simplify(["and", ["not", ["=", "a", "a"]], ["p", "a"]]) == ["or"]
-    assert simplify(["and", ["=", "a", "a"], ["p", "a"]]) == ["p", "a"]
-    assert simplify(["and", ["p", "a"], ["not", ["p", "a"]]]) == ["or"]
-    assert simplify(["or", ["p", "a"], ["not", ["p", "a"]]]) == ["and"]
-    # an expanded forall inside a conjunction is opened, so contradictions show
-    assert simplify(["and", ["p", "a"], ["and", ["q", "a"], ["r", "a"]]]) == [
-        "and", ["p", "a"], ["q", "a"], ["r", "a"]]
-    assert simplify(["and", ["p", "a"], ["and", ["not", ["p", "a"]], ["q", "a"]]]) == ["or"]
 
 
 def test_a_push_ending_in_the_next_pushes_corridor_costs_more():

@@ -10,9 +10,10 @@ from shapely.geometry import Point
 from perception.errors import InputError
 from planner.cli import main
 from planner.grounding import ground_scene, side_region
+from planner.pddl.atoms import formula_atoms
+from planner.pddl.domain import Domain
+from planner.pddl.progression import goal_holds
 from planner.scenario import SCENARIOS_DIR, load_scenario
-from planner.sexpr import parse_sexpr
-from planner.strips import Domain, evaluate
 from planner.task_drafts import COLOURS, MIN_GAP_M, MIN_GOAL_DISTANCE_M, ROBOTS, draw_task
 from planner.task_generator import MAX_MOVE_M, TaskSetSpec, generate, task_rng
 from robot.settle import build_and_settle
@@ -51,7 +52,7 @@ def test_drafts_set_the_goal_in_the_robots_reach_and_away_from_its_target() -> N
             x, y = obj.pose.position_m[:2]
             assert workspace.centre_x_m[0] <= x <= workspace.centre_x_m[1]
             assert workspace.centre_y_m[0] <= y <= workspace.centre_y_m[1]
-        predicate, target, reference, side = parse_sexpr(draft.goal)
+        ((predicate, target, reference, side),) = formula_atoms(draft.goal)
         assert predicate == "on-side" and target != reference
         region = side_region(scene.object(reference), side)
         assert workspace.reach_x_m[0] <= region.centroid.x <= workspace.reach_x_m[1]
@@ -76,9 +77,9 @@ def test_a_generated_task_is_stable_and_its_goal_is_false_at_the_start(tmp_path:
     assert result.at_rest
     moved = world.object_qpos(data)[:, :3] - scenario.scene.positions_m()
     assert np.max(np.linalg.norm(moved, axis=1)) <= MAX_MOVE_M
-    facts = ground_scene(world.current_scene(data), Domain.from_file(
-        scenario.task.domain_path)).facts
-    assert not evaluate(parse_sexpr(scenario.task.goal), facts)
+    domain = Domain.from_file(scenario.task.domain_path)
+    state = ground_scene(world.current_scene(data), domain)
+    assert not goal_holds(domain, state.objects, state.facts, scenario.task.goal)
 
 
 def test_the_fixed_set_is_fifty_tasks_of_both_robots_with_false_goals() -> None:
@@ -92,8 +93,8 @@ def test_the_fixed_set_is_fifty_tasks_of_both_robots_with_false_goals() -> None:
         assert 3 <= len(scenario.scene.objects) <= 5
         assert {tuple(o.rgba[:3]) for o in scenario.scene.objects} <= set(
             tuple(c[:3]) for c in COLOURS.values())
-        assert not evaluate(parse_sexpr(scenario.task.goal),
-                            ground_scene(scenario.scene, domain).facts)
+        state = ground_scene(scenario.scene, domain)
+        assert not goal_holds(domain, state.objects, state.facts, scenario.task.goal)
     assert robots == set(ROBOTS)
 
 
