@@ -1,4 +1,4 @@
-"""The closed-loop executive of `stacktamp run` (issue 7, items 5 and 8).
+"""The closed-loop executive of `stacktamp run`.
 
     result = run_scenario(load_scenario("scenarios/default.yaml"), RunOptions(seed=0))
     result.status      # RunStatus.SUCCEEDED
@@ -10,23 +10,14 @@
 3. Ground the perceived scene, plan with the symbolic planner and refine the plan into
    pushes with the effect model (`planner.refinement.plan_and_refine`: backtracking,
    replanning with forbidden actions).
-4. Execute each action (`planner.action_execution`). A push: with the robot's push
-   skill (`robot.skills.push`, §5.2.3) when a dry run of it in a world built from the
-   perceived scene (robot, arm and all) reaches the whole trajectory by IK and keeps the
-   candidate valid (the arm may sweep other objects along), and nothing topples in dry
-   runs in scenes drawn from the perception's uncertainty (`planner.drawn_scenes`);
-   else the next-best valid candidates are tried. When none passes: if the robot could
-   reach one that toppled something in a drawn scene, nothing is done, the action is
-   forbidden there and the run replans (`ActionRefused`); else the floating hand of
-   `planner.effect_models.ReachingPushSimulator` pushes. Each action records which and
-   why. Refinement itself already judges the first action's candidates in the drawn
-   scenes.
-   Lifts (robot-actions) go to the robot's grasp skill, the secured actions
-   (`lift-secured`, `push-secured`) to Algorithm 5 (`planner.sim_world.SimWorld`), whose
-   force-based fall detection is reported; a lift the arms cannot do (no grasp, no IK) is
-   refused and forbidden like a push, so the replan may take the other hand or hand a
-   load over first (`hand-over`); what the camera cannot see afterwards (a held
-   object, `(pushed a)`, busy hands) is kept as `HiddenState` once the world shows it.
+4. Execute each action (`planner.action_execution`): a push with the robot's push skill
+   when dry runs of it (in the perceived scene, robot and all, and in scenes drawn from the
+   perception's uncertainty, `planner.drawn_scenes`) reach it by IK and keep it valid, else
+   the next-best valid candidates; none passing, the action is forbidden there and the run
+   replans (`ActionRefused`). Lifts go to the grasp skill, secured actions to Algorithm 5
+   (`planner.sim_world.SimWorld`); what the camera cannot see afterwards (a held object,
+   `(pushed a)`, busy hands) is kept as `HiddenState` once the world shows it
+   (`planner.action_outcomes`).
 5. Perceive again. Stop with success when the goal holds in the simulated world. If the
    action's effects hold in the perceived scene and the rest of the plan still applies,
    go on (with the pushes already refined if the scene is where the prediction put it,
@@ -55,24 +46,23 @@ from perception.errors import InputError
 from perception.physics_priors import PHYSICS_PRIORS
 from perception.scene import Scene
 from planner.action_execution import execute_action
+from planner.action_outcomes import ActionOutcomes
 from planner.belief import goal_is_close, goal_words
 from planner.clear_table_loop import ClearingTable
-from planner.drawn_scenes import resting_drawn_scenes, scenes_close
+from planner.drawn_scenes import resting_drawn_scenes
 from planner.effect_models import (
     checker_for,
     effect_model,
     prefetch_learned_model,
     resolve_effects,
 )
-from planner.forbid import ForbiddenAction, action_context
-from planner.grounding import NOTHING_HIDDEN, HiddenState, check_effects, ground_scene
-from planner.lift_refinement import LIFT_ACTIONS, same_attempt
+from planner.forbid import ForbiddenAction
+from planner.grounding import NOTHING_HIDDEN, HiddenState
 from planner.object_descriptions import describe_objects, identity_notes
-from planner.obstruction import Obstruction, sweep_obstruction
+from planner.obstruction import Obstruction
 from planner.oracle import OracleSensor
-from planner.pddl.progression import normal_goal, progress
+from planner.pddl.progression import normal_goal
 from planner.perceiving import perceive_world
-from planner.push_sampling import FREE_PUSH_ACTIONS
 from planner.refinement import (
     RefinedAction,
     RefinementConfig,
@@ -102,20 +92,14 @@ from planner.run_records import RunStopped as _Stop
 from planner.scenario import Scenario
 from planner.scorer import score_run
 from planner.sim_world import SimWorld
-from planner.stroke_following import after_stroke, next_stroke_context
+from planner.stroke_following import next_stroke_context
 from planner.symbolic import GroundAction
 from robot.reach_map import load_reach_map
 
 __all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
            "RunOptions", "RunResult", "RunStatus", "run_scenario"]
 
-def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
-    """Whether every observed object is where the prediction put it."""
-    return scenes_close(predicted, observed, options.follow_tolerance_m,
-                        options.follow_tolerance_rad)
-
-
-class _Run(ClearingTable):
+class _Run(ClearingTable, ActionOutcomes):
     """The state of one `run_scenario` call."""
 
     def __init__(self, scenario: Scenario, options: RunOptions, body: RobotBody,
@@ -286,27 +270,6 @@ class _Run(ClearingTable):
                         f"{self.options.time_limit_s:g} s passed while the robot tried the "
                         f"pushes of {refined.action}") from None
 
-    def remember(self, refined: RefinedAction, execution: PushExecution,
-                 before: Scene, seen: Scene) -> None:
-        """Adds what the action did that the camera cannot see, when the robot's senses show
-        it was done: a lift whose hand holds the object; a push whose object the camera
-        (`seen`, after it) shows moved from where it was (`before`)."""
-        action = refined.action
-        if not execution.success:
-            return
-        if refined.lift is None and action.name in FREE_PUSH_ACTIONS:
-            moved = execution.candidate.candidate.moved
-            try:
-                shift = (seen.object(moved).pose.position_m[:2]
-                         - before.object(moved).pose.position_m[:2])
-            except KeyError:  # not seen now or before: nothing shows that it moved
-                return
-            if np.linalg.norm(shift) < self.config.pushed_min_m:
-                return
-        if action.name in LIFT_ACTIONS:
-            action = self.body.with_hands_used(action)
-        self.hidden = self.hidden.after(self.context.domain, action, self.config.grounding)
-
     # --- the loop -----------------------------------------------------------------------
 
     def run(self) -> RunResult:
@@ -347,80 +310,6 @@ class _Run(ClearingTable):
                             f"the {self.config.max_replans} replans allowed are used up",
                             last.plan_index)
             perception = self.perceptions[-1]
-
-    def refuse(self, action: RefinedAction, refused: ActionRefused,
-               perception: PerceptionRecord) -> None:
-        """Notes a refused action for the next planning round: an obstruction when the arm
-        would sweep one object in most of its pushes (learned once a run), else a ban there."""
-        self.refusals.append((len(self.executions), refused.reason))
-        obstruction = sweep_obstruction(action.action, refused.swept, self.context.domain)
-        if obstruction is not None and obstruction.atom not in self.swept_learned:
-            self.swept_learned.add(obstruction.atom)
-            self.learned.append(obstruction)  # move it first rather than forbid
-            return
-        state = ground_scene(perception.scene, self.context.domain, perception.support,
-                             self.config.grounding, hidden=self.hidden)
-        self.refused += [action_context(self.context.domain, state, banned, refused.reason)
-                         for banned in same_attempt(action.action, state.objects, state.facts)]
-
-    def look_after(self, action: RefinedAction, index: int, execution: PushExecution
-                   ) -> PerceptionRecord:
-        """The look after an executed action; when it fails, the action is recorded (the
-        report still shows what the robot did) and the run stops."""
-        self.body.mark_step()
-        self.expected = execution.expected
-        try:
-            return self.perceive(len(self.executions) + 1)
-        except _Stop as stop:
-            if stop.status is RunStatus.PERCEPTION_FAILED:
-                last = self.perceptions[-1]
-                check = check_effects(action.action, self.context.domain, last.scene, None,
-                                      self.config.grounding)
-                self.executions.append(ExecutionRecord(
-                    len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
-                    action, execution, last, check, False, f"{stop.reason}: the run stops",
-                    self.hidden))
-            raise
-        finally:
-            self.expected = None
-
-    def judge_execution(self, action: RefinedAction, execution: PushExecution,
-                        perception: PerceptionRecord, rest: list[GroundAction], done: bool,
-                        stroke: int, planned: int, last: bool):
-        """After an action: whether its effects hold in what was seen, whether the rest of
-        the plan still applies, the stroke verdict (`after_stroke`), whether the next push
-        stays as refined, and the verdict's text."""
-        perceived = perception.scene
-        check = check_effects(action.action, self.context.domain, perceived, None,
-                              self.config.grounding)
-        state = ground_scene(perceived, self.context.domain, perception.support,
-                             self.config.grounding, hidden=self.hidden)
-        still = progress(self.context.domain, state.facts, rest, self.context.goal_text,
-                         state.objects)
-        keep = False
-        pending = after_stroke(action, execution.success, execution.expected, perceived,
-                               check.achieved, stroke, planned, self.context)
-        if done:
-            verdict = (f"the goal {normal_goal(self.context.goal_text)} holds in the "
-                       "perceived scene: done")
-        elif pending is not None:
-            verdict = pending.text
-        elif check.achieved and still.valid:
-            keep = not last and action.stroke_count == 1 and \
-                _close(execution.expected, perceived, self.options)
-            verdict = ("the effects hold and the scene is where the prediction put it: the "
-                       "next push stays as refined" if keep else
-                       "the effects hold but the scene differs from the prediction: the "
-                       "rest of the plan is refined again from what was seen")
-        else:
-            if not check.achieved:
-                why = check.describe()
-            elif not rest:
-                why = "the plan is done but the goal does not hold in the perceived scene"
-            else:
-                why = f"the rest of the plan no longer applies ({', '.join(still.unmet)})"
-            verdict = f"{why}: replanning from what was seen"
-        return check, still, pending, keep, verdict
 
     def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> str | None:
         """Executes the refined plan; the reason when the goal holds, None to replan."""

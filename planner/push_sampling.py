@@ -3,8 +3,7 @@
 A candidate is the thesis's a = (d, e): a horizontal direction d (a yaw angle) and the
 point e where the hand's front face stops (`prediction.push.PushAction`). The thesis
 samples e near the target's centre and d uniformly; here each candidate first draws where
-the pushed object should end up and aims the push there, with noise, so that far fewer
-samples are wasted:
+the pushed object should end up and aims the push there, with noise (fewer wasted):
 
 - ``(push-to-side ?tgt ?obj ?s)``: a goal point for tgt's centre, uniform in
   region(obj, s); d is the yaw from tgt's centre to it plus Gaussian noise.
@@ -18,9 +17,8 @@ samples are wasted:
 - ``(push ?a ?b ?h)``, ``(push-secured ?a ?b ?h ?hs)`` (robot-actions): a uniform yaw and
   a travel uniform in `free_travel_m`; the effect, ``(pushed ?a)``, asks only that a moves.
 
-Either way the travel t along d gives e = c + d (t - r) + l, where c is the object's
-centre, r its extent behind the centre along d (the hand meets its rear face) and l a
-small sideways offset. The hand's height is `push_height_m` above the object's bottom for
+The travel t along d gives e = c + d (t - r) + l (c: the object's centre, r: its extent
+behind c along d, where the hand meets it, l: a small sideways offset). The hand's height is `push_height_m` above the object's bottom for
 an object on the table, and higher for one resting on another object (`hand_height_m`).
 """
 
@@ -40,14 +38,12 @@ from planner.symbolic import GroundAction
 from prediction.push import PushAction
 from robot.skills.push import PUSH
 
-__all__ = ["FREE_PUSH_ACTIONS", "PUSH_ACTIONS", "SAMPLING", "PushCandidate",
-           "SamplingConfig", "UnsupportedAction", "cleared_path", "moved_object", "push_path",
-           "hand_height_m", "resample_around", "sample_candidates", "sample_detours"]
+__all__ = ["PUSH_ACTIONS", "SAMPLING", "PushCandidate", "SamplingConfig", "UnsupportedAction",
+           "cleared_path", "moved_object", "push_path", "hand_height_m", "resample_around",
+           "sample_candidates", "sample_detours"]
 
 PUSH_ACTIONS = names_of(skill=Skill.PUSH)
 """Symbolic actions realized by pushing the object they move."""
-FREE_PUSH_ACTIONS = names_of([Refinement.FREE_PUSH])
-"""robot-actions pushes (Listing 1): the effect is only that the object moved (`pushed`)."""
 
 
 class UnsupportedAction(InputError):

@@ -48,16 +48,13 @@ empty parameter when none is valid):
   sequence's last predicted scene is the next action's start; the executive executes the
   first stroke, looks, and refines the action again from what it sees.
 - **Backtracking.** When action k has no valid candidate and the failures involve the
-  object action k-1 moved (it is hit or in the way, or action k pushes it on from where
-  action k-1 left it), action k-1 takes its next-best
-  candidate that leaves that object at least `diversity_m` from where the tried ones
-  did, and action k is refined again; at most `max_backtracks` times per plan.
+  object action k-1 moved (hit, in the way, or pushed on from where k-1 left it), action
+  k-1 takes its next-best candidate that leaves that object at least `diversity_m` from
+  where the tried ones did, and action k is refined again; at most `max_backtracks` times.
 - **Physics behind the learned model.** With a checker (`RefinementContext.checker`,
   MuJoCo when the effects are learned), the model's valid candidates are simulated
   `check_top_k` at a time, cheapest first, and only those that stay valid count; when
-  none does, or the model finds none valid, MuJoCo judges all candidates. The learned
-  model's errors near other objects (it was trained on single pushes that end inside the
-  pushed object) then cost time, not the plan.
+  none does, or the model finds none valid, MuJoCo judges all candidates.
 - **Replanning.** When that fails, the failing grounded action is forbidden in the
   situation it failed in (`planner.forbid`) and the symbolic planner is asked again from
   the predicted scene before it, keeping the actions refined so far (from the start
@@ -72,7 +69,6 @@ empty parameter when none is valid):
 import dataclasses
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -80,20 +76,13 @@ from perception.scene import Scene
 from planner.action_attempts import evaluate_action
 from planner.candidate_judging import judge_candidate
 from planner.forbid import ForbiddenAction, action_context
-from planner.grounding import (
-    NOTHING_HIDDEN,
-    HiddenState,
-    ground_scene,
-)
-from planner.lift_refinement import UNSAMPLED_ACTIONS, LiftChoice, refine_lift
+from planner.grounding import NOTHING_HIDDEN, HiddenState, ground_scene
+from planner.lift_refinement import UNSAMPLED_ACTIONS, refine_lift
 from planner.obstruction import Obstruction, find_obstruction
 from planner.pddl import progression
 from planner.pddl.planning_task import PlanningTask
-from planner.pddl.progression import progress
-from planner.push_sampling import (
-    UnsupportedAction,
-    moved_object,
-)
+from planner.push_sampling import UnsupportedAction, moved_object
+from planner.refinement_frames import ActionFrame, LiftFrame, describe_choice
 from planner.refinement_types import (
     ActionAttempt,
     CandidateEvaluation,
@@ -117,91 +106,6 @@ __all__ = [
 ]
 
 
-@dataclass
-class _Frame:
-    """Backtracking state of one refined action: its options are the valid single pushes,
-    or, when there is none, the valid stroke sequences (`planner.push_strokes`)."""
-
-    attempt: ActionAttempt
-    rank: int = -1
-    tried: list[np.ndarray] = field(default_factory=list)
-
-    def _option(self, rank: int) -> tuple[CandidateEvaluation, tuple[CandidateEvaluation, ...]]:
-        """The first (or only) push of option `rank`, and all its strokes when several."""
-        if self.attempt.ranked:
-            return self.attempt.evaluations[self.attempt.ranked[rank]], ()
-        sequence = self.attempt.sequences[rank]
-        return sequence.first, sequence.strokes
-
-    @property
-    def options(self) -> int:
-        return len(self.attempt.ranked) or len(self.attempt.sequences)
-
-    @property
-    def chosen(self) -> CandidateEvaluation:
-        return self._option(self.rank)[0]
-
-    @property
-    def strokes(self) -> tuple[CandidateEvaluation, ...]:
-        return self._option(self.rank)[1]
-
-    def advance(self, diversity_m: float) -> bool:
-        """Moves to the next valid option that puts the pushed object somewhere new."""
-        for rank in range(self.rank + 1, self.options):
-            first, strokes = self._option(rank)
-            end = strokes[-1] if strokes else first
-            where = end.predicted.object(self.attempt.moved).pose.position_m[:2]
-            if all(np.linalg.norm(where - seen) >= diversity_m for seen in self.tried):
-                self.rank = rank
-                self.tried.append(where)
-                return True
-        return False
-
-    @property
-    def predicted(self) -> Scene:
-        return self.strokes[-1].predicted if self.strokes else self.chosen.predicted
-
-    def refined(self) -> RefinedAction:
-        return RefinedAction(self.attempt.index, self.attempt.action, self.attempt,
-                             self.chosen, self.rank, strokes=self.strokes)
-
-
-@dataclass
-class _LiftFrame:
-    """A refined lift: nothing to backtrack to."""
-
-    lift: LiftChoice
-
-    @property
-    def predicted(self) -> Scene:
-        return self.lift.predicted
-
-    def advance(self, _diversity_m: float) -> bool:
-        return False
-
-    def refined(self) -> RefinedAction:
-        return RefinedAction(self.lift.index, self.lift.action, None, None, 0, self.lift)
-
-
-def _describe_choice(frame: _Frame) -> str:
-    chosen, attempt = frame.chosen, frame.attempt
-    which = "best" if frame.rank == 0 else f"valid candidate ranked {frame.rank + 1}"
-    if frame.strokes:
-        strokes = "; ".join(f"stroke {k + 1}: {_push_text(e)}"
-                            for k, e in enumerate(frame.strokes))
-        return (f"action {attempt.index + 1} {attempt.action}: {attempt.summary()}; no single "
-                f"straight push is valid, so chose the {which} sequence of "
-                f"{len(frame.strokes)} strokes ({strokes}; others moved "
-                f"{100 * frame.strokes[-1].disturbance_m:.1f} cm in all)")
-    return (f"action {attempt.index + 1} {attempt.action}: {attempt.summary()}; chose the "
-            f"{which}: {_push_text(chosen)} (others moved {100 * chosen.disturbance_m:.1f} cm)")
-
-
-def _push_text(evaluation: CandidateEvaluation) -> str:
-    c = evaluation.candidate
-    return f"push {c.moved} {100 * c.travel_m:.0f} cm towards {np.degrees(c.yaw_rad):.0f}°"
-
-
 def refine_plan(
     plan: Sequence[GroundAction], scene: Scene, context: RefinementContext,
     rng: np.random.Generator, support=None, first_index: int = 0,
@@ -213,7 +117,7 @@ def refine_plan(
     t0 = time.perf_counter()
     plan = tuple(plan)
     events: list[str] = []
-    frames: list[_Frame | _LiftFrame] = []
+    frames: list[ActionFrame | LiftFrame] = []
     backtracks = 0
 
     def finish(status, failed_at=None, attempt=None, reason="") -> PlanRefinement:
@@ -234,22 +138,22 @@ def refine_plan(
             number = first_index + local + 1
             start = scene if local == 0 else frames[-1].predicted
             if plan[local].name in UNSAMPLED_ACTIONS:
-                lift = _LiftFrame(refine_lift(first_index + local, plan[local], start))
+                lift = LiftFrame(refine_lift(first_index + local, plan[local], start))
                 frames.append(lift)
                 events.append(lift.lift.describe())
                 continue
             attempt = evaluate_action(local, plan, start, context, rng, support, first_index,
                                       hiddens[local])
-            frame = _Frame(attempt)
+            frame = ActionFrame(attempt)
             if frame.advance(context.config.diversity_m):
                 frames.append(frame)
-                events.append(_describe_choice(frame))
+                events.append(describe_choice(frame))
                 continue
             events.append(f"action {number} {attempt.action}: {attempt.summary()}")
             failure = (f"no valid push for action {number} {attempt.action}: "
                        f"{attempt.summary()}")
             previous = frames[-1] if frames else None
-            if previous is None or isinstance(previous, _LiftFrame):
+            if previous is None or isinstance(previous, LiftFrame):
                 return finish(RefinementStatus.REFINEMENT_FAILED, local, attempt, failure)
             involved = attempt.blamed_counts().get(previous.attempt.moved, 0)
             if attempt.moved == previous.attempt.moved:
@@ -274,7 +178,7 @@ def refine_plan(
                        f"{previous.attempt.moved}")
                 events.append(f"backtracking: action {number} {why}; action {number - 1} "
                               "takes its next-best candidate")
-                events.append(_describe_choice(previous))
+                events.append(describe_choice(previous))
                 continue
             return finish(RefinementStatus.REFINEMENT_FAILED, local, attempt, failure)
     except UnsupportedAction as error:
@@ -324,7 +228,7 @@ def _new_bans(context: RefinementContext, refinement: PlanRefinement, start: Sce
     initial = ground_scene(start, context.domain, support, context.config.grounding,
                            hidden=hidden)
     expected = dataclasses.replace(
-        initial, facts=progress(context.domain, initial.facts, refinement.plan[:k],
+        initial, facts=progression.progress(context.domain, initial.facts, refinement.plan[:k],
                                 objects=initial.objects).final)
     new = []
     for state in (grounded, expected):

@@ -13,17 +13,10 @@ from perception.errors import InputError
 from perception.scene import Scene
 from planner.effect_models import EffectModel
 from planner.forbid import ForbiddenAction
-from planner.grounding import (
-    DEFAULT_GROUNDING,
-    GroundingConfig,
-)
+from planner.grounding import DEFAULT_GROUNDING, GroundingConfig
 from planner.lift_refinement import LiftChoice
 from planner.pddl.domain import Domain
-from planner.push_sampling import (
-    SAMPLING,
-    PushCandidate,
-    SamplingConfig,
-)
+from planner.push_sampling import SAMPLING, PushCandidate, SamplingConfig
 from planner.symbolic import DEFAULT_ENGINE, GroundAction, PlanResult
 
 if TYPE_CHECKING:

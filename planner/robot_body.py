@@ -166,7 +166,7 @@ class RobotBody:
         """`plan` followed in a world built from `imagined` (the perceived scene, or one
         drawn from its uncertainty): (`imagined` settled, skill outcome, resulting scene).
         Imagination only: the world is not touched."""
-        from robot.skills.push import execute_push_plan
+        from robot.skills.push_execution import execute_push_plan
 
         world, data = self._imagined(imagined, settled=True)
         start = world.current_scene(data)
@@ -178,7 +178,7 @@ class RobotBody:
     def push(self, plan):
         """Follows the planned push in the world. The outcome says how the arm did (its
         tracking), not where the objects went: that takes a look."""
-        from robot.skills.push import execute_push_plan
+        from robot.skills.push_execution import execute_push_plan
 
         with self._world.filming():
             outcome = execute_push_plan(self._world.world, self._world.data, self.robot, plan)

@@ -32,7 +32,7 @@ from prediction.push.datagen import DATAGEN, DatagenConfig, sample_push, sample_
 from robot.models.robot_data import RobotName
 from robot.scene_world import build_robot_world, new_robot_data
 from robot.settle import REST, settle
-from robot.skills.push import execute_push_plan
+from robot.skills.push_execution import execute_push_plan
 from robot.world import World
 
 __all__ = ["REACH_REGIONS", "ROBOT_TABLE", "EvalPush", "draw_push", "evaluate_push",

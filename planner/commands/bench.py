@@ -196,12 +196,14 @@ def run_predict(args: argparse.Namespace) -> int:
 
 # Each entry registers one benchmark under `stacktamp bench`; add yours to this tuple.
 def _register_run(benches) -> None:
+    from planner.commands.bench_plan import register_plan_bench
     from planner.commands.bench_reach import register_reach_bench
     from planner.commands.bench_run import register_refine_bench, register_run_bench
 
     register_run_bench(benches)
     register_refine_bench(benches)
     register_reach_bench(benches)
+    register_plan_bench(benches)
 
 
 BENCHMARKS = (_register_ik, _register_support, _register_fitting, _register_predict,

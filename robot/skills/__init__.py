@@ -26,11 +26,10 @@ from robot.skills.push import (
     PushOutcome,
     PushPlan,
     PushStatus,
-    execute_push,
-    execute_push_by,
     plan_push,
     plan_push_by,
 )
+from robot.skills.push_execution import execute_push, execute_push_by
 from robot.skills.retreat import RetreatOptions, RetreatOutcome, RetreatStatus, execute_retreat
 from robot.skills.secure import (
     SecureOptions,

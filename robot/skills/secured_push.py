@@ -28,7 +28,8 @@ from robot.skills.bimanual import (
     choose_hands,
 )
 from robot.skills.motion import MOTION, WorldClearance, hold, hold_on_target
-from robot.skills.push import PUSH, PushOptions, execute_push_plan, plan_push
+from robot.skills.push import PUSH, PushOptions, plan_push
+from robot.skills.push_execution import execute_push_plan
 from robot.skills.secure import SECURE, SecureOptions, execute_secure_plan, plan_secure
 from robot.world import World
 

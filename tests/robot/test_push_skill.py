@@ -9,14 +9,13 @@ from robot.settle import settle
 from robot.skills.push import (
     PUSH,
     PushStatus,
-    execute_push,
-    execute_push_by,
     extent_along_m,
     plan_push,
     plan_push_by,
     push_for_displacement,
     push_waypoints,
 )
+from robot.skills.push_execution import execute_push, execute_push_by
 from tests.robot.scenes import TABLE, TABLE_TOP_Z_M, box
 
 
