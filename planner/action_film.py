@@ -19,6 +19,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from perception.atomic_files import atomic_path
 from robot.renderers import shared_renderer
 from robot.step_observers import observing
 
@@ -126,24 +127,23 @@ def write_video(film: Film, take: Take, path: Path, options: FilmOptions = FILM)
     data = mujoco.MjData(model)
     camera = _observer(film.table_top_z_m, film.table_xy_m, options)
     size = (options.width_px, options.height_px)
-    tmp = path.with_name(path.name + ".part.mp4")
-    writer = imageio_ffmpeg.write_frames(str(tmp), size, fps=take.fps, codec="libx264",
-                                         pix_fmt_out="yuv420p", quality=6,
-                                         macro_block_size=8, ffmpeg_log_level="error")
-    writer.send(None)
-    try:
-        renderer = shared_renderer(model, options.height_px, options.width_px)
-        # shadows and reflections cost 75 of 95 ms a frame in software GL (the scene keeps
-        # its flags across update_scene)
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-        for qpos in take.qpos:
-            data.qpos[:] = qpos
-            mujoco.mj_kinematics(model, data)
-            mujoco.mj_camlight(model, data)
-            renderer.update_scene(data, camera=camera)
-            writer.send(np.ascontiguousarray(renderer.render()))
-    finally:
-        writer.close()
-    tmp.replace(path)
+    with atomic_path(path, suffix=".mp4") as tmp:
+        writer = imageio_ffmpeg.write_frames(str(tmp), size, fps=take.fps, codec="libx264",
+                                             pix_fmt_out="yuv420p", quality=6,
+                                             macro_block_size=8, ffmpeg_log_level="error")
+        writer.send(None)
+        try:
+            renderer = shared_renderer(model, options.height_px, options.width_px)
+            # shadows and reflections cost 75 of 95 ms a frame in software GL (the scene
+            # keeps its flags across update_scene)
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+            for qpos in take.qpos:
+                data.qpos[:] = qpos
+                mujoco.mj_kinematics(model, data)
+                mujoco.mj_camlight(model, data)
+                renderer.update_scene(data, camera=camera)
+                writer.send(np.ascontiguousarray(renderer.render()))
+        finally:
+            writer.close()
     return path

@@ -18,8 +18,9 @@ the pushed object should end up and aims the push there, with noise (fewer waste
   a travel uniform in `free_travel_m`; the effect, ``(pushed ?a)``, asks only that a moves.
 
 The travel t along d gives e = c + d (t - r) + l (c: the object's centre, r: its extent
-behind c along d, where the hand meets it, l: a small sideways offset). The hand's height is `push_height_m` above the object's bottom for
-an object on the table, and higher for one resting on another object (`hand_height_m`).
+behind c along d, where the hand meets it, l: a small sideways offset). The hand is
+`push_height_m` above the bottom of an object on the table, higher on a pile
+(`hand_height_m`).
 """
 
 from dataclasses import dataclass

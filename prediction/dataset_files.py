@@ -2,13 +2,13 @@
 and the manifest go to a temporary name and are renamed into place when complete."""
 
 import json
-import os
 from collections.abc import Callable
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from perception.atomic_files import atomic_path, write_text_atomically
 from perception.errors import InputError
 
 __all__ = ["check_manifest", "write_hdf5"]
@@ -18,13 +18,11 @@ def write_hdf5(path: Path, arrays: dict[str, np.ndarray], attrs: dict,
                compress_above_ndim: int | None = None) -> None:
     """One HDF5 file of `arrays` and `attrs`, renamed into place; arrays with more than
     `compress_above_ndim` dimensions are gzip-compressed (None: none)."""
-    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    with h5py.File(temporary, "w") as file:
+    with atomic_path(path) as temporary, h5py.File(temporary, "w") as file:
         for key, value in arrays.items():
             compress = compress_above_ndim is not None and value.ndim > compress_above_ndim
             file.create_dataset(key, data=value, compression="gzip" if compress else None)
         file.attrs.update(attrs)
-    os.replace(temporary, path)
 
 
 def check_manifest(out_dir: Path, name: str, wanted: dict,
@@ -40,6 +38,4 @@ def check_manifest(out_dir: Path, name: str, wanted: dict,
         if found != wanted:
             raise InputError(mismatch(found))
     else:
-        temporary = manifest.with_name(f"{name}.tmp-{os.getpid()}")
-        temporary.write_text(json.dumps(wanted, indent=2) + "\n")
-        os.replace(temporary, manifest)
+        write_text_atomically(manifest, json.dumps(wanted, indent=2) + "\n")

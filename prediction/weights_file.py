@@ -1,12 +1,12 @@
 """Model weights files: one torch dict tagged with a format, written atomically, read back
 with a clear message when the file is missing, unreadable or of another kind."""
 
-import os
 from collections.abc import Callable
 from pathlib import Path
 
 import torch
 
+from perception.atomic_files import atomic_path
 from perception.errors import InputError
 
 __all__ = ["atomic_save", "load_model", "save_model"]
@@ -14,11 +14,8 @@ __all__ = ["atomic_save", "load_model", "save_model"]
 
 def atomic_save(value: dict, path: Path) -> None:
     """`torch.save` to a temporary file beside `path`, then renamed: never a half file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    torch.save(value, temporary)
-    os.replace(temporary, path)
+    with atomic_path(path) as temporary:
+        torch.save(value, temporary)
 
 
 def save_model(path: Path, model: torch.nn.Module, metadata: dict, format_tag: str) -> None:

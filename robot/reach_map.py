@@ -22,13 +22,13 @@ and kept in the cache folder (`STACKTAMP_CACHE`, default `~/.cache/stacktamp`).
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from perception.atomic_files import atomic_path
 from perception.scene import Scene, Table
 from robot.models.robot_data import SIDES, RobotName, Side
 
@@ -203,11 +203,8 @@ def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID
 
 def _write_atomically(path: Path, write: Callable) -> None:
     """`write(file)` into a temporary file beside `path`, renamed to it when complete."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=path.suffix, delete=False) as f:
+    with atomic_path(path) as temporary, temporary.open("wb") as f:
         write(f)
-    os.chmod(f.name, 0o644)  # a temporary file is private; the map is not
-    os.replace(f.name, path)
 
 
 def cache_folder() -> Path:

@@ -9,10 +9,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import statistics
 from pathlib import Path
 
+from perception.atomic_files import write_text_atomically
 from perception.errors import InputError
 from planner.commands.common import integer_at_least, output_file
 from planner.commands.run import add_effects_arguments
@@ -74,14 +74,8 @@ def _done(path: Path) -> set[tuple[str, int, int]]:
 def append_record(path: Path, entry: dict) -> None:
     """Adds one line by rewriting the file atomically: a kill at any moment leaves the old
     file or the new one, never a torn last line."""
-    path.parent.mkdir(parents=True, exist_ok=True)
     old = path.read_text(encoding="utf-8") if path.exists() else ""
-    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    with temporary.open("w", encoding="utf-8") as handle:
-        handle.write(old + json.dumps(entry) + "\n")
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(temporary, path)
+    write_text_atomically(path, old + json.dumps(entry) + "\n", durable=True)
 
 
 def summary(path: Path) -> list[dict]:

@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 import yaml
 
+from perception.atomic_files import write_text_atomically
 from perception.errors import InputError, StacktampError
 from perception.scene import TABLE as TABLE_NAME
 from perception.scene import Scene, Table
@@ -89,13 +90,6 @@ def scene_rng(seed: int, group: SceneGroup, index: int) -> np.random.Generator:
     group_index = [g.slug for g in GROUPS].index(group.slug)
     return np.random.default_rng(np.random.SeedSequence(entropy=seed,
                                                         spawn_key=(group_index, index)))
-
-
-def atomic_write(path: Path, text: str) -> None:
-    """Writes `text` to a temporary file next to `path` and renames it into place."""
-    temporary = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    temporary.write_text(text, encoding="utf-8")
-    os.replace(temporary, path)
 
 
 def truth_csv(graph: SupportGraph) -> str:
@@ -187,8 +181,8 @@ def generate_scene(out_dir: Path, spec: BenchmarkSpec, group: SceneGroup,
                 continue
             os.replace(draft, folder / SCENE_FILE)
             truth = {"group": group.slug, **graph.to_json()}
-            atomic_write(folder / TRUTH_JSON, json.dumps(truth, indent=1) + "\n")
-            atomic_write(folder / TRUTH_CSV, truth_csv(graph))
+            write_text_atomically(folder / TRUTH_JSON, json.dumps(truth, indent=1) + "\n")
+            write_text_atomically(folder / TRUTH_CSV, truth_csv(graph))
             return SceneRecord(group.slug, index, len(scenario.scene.objects), attempt)
     finally:
         draft.unlink(missing_ok=True)
@@ -212,7 +206,7 @@ def _check_manifest(out_dir: Path, spec: BenchmarkSpec) -> None:
             raise InputError(f"{out_dir} holds a support benchmark with {found}; asked for "
                              f"{wanted}. Use another --out folder or the same --seed.")
     else:
-        atomic_write(manifest, json.dumps({**wanted, "groups": [g.slug for g in GROUPS]},
+        write_text_atomically(manifest, json.dumps({**wanted, "groups": [g.slug for g in GROUPS]},
                                           indent=2) + "\n")
 
 
