@@ -77,6 +77,19 @@ class SupportGraph:
             )
         return graph
 
+    def cycles(self, threshold: float = 0.5) -> list[tuple[str, ...]]:
+        """The support cycles among the edges with P(SUPP) >= `threshold`, e.g. a box that
+        holds its supporter from above (thesis Fig. 3.5): networkx's simple cycles, each
+        from its first object in the graph's order, shortest first."""
+        likely = nx.DiGraph((e.supporter, e.supported) for e in self.edges
+                            if e.probability >= threshold)
+        rank = {name: k for k, name in enumerate(self.objects)}
+        found = []
+        for cycle in nx.simple_cycles(likely):
+            start = min(range(len(cycle)), key=lambda i: rank.get(cycle[i], len(rank)))
+            found.append(tuple(cycle[start:] + cycle[:start]))
+        return sorted(found, key=lambda c: (len(c), [rank.get(n, len(rank)) for n in c]))
+
     def safe_order(self, table: str = "table", second_hand: bool = False) -> list[str]:
         """Thesis §5.1.1: repeatedly take the object most likely to support nothing else.
 

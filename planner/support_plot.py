@@ -2,8 +2,6 @@
 
 from pathlib import Path
 
-import numpy as np
-
 from perception.scene import TABLE, Scene
 from perception.support_graph import SupportGraph, SupportKind
 
@@ -37,27 +35,27 @@ def draw_support_graph(graph: SupportGraph, scene: Scene, path: Path, title: str
 
     positions = node_positions(scene)
     colours = {obj.name: obj.rgba for obj in scene.objects} | {TABLE: (0.72, 0.58, 0.42, 1.0)}
+    import networkx as nx
+
     figure, axes = plt.subplots(figsize=(7, 5.5), dpi=110)
-    pairs = {(e.supporter, e.supported) for e in graph.edges}
+    drawn = graph.to_networkx()
+    nx.draw_networkx_nodes(drawn, positions, ax=axes, node_size=700, edgecolors="black",
+                           node_color=[colours[name] for name in drawn.nodes])
+    label_at = {name: (x, y - 0.03) for name, (x, y) in positions.items()}
+    nx.draw_networkx_labels(drawn, label_at, ax=axes, font_size=9, verticalalignment="top")
     for edge in graph.edges:
-        start, end = np.array(positions[edge.supporter]), np.array(positions[edge.supported])
-        curved = (edge.supported, edge.supporter) in pairs  # both directions: bend apart
-        axes.annotate(
-            "", xy=end, xytext=start,
-            arrowprops={
-                "arrowstyle": "-|>", "color": KIND_COLOURS[edge.kind], "lw": 1.6,
-                "shrinkA": 16, "shrinkB": 16, "linestyle": "-" if edge.direct else "--",
-                "connectionstyle": f"arc3,rad={0.25 if curved else 0.0}",
-            },
-        )
-        # matplotlib's arc3 bends towards mid + rad * (dy, -dx); the arc's middle is half way.
-        (dx, dy), bend = end - start, 0.25 if curved else 0.0
-        middle = (start + end) / 2 + bend / 2 * np.array([dy, -dx])
-        axes.text(*middle, f"{edge.probability:.2f}", fontsize=8, color=KIND_COLOURS[edge.kind],
-                  ha="left", va="center")
-    for name, (x, y) in positions.items():
-        axes.scatter([x], [y], s=700, color=colours[name], edgecolors="black", zorder=3)
-        axes.text(x, y - 0.03, name, ha="center", va="top", fontsize=9, zorder=4)
+        # both directions between two objects: bend the arrows apart
+        bend = 0.25 if drawn.has_edge(edge.supported, edge.supporter) else 0.0
+        style = {"connectionstyle": f"arc3,rad={bend}", "edge_color": KIND_COLOURS[edge.kind]}
+        pair = [(edge.supporter, edge.supported)]
+        nx.draw_networkx_edges(drawn, positions, edgelist=pair, ax=axes, arrows=True,
+                               arrowstyle="-|>", width=1.6, node_size=700,
+                               style="-" if edge.direct else "--", **style)
+        label = {pair[0]: f"{edge.probability:.2f}"}
+        nx.draw_networkx_edge_labels(drawn, positions, edge_labels=label, ax=axes, font_size=8,
+                                     font_color=KIND_COLOURS[edge.kind], bbox={"alpha": 0},
+                                     rotate=False, horizontalalignment="left", label_pos=0.4,
+                                     connectionstyle=style["connectionstyle"])
     xs, ys = zip(*positions.values(), strict=True)
     axes.set_xlim(min(xs) - 0.12, max(xs) + 0.12)
     axes.set_ylim(min(ys) - 0.08, max(ys) + 0.06)

@@ -89,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
     if two_hands != one_hand:
         out.print(f"with a second hand securing what is held from above (thesis §5.1.2): "
                   f"{' -> '.join(two_hands)}")
+    for cycle in graph.cycles():
+        out.print(f"support cycle (P >= 0.5): {' -> '.join((*cycle, cycle[0]))}")
     if args.output is not None:
         out.print(f"wrote {args.output}")
     return 0
