@@ -23,6 +23,8 @@ _TYPES = {("F", 4): "<f4", ("F", 8): "<f8", ("U", 1): "<u1", ("U", 2): "<u2",
           ("U", 4): "<u4", ("U", 8): "<u8", ("I", 1): "<i1", ("I", 2): "<i2",
           ("I", 4): "<i4", ("I", 8): "<i8"}
 _COLOUR_FIELDS = ("rgb", "rgba")
+LABEL_FIELDS = ("label", "l")
+"""The fields read as labels, the first present (any case): PCL's XYZL and XYZRGBL."""
 
 
 @dataclass(frozen=True)
@@ -204,6 +206,16 @@ def _ascii_records(text: str, header: _Header, dtype: np.dtype, path: Path) -> n
     return records
 
 
+def _labels(values: np.ndarray) -> np.ndarray:
+    """(N,) int64 labels from a label field (its first value per point); a label that is
+    not finite (an ASCII file's nan) becomes -1."""
+    first = np.asarray(values).reshape(len(values), -1)[:, 0]
+    if first.dtype.kind == "f":
+        with np.errstate(invalid="ignore"):
+            return np.where(np.isfinite(first), first, -1).astype(np.int64)
+    return first.astype(np.int64)
+
+
 def read_pcd(path: str | Path) -> PcdCloud:
     """The cloud in a PCD file; raises InputError for unreadable or malformed files."""
     path = Path(path)
@@ -218,7 +230,8 @@ def read_pcd(path: str | Path) -> PcdCloud:
     dtype = header.dtype(path)
     records = _records(raw, offset, header, dtype, path)
     points = np.column_stack([records[a].astype(float) for a in ("x", "y", "z")])
-    labels = records["label"].astype(np.int64) if "label" in header.fields else None
+    label = next((f for name in LABEL_FIELDS for f in header.fields if f.lower() == name), None)
+    labels = _labels(records[label]) if label is not None else None
     rgb = None
     for name in _COLOUR_FIELDS:
         if name in header.fields:

@@ -27,7 +27,6 @@ from planner.support_benchmark.evaluate import (
 from planner.support_benchmark.groups import GROUPS, KIT_SR_GROUPS, OSD_GROUP, SceneGroup
 from planner.support_benchmark.kit_sr import KitSrScene, load_kit_sr_scene, read_support_csv
 from planner.support_benchmark.metrics import Mistake, PairCounts, score, scored_pairs
-from planner.support_benchmark.pcd import LabeledCloud, read_labeled_pcd, write_labeled_pcd
 
 __all__ = [
     "GROUPS",
@@ -37,7 +36,6 @@ __all__ = [
     "BenchmarkSpec",
     "EvalOptions",
     "KitSrScene",
-    "LabeledCloud",
     "Mistake",
     "PairCounts",
     "SceneGroup",
@@ -52,10 +50,8 @@ __all__ = [
     "load_kit_sr_scene",
     "pending_jobs",
     "pooled",
-    "read_labeled_pcd",
     "read_support_csv",
     "scene_dir",
     "score",
     "scored_pairs",
-    "write_labeled_pcd",
 ]

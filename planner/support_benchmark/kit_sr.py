@@ -23,9 +23,9 @@ import numpy as np
 from perception.errors import InputError
 from perception.fitting import FittingWarning, ProbabilisticObject, estimate_normals, fit_primitive
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
+from perception.pcd import read_pcd
 from perception.scene import TABLE, Table
 from planner.support_benchmark.groups import KIT_SR_GROUPS
-from planner.support_benchmark.pcd import read_labeled_pcd
 
 MIN_POINTS = 50
 """Segments with fewer points are not fitted (their edges count as predicted absent)."""
@@ -107,8 +107,11 @@ def _table(points: np.ndarray) -> Table:
 def load_kit_sr_scene(folder: Path, rng: np.random.Generator, table_label: int | None = None,
                       unit: str = "auto") -> KitSrScene:
     """Reads and fits one scene folder; each object label is fitted (thesis §3.2)."""
-    cloud = read_labeled_pcd(folder / "labeled.pcd")
-    points = _in_metres(cloud.points, unit)
+    cloud = read_pcd(folder / "labeled.pcd").finite()
+    if cloud.labels is None:
+        raise InputError(f"{folder / 'labeled.pcd'}: PCD fields {list(cloud.fields)} lack "
+                         "label; expected x y z and label (e.g. PCL's XYZRGBL)")
+    points = _in_metres(cloud.points_m, unit)
     labels = sorted(int(label) for label in np.unique(cloud.labels))
     if len(labels) < 2:
         raise InputError(f"{folder}: labeled.pcd holds {len(labels)} label(s); expected the "

@@ -10,10 +10,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from perception.fitting.synthetic import visible_surface_points
+from perception.pcd import write_pcd
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from planner.cli import main
-from planner.support_benchmark.pcd import write_labeled_pcd
 from tests.fuzzing import Outcomes, mutated_text, slow
 
 
@@ -27,8 +27,9 @@ def _scene(folder: Path, binary: bool) -> None:
     points, _ = visible_surface_points(box, pose, np.array([0.1, 0.0, 1.55]), 300, rng,
                                        noise_std_m=0.001)
     folder.mkdir(parents=True)
-    write_labeled_pcd(folder / "labeled.pcd", 1000.0 * np.vstack([table, points]),
-                      np.concatenate([np.zeros(len(table)), np.ones(len(points))]), binary)
+    write_pcd(folder / "labeled.pcd", 1000.0 * np.vstack([table, points]),
+              labels=np.concatenate([np.zeros(len(table)), np.ones(len(points))]).astype(int),
+              binary=binary)
     (folder / "support.csv").write_text("source,target\n0,1\n")
 
 

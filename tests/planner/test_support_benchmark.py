@@ -9,6 +9,7 @@ import pytest
 
 from perception.errors import InputError
 from perception.fitting import BoxModel, ProbabilisticObject, StateGaussian, visible_surface_points
+from perception.pcd import read_pcd, write_pcd
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Table
@@ -28,7 +29,7 @@ from planner.support_benchmark.evaluate import (
     generated_scene_folders,
 )
 from planner.support_benchmark.groups import GROUPS, KIT_SR_GROUPS
-from planner.support_benchmark.kit_sr import read_support_csv
+from planner.support_benchmark.kit_sr import load_kit_sr_scene, read_support_csv
 from planner.support_benchmark.metrics import (
     AddedEdges,
     PairCounts,
@@ -36,7 +37,6 @@ from planner.support_benchmark.metrics import (
     score,
     scored_pairs,
 )
-from planner.support_benchmark.pcd import read_labeled_pcd, write_labeled_pcd
 from robot.settle import build_and_settle
 from robot.support_truth import support_by_removal
 
@@ -145,10 +145,10 @@ def test_pcd_round_trip_skips_other_fields_and_non_finite_points(tmp_path: Path,
     points[7] = np.nan  # organized clouds mark missing pixels so
     labels = rng.integers(0, 5, 50)
     path = tmp_path / "labeled.pcd"
-    write_labeled_pcd(path, points, labels, binary=binary, rgb=rng.integers(0, 2**24, 50))
-    cloud = read_labeled_pcd(path)
+    write_pcd(path, points, labels=labels, binary=binary, rgb=rng.integers(0, 256, (50, 3)))
+    cloud = read_pcd(path).finite()
     keep = np.isfinite(points).all(axis=1)
-    np.testing.assert_allclose(cloud.points, points[keep], rtol=1e-6)
+    np.testing.assert_allclose(cloud.points_m, points[keep], rtol=1e-6)
     np.testing.assert_array_equal(cloud.labels, labels[keep])
 
 
@@ -157,11 +157,13 @@ def test_pcd_reader_rejects_what_it_cannot_read(tmp_path: Path) -> None:
     path.write_bytes(b"VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\n"
                      b"COUNT 1 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n")
     with pytest.raises(InputError, match="binary_compressed"):
-        read_labeled_pcd(path)
-    path.write_bytes(b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-                     b"WIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n")
+        read_pcd(path)  # no data after the header
+    folder = path.parent / "scene"
+    folder.mkdir()
+    (folder / "labeled.pcd").write_bytes(b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                                         b"COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n")
     with pytest.raises(InputError, match="label"):
-        read_labeled_pcd(path)
+        load_kit_sr_scene(folder, np.random.default_rng(0))
 
 
 def _floating_box(bottom_m: float) -> ProbabilisticObject:
@@ -218,7 +220,7 @@ def _kit_sr_scene(folder: Path, rng: np.random.Generator) -> None:
     points = np.vstack([p for p, _ in parts])
     labels = np.concatenate([np.full(len(p), label) for p, label in parts])
     folder.mkdir(parents=True)
-    write_labeled_pcd(folder / "labeled.pcd", 1000.0 * points, labels)
+    write_pcd(folder / "labeled.pcd", 1000.0 * points, labels=labels)
     (folder / "support.csv").write_text("source,target\n0,1\n1,2\n")
 
 
