@@ -119,6 +119,8 @@ def judge_candidate(
     leads on to further strokes of the same action (`planner.push_strokes`), judged by
     reach, what fell and what it disturbed only. `reachable`: the reach map's verdict when
     the caller has it already (one batch for all candidates)."""
+    # Long by design: the checks of the module docstring in order, each ending in its
+    # verdict; one place reads them all, as a reviewer checks them against the thesis.
     config = context.config
     scene_names = {obj.name.lower(): obj.name for obj in start.objects}
     top = predicted.table.top_polygon()

@@ -114,6 +114,8 @@ def refine_plan(
     """Algorithm 6 with backtracking (see the module docstring) for one plan. Actions are
     numbered from `first_index` (when `plan` continues a refined prefix); `hidden` is what
     the camera cannot show at the start. Lifts are refined by `planner.lift_refinement`."""
+    # Long by design: Algorithm 6's loop with backtracking; the frames, verdicts and
+    # events it keeps are its state, shared by every branch.
     t0 = time.perf_counter()
     plan = tuple(plan)
     events: list[str] = []

@@ -44,6 +44,8 @@ class ReportFiles:
 
 
 def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> str:
+    # Long by design: the page's template, read top to bottom as the page reads; split
+    # into helpers, the order of the page would be scattered over them.
     e = html.escape
 
     def image(name: str | None, caption: str) -> str:

@@ -219,6 +219,8 @@ def time_summary(result: RunResult) -> str:
 
 def decisions(result: RunResult) -> list[str]:
     """The run told in plain language, one sentence per decision."""
+    # Long by design: one sentence per kind of decision, in the order the run took them;
+    # a list of cases, not an algorithm.
     lines = []
     scenario = result.scenario
     checked = (f", its best candidates checked in MuJoCo {result.options.check_top_k} at a "

@@ -198,6 +198,8 @@ def train(
     crosses it; rerunning continues). `on_batch(done, total)` and `on_epoch(record,
     improved)` report progress.
     """
+    # Long by design: one resumable training loop (restore, epochs, validation,
+    # checkpoint, early stop), whose steps share the optimizer and schedule state.
     data = PushData.load(Path(config.data), config.objects) if data is None else data
     splits = split_by_scene(data.scene_index, config.seed)
     if config.max_pushes is not None:

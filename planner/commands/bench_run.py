@@ -212,6 +212,8 @@ def register_run_bench(benches) -> None:
 
 def run_refine_bench(args: argparse.Namespace) -> int:
     """Median time to refine one push action (sample, predict in one batch, judge)."""
+    # Long by design: a benchmark's setup, its interleaved timed repeats and its report;
+    # the timing loop must stay in one place to stay comparable.
     import dataclasses
     import time
 

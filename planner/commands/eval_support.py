@@ -177,6 +177,8 @@ def report_json(results: list[SceneResult], options: EvalOptions, source: str,
 
 
 def run(args: argparse.Namespace) -> int:
+    # Long by design: a command's argument checks, then the evaluation, then its
+    # report; each part is a few lines of the same command.
     if args.kit_sr is not None and args.data is not None:
         raise InputError("give either --data (generated benchmark) or --kit-sr, not both")
     strategies = tuple(dict.fromkeys(args.strategies or STRATEGIES))

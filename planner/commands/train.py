@@ -17,6 +17,8 @@ TRAINED_PUSH_WEIGHTS = TRAINED_WEIGHTS_DIR / "push_gnn.pt"
 
 
 def run_push(args: argparse.Namespace) -> int:
+    # Long by design: a command's argument checks, the training with its progress bar,
+    # then the model card's numbers; each part is a few lines of the same command.
     import torch
 
     from prediction.push_data import PushData
