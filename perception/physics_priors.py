@@ -3,7 +3,7 @@
 The robot knows an object's shape and size from its fit, never its mass, friction or the
 centre of mass. It estimates them from priors: the mass from the fitted volume and a
 density prior, the friction from a prior over household packaging on a table, the centre
-of mass at the geometric centre. Drawn scenes (`planner.drawn_scenes`) sample the same
+of mass at the geometric centre. Drawn scenes (`planner.refinement.drawn_scenes`) sample the same
 priors, so the dry runs see the spread of physics the estimate stands for.
 """
 

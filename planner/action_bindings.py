@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from perception.errors import InputError
-from planner.symbolic import GroundAction
+from planner.pddl.symbolic import GroundAction
 
 __all__ = ["ACTION_BINDINGS", "ActionBinding", "BoundAction", "Refinement", "Skill", "bind",
            "bound_or_none", "names_of"]
@@ -61,7 +61,7 @@ class ActionBinding:
     hand: str | None = None
     second_hand: str | None = None
     strokes: bool = False
-    """May be realised by several straight strokes (`planner.push_strokes`)."""
+    """May be realised by several straight strokes (`planner.refinement.push_strokes`)."""
 
     def __post_init__(self) -> None:
         for role in ROLES:

@@ -11,7 +11,7 @@ once per robot and table (`build_reach_map`: a warm-started sweep, about 20 ms p
 looked up in microseconds: refinement judges all N = 256 candidates of an action with it
 before any effect is predicted. It is a necessary condition sampled on a grid, not the
 robot's plan: the push skill still plans the whole motion, and whether the arm would sweep
-another object, for the candidate it executes (`planner.robot_push_plan`).
+another object, for the candidate it executes (`planner.execution.robot_push_plan`).
 
 Maps of the standard table (1.2 x 1.6 m, top 0.85 m, centre (0.75, 0)) ship in
 `robot/models/reach/` and serve any table whose top is at that height; a map for a table

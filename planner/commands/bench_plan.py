@@ -16,7 +16,7 @@ BENCHMARK_DIRS = (REPOSITORY.parent / "shared" / "pddl-benchmarks",
 
 def _benchmark_problems(folders: list[Path]):
     """(name, unified-planning problem) of every task*.pddl with a domain.pddl beside it."""
-    from planner.pddl_io import read_problem
+    from planner.pddl.files import read_problem
 
     for folder in folders:
         for task in sorted(folder.glob("*/task*.pddl")):
@@ -28,10 +28,10 @@ def _scenario_problems(paths: list[Path]):
     """(name, ground planning task) of each scenario with a goal, from its true scene and
     its exact support relation."""
     from perception.support.extraction import deterministic_support
-    from planner.grounding import ground_scene
+    from planner.abstraction.grounding import ground_scene
     from planner.pddl.domain import Domain
     from planner.pddl.planning_task import PlanningTask
-    from planner.scenario import load_scenario
+    from planner.scenario.loading import load_scenario
 
     for path in paths:
         scenario = load_scenario(path)
@@ -44,9 +44,9 @@ def _scenario_problems(paths: list[Path]):
 
 
 def run_plan_bench(args: argparse.Namespace) -> int:
-    from planner.pddl_engines import available_engines, require_engine
-    from planner.scenario import SCENARIOS_DIR
-    from planner.symbolic import solve
+    from planner.pddl.engines import available_engines, require_engine
+    from planner.pddl.symbolic import solve
+    from planner.scenario.loading import SCENARIOS_DIR
 
     engines = args.engines or [e for e in ("pyperplan", "fast-downward")
                                if e in available_engines()]

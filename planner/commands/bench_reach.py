@@ -12,10 +12,10 @@ from planner.commands.common import integer_at_least
 def run_reach_bench(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from planner.push_reach import candidate_arms
-    from planner.push_sampling import sample_detours
-    from planner.robot_push_plan import candidate_plans
-    from planner.scenario import load_scenario
+    from planner.execution.robot_push_plan import candidate_plans
+    from planner.refinement.push_reach import candidate_arms
+    from planner.refinement.push_sampling import sample_detours
+    from planner.scenario.loading import load_scenario
     from robot.reach_map import load_reach_map
     from robot.scene_world import build_robot_world, new_robot_data
 

@@ -16,7 +16,7 @@ from perception.atomic_files import write_text_atomically
 from perception.errors import InputError
 from planner.commands.common import integer_at_least, output_file
 from planner.commands.run import add_effects_arguments
-from planner.scenario import SCENARIOS_DIR, load_scenario
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 
 DEFAULT_OUT = Path("out/bench-run.jsonl")
 
@@ -121,8 +121,8 @@ def soak(path: Path) -> list[dict]:
 
 
 def run_bench(args: argparse.Namespace) -> int:
-    from planner.executive import RunOptions
-    from planner.run_pool import RunJob, run_jobs
+    from planner.execution.executive import RunOptions
+    from planner.execution.run_pool import RunJob, run_jobs
 
     if args.seeds < 1:
         raise InputError(f"--seeds: expected >= 1, got {args.seeds}")
@@ -219,11 +219,15 @@ def run_refine_bench(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from planner.effect_models import checker_for, effect_model
-    from planner.push_reach import candidate_arms
-    from planner.refinement import RefinementConfig, RefinementContext, evaluate_action
-    from planner.run_records import DEFAULT_OPTIONS
-    from planner.symbolic import GroundAction
+    from planner.execution.run_records import DEFAULT_OPTIONS
+    from planner.pddl.symbolic import GroundAction
+    from planner.refinement.effect_models import checker_for, effect_model
+    from planner.refinement.plan_refinement import (
+        RefinementConfig,
+        RefinementContext,
+        evaluate_action,
+    )
+    from planner.refinement.push_reach import candidate_arms
     from robot.settle import settle
     from robot.world import build_world
 
@@ -252,7 +256,7 @@ def run_refine_bench(args: argparse.Namespace) -> int:
                                        effect_model(args.effects), config, checker=checker)
     if args.drawn_scenes:  # as a run draws them, around true geometry with single-view noise
         from perception.support import SINGLE_VIEW_NOISE, GaussianGeometry
-        from planner.drawn_scenes import resting_drawn_scenes
+        from planner.refinement.drawn_scenes import resting_drawn_scenes
 
         distributions = {obj.name: GaussianGeometry.from_object(obj, SINGLE_VIEW_NOISE)
                          for obj in scene.objects}
@@ -300,7 +304,7 @@ def register_refine_bench(benches) -> None:
     parser = benches.add_parser(
         "refine", help="time to refine one push action (N candidates, one batch)",
         description="Samples N push candidates for ACTION on the scenario's settled scene, "
-        "predicts their effects in one batch and judges them (planner.refinement), "
+        "predicts their effects in one batch and judges them (planner.refinement.plan_refinement), "
         "repeatedly; prints the median wall time.",
     )
     parser.add_argument("scenario", type=Path)

@@ -11,7 +11,7 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table as RichTable
 
-from planner.scenario import DEFAULT_SCENARIO, Scenario, load_scenario
+from planner.scenario.loading import DEFAULT_SCENARIO, Scenario, load_scenario
 
 if TYPE_CHECKING:  # not at run time: each command's help imports this module, not MuJoCo
     from perception.scene import Scene
@@ -141,7 +141,7 @@ def output_file(text: str) -> Path:
 
 def add_deterministic_fits_argument(parser: argparse.ArgumentParser) -> None:
     """`--deterministic-fits`: what perceived geometry the deterministic strategies see."""
-    from planner.support_benchmark.evaluate import DETERMINISTIC_FITS
+    from planner.evaluation.support_benchmark.evaluate import DETERMINISTIC_FITS
 
     parser.add_argument("--deterministic-fits", choices=DETERMINISTIC_FITS,
                         default=DETERMINISTIC_FITS[0],

@@ -7,8 +7,8 @@ from pathlib import Path
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
 from planner.commands.common import console, integer_at_least, object_count_range, output_folder
-from planner.support_benchmark.dataset import BenchmarkSpec, pending_jobs
-from planner.support_benchmark.dataset import generate as generate_support
+from planner.evaluation.support_benchmark.dataset import BenchmarkSpec, pending_jobs
+from planner.evaluation.support_benchmark.dataset import generate as generate_support
 from prediction.push.shards import DatasetSpec, generate, pending_shards
 
 
@@ -160,7 +160,7 @@ def _register_bag(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_tasks(args: argparse.Namespace) -> int:
-    from planner.task_generator import TaskSetSpec, generate
+    from planner.scenario.task_generator import TaskSetSpec, generate
 
     spec = TaskSetSpec(seed=args.seed, n=args.n, objects=args.objects)
     out = console()
@@ -212,8 +212,8 @@ def _register_tasks(subparsers: argparse._SubParsersAction) -> None:
 def run_reach_map(args: argparse.Namespace) -> int:
     import shutil
 
-    from planner.scenario import load_scenario
-    from planner.task_drafts import TABLE
+    from planner.scenario.loading import load_scenario
+    from planner.scenario.task_drafts import TABLE
     from robot.reach_map import REACH_GRID, build_reach_map, cached_path, parts_path
 
     table = load_scenario(args.scenario).scene.table if args.scenario else TABLE

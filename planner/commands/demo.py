@@ -11,7 +11,7 @@ from planner.commands.common import (
     settle_line,
     support_table,
 )
-from planner.scenario import task_text
+from planner.scenario.loading import task_text
 
 
 def run(args: argparse.Namespace) -> int:

@@ -10,7 +10,7 @@ from perception.depth_noise import NOISE_MODES
 from perception.errors import InputError
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
 from planner.commands.common import console
-from planner.perception_benchmark import PerceptionEvalConfig, evaluate_perception
+from planner.evaluation.perception_benchmark import PerceptionEvalConfig, evaluate_perception
 
 
 def _format(stats: dict, key: str = "median", unit: str = "", digits: int = 2) -> str:

@@ -58,7 +58,7 @@ def read_records(path: Path, seed: int, robot: str) -> list[dict]:
 
 
 def _predictors(model_path: Path | None) -> dict:
-    from planner.effect_models import LearnedEffects, SimulatedEffects
+    from planner.refinement.effect_models import LearnedEffects, SimulatedEffects
 
     return {"paddle": SimulatedEffects(), "learned": LearnedEffects(model_path=model_path)}
 
@@ -72,8 +72,8 @@ def run(args: argparse.Namespace) -> int:
         TimeRemainingColumn,
     )
 
-    from planner.robot_push_eval import ROBOT_TABLE, evaluate_push
-    from planner.robot_push_stats import summary
+    from planner.evaluation.robot_push_eval import ROBOT_TABLE, evaluate_push
+    from planner.evaluation.robot_push_stats import summary
 
     if args.model is not None and not args.model.is_file():
         raise InputError(f"--model {args.model}: no such weights file")

@@ -16,8 +16,8 @@ from perception.errors import InputError
 from perception.parameters import SUPPORT
 from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
 from planner.commands.common import add_deterministic_fits_argument, console, integer_at_least
-from planner.support_benchmark.bootstrap import Difference, paired_bootstrap
-from planner.support_benchmark.evaluate import (
+from planner.evaluation.support_benchmark.bootstrap import Difference, paired_bootstrap
+from planner.evaluation.support_benchmark.evaluate import (
     STRATEGIES,
     EvalOptions,
     SceneResult,
@@ -26,9 +26,9 @@ from planner.support_benchmark.evaluate import (
     pooled,
     pooled_spa_added,
 )
-from planner.support_benchmark.groups import GROUPS, KIT_SR_GROUPS, OSD_GROUP
-from planner.support_benchmark.kit_sr import scene_folders
-from planner.support_benchmark.metrics import PairCounts
+from planner.evaluation.support_benchmark.groups import GROUPS, KIT_SR_GROUPS, OSD_GROUP
+from planner.evaluation.support_benchmark.kit_sr import scene_folders
+from planner.evaluation.support_benchmark.metrics import PairCounts
 
 DEFAULT_DATA = Path("data/support-benchmark")
 CONVENTION = (

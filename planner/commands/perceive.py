@@ -17,7 +17,7 @@ from perception.pcd import write_pcd
 from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Primitive, Sphere
 from planner.commands.common import add_scenario_argument, console, load, output_file
-from planner.perception_pipeline import (
+from planner.execution.perception_pipeline import (
     SEGMENTATION_MODES,
     Perception,
     perceive,

@@ -3,8 +3,8 @@
 import argparse
 import sys
 
-from planner.pddl_io import resolve_domain
-from planner.symbolic import DEFAULT_ENGINE, DEFAULT_TIMEOUT_S, PlanStatus, plan_files
+from planner.pddl.files import resolve_domain
+from planner.pddl.symbolic import DEFAULT_ENGINE, DEFAULT_TIMEOUT_S, PlanStatus, plan_files
 
 EXIT_SOLVED = 0
 EXIT_FAILURE = 1

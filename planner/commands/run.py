@@ -11,8 +11,8 @@ from planner.commands.common import (
     load,
     output_folder,
 )
-from planner.effect_models import EFFECT_MODELS
-from planner.scenario import task_text
+from planner.refinement.effect_models import EFFECT_MODELS
+from planner.scenario.loading import task_text
 
 EXIT_SUCCESS = 0
 EXIT_FAILURE = 1
@@ -50,8 +50,8 @@ def _yaw_samples(text: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from planner.executive import RunOptions, run_scenario
-    from planner.report import write_report
+    from planner.execution.executive import RunOptions, run_scenario
+    from planner.reporting.report import write_report
 
     options = RunOptions(seed=args.seed, effects=args.effects, model_path=args.model,
                          samples_per_action=args.samples, executor=args.executor,
@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
                          check_top_k=args.check, drawn_scenes=args.drawn_scenes)
     scenario = load(args)
     out = console()
-    from planner.object_descriptions import identity_notes
+    from planner.scenario.object_descriptions import identity_notes
 
     out.print(f"[bold]{scenario.name}[/bold]: {task_text(scenario)} "
               f"({scenario.source_path.name}, seed "
@@ -110,7 +110,7 @@ def _perception_text(perception: str, scenario) -> str:
 
 
 def _summary(result) -> list[str]:
-    from planner.report_json import stroke_text, strokes_evidence, time_summary
+    from planner.reporting.report_json import stroke_text, strokes_evidence, time_summary
 
     lines = []
     refusals = list(result.refusals)

@@ -25,9 +25,9 @@ from planner.commands.common import (
     output_file,
     support_table,
 )
-from planner.perception_pipeline import PerceptionWarning, perceive, scenario_view
-from planner.support_benchmark.evaluate import STRATEGIES
-from planner.support_plot import draw_support_graph
+from planner.evaluation.support_benchmark.evaluate import STRATEGIES
+from planner.execution.perception_pipeline import PerceptionWarning, perceive, scenario_view
+from planner.reporting.support_plot import draw_support_graph
 from robot.depth_camera import NamedCamera
 from robot.settle import build_and_settle
 from robot.world import OVERVIEW_CAMERA

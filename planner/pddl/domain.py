@@ -25,8 +25,8 @@ from unified_planning.shortcuts import Compiler, get_environment
 
 from perception.errors import InputError
 from planner.pddl.atoms import Atom, atom_of
-from planner.pddl_io import PddlText, domain_name, read_domain_text
-from planner.symbolic import GroundAction
+from planner.pddl.files import PddlText, domain_name, read_domain_text
+from planner.pddl.symbolic import GroundAction
 
 __all__ = ["ActionSchema", "Domain", "GroundOperator", "conjuncts"]
 

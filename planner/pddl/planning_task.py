@@ -1,7 +1,7 @@
 """The planning problem of a grounded scene, ground, as a unified-planning `Problem`.
 
     task = PlanningTask.build(domain, state.objects, state.facts, goal, bans)
-    result = solve(task.problem)                          # planner.symbolic, pyperplan
+    result = solve(task.problem)                          # planner.pddl.symbolic, pyperplan
     plan = [task.action_of(a) for a in result.plan]       # back to domain actions
 
 The actions are ground by unified-planning (`planner.pddl.domain`), then three passes
@@ -16,10 +16,10 @@ prepare them for the engine:
 - **Never added.** An atom no action adds that is not initially true (``obstructs``,
   which only refinement asserts) is false in every reachable state; it is decided here,
   so that absent facts cost the planner nothing.
-- **Bans** (`planner.forbid`): a banned ground action is replaced by copies with the
+- **Bans** (`planner.refinement.forbid`): a banned ground action is replaced by copies with the
   conditions under which it is still allowed.
 
-What remains for pyperplan is negative-conditions removal (`planner.pddl_engines`).
+What remains for pyperplan is negative-conditions removal (`planner.pddl.engines`).
 """
 
 from collections.abc import Iterable, Mapping, Sequence
@@ -28,11 +28,11 @@ from types import MappingProxyType
 
 from unified_planning.model import FNode, InstantaneousAction, Problem
 
-from planner.forbid import ForbiddenAction, escape_conditions
 from planner.pddl.atoms import Atom, atom_of, expression_of
 from planner.pddl.domain import Domain, GroundOperator, conjuncts
 from planner.pddl.progression import task_problem
-from planner.symbolic import GroundAction
+from planner.pddl.symbolic import GroundAction
+from planner.refinement.forbid import ForbiddenAction, escape_conditions
 
 __all__ = ["PlanningTask", "added_predicates", "fixed_literals"]
 

@@ -19,8 +19,8 @@ from unified_planning.shortcuts import Compiler, SequentialSimulator
 
 from planner.pddl.atoms import Atom, expression_of, pddl_text
 from planner.pddl.domain import Domain, conjuncts
-from planner.pddl_io import PddlText, problem_text, read_problem_text
-from planner.symbolic import GroundAction
+from planner.pddl.files import PddlText, problem_text, read_problem_text
+from planner.pddl.symbolic import GroundAction
 
 __all__ = ["Progression", "TaskProblem", "goal_holds", "normal_goal", "progress",
            "task_problem"]

@@ -67,7 +67,7 @@ class PlaceOptions:
     open_s: float = 0.6
     turns_rad: tuple[float, ...] = (0.0, np.pi / 2, -np.pi / 2, np.pi / 4, -np.pi / 4)
     """Turns of the hand (with the object) about the vertical a spot may take, in order of
-    preference (`planner.place_regions.free_spots`)."""
+    preference (`planner.scenario.place_regions.free_spots`)."""
     ik_limit_margin_rad: float = 0.05
     clearance_every: int = 3
     """Every this many waypoints the arm's configuration is checked against the scene."""

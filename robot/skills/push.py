@@ -72,7 +72,7 @@ class PushOptions:
     use_torso: bool = True
     """The arm's IK moves the torso too (ARMAR-6's lift, ARMAR-III's hip: pitch, roll,
     yaw), as thesis §5.2.3 allows; the other arm rides along, and the sweep check of the
-    robot's plan (`planner.robot_push_plan`) sees it. A secured push keeps it still: the
+    robot's plan (`planner.execution.robot_push_plan`) sees it. A secured push keeps it still: the
     second hand holds an object meanwhile."""
     first_waypoint_starts: int = 4
     """IK solves for the pre-pose (from the start posture, then from random starts; each

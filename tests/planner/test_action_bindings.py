@@ -14,8 +14,8 @@ from planner.action_bindings import (
     names_of,
 )
 from planner.pddl.domain import Domain
-from planner.pddl_io import DOMAINS_DIR
-from planner.symbolic import GroundAction
+from planner.pddl.files import DOMAINS_DIR
+from planner.pddl.symbolic import GroundAction
 
 DOMAINS = [Domain.from_file(path) for path in sorted(DOMAINS_DIR.glob("*.pddl"))]
 

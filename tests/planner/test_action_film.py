@@ -1,10 +1,10 @@
-"""Films of the robot's actions (planner.action_film): what is recorded, and the video."""
+"""Films of the robot's actions (planner.reporting.action_film): what is recorded, and the video."""
 
 import mujoco
 import numpy as np
 import pytest
 
-from planner.action_film import Film, FilmOptions, Recorder, write_video
+from planner.reporting.action_film import Film, FilmOptions, Recorder, write_video
 from robot.step_observers import notify
 
 BALL = """<mujoco><worldbody><light pos="0 0 3"/><geom type="plane" size="1 1 .1"/>

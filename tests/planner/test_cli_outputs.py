@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from planner.cli import main
-from planner.scenario import SCENARIOS_DIR
+from planner.scenario.loading import SCENARIOS_DIR
 
 DEFAULT = str(SCENARIOS_DIR / "default.yaml")
 

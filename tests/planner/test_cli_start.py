@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from planner.cli import COMMANDS, build_parser, command_named, default_gl_backend, main
-from planner.scenario import SCENARIOS_DIR
+from planner.scenario.loading import SCENARIOS_DIR
 
 HEAVY = ("torch", "mujoco", "open3d", "unified_planning")
 

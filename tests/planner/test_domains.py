@@ -11,7 +11,7 @@ from unified_planning.engines import ValidationResultStatus
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import PlanValidator
 
-from planner.pddl_io import (
+from planner.pddl.files import (
     DOMAINS_DIR,
     PddlText,
     domain_names,
@@ -20,7 +20,7 @@ from planner.pddl_io import (
     read_problem_text,
     write_pddl,
 )
-from planner.symbolic import GroundAction, PlanStatus, plan_goal, solve
+from planner.pddl.symbolic import GroundAction, PlanStatus, plan_goal, solve
 
 REPOSITORY = Path(__file__).resolve().parents[2]
 HANDS = {"left_hand": "hand", "right_hand": "hand"}

@@ -1,5 +1,5 @@
 """Scenes drawn from the perception's uncertainty for the robot's dry runs
-(planner.drawn_scenes)."""
+(planner.refinement.drawn_scenes)."""
 
 import numpy as np
 import pytest
@@ -9,8 +9,8 @@ from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
 from perception.support import GaussianGeometry, GeometryNoise
-from planner.drawn_scenes import SampledDryRuns, drawn_scenes, scenes_close
-from planner.run_records import RunOptions
+from planner.execution.run_records import RunOptions
+from planner.refinement.drawn_scenes import SampledDryRuns, drawn_scenes, scenes_close
 
 TABLE = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
 NOISE = GeometryNoise(position_std_m=0.01, yaw_std_rad=0.05, size_std_m=0.005)
@@ -75,7 +75,7 @@ def test_negative_drawn_scenes_are_bad_input():
 
 
 def test_only_drawn_scenes_that_rest_on_their_own_are_kept():
-    from planner.drawn_scenes import resting_drawn_scenes
+    from planner.refinement.drawn_scenes import resting_drawn_scenes
 
     pole = SceneObject("pole", Box((0.02, 0.02, 0.30)),
                        Pose([0.6, 0.0, TABLE.top_z_m + 0.15], quat_from_yaw(0.0)), 0.2)
@@ -93,7 +93,7 @@ def test_refusals_are_printed_where_they_happened():
     from types import SimpleNamespace
 
     from planner.commands.run import _summary
-    from planner.run_records import RunStatus
+    from planner.execution.run_records import RunStatus
 
     def executed(step):
         return SimpleNamespace(step=step, round=0, action=f"(push a{step})", verdict="done",

@@ -2,7 +2,7 @@
 
 import sys
 
-import planner.effect_models as effect_models
+import planner.refinement.effect_models as effect_models
 
 
 def test_the_prefetch_has_ended_when_the_learned_model_is_made() -> None:

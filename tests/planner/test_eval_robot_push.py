@@ -66,7 +66,7 @@ def test_two_pushes_are_recorded_and_resuming_does_not_redo_them(tmp_path, monke
         done.append(index)
         return {"index": index, "seed": seed, "robot": robot, "status": "unreachable"}
 
-    monkeypatch.setattr("planner.robot_push_eval.evaluate_push", counted)
+    monkeypatch.setattr("planner.evaluation.robot_push_eval.evaluate_push", counted)
     monkeypatch.setattr(eval_robot_push, "_predictors", lambda _path: {})
     assert main(["eval", "robot-push", "--pushes", "2", "--out", str(out), "--quiet"]) == 0
     assert done == []

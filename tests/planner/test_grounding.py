@@ -1,4 +1,4 @@
-"""Grounding the symbolic state of hand-built scenes (planner.grounding, DESIGN §2), and
+"""Grounding the symbolic state of hand-built scenes (planner.abstraction.grounding, DESIGN §2), and
 checking an action's effects on a scene."""
 
 import numpy as np
@@ -10,7 +10,7 @@ from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
 from perception.support_graph import SupportEdge, SupportGraph, SupportKind
-from planner.grounding import (
+from planner.abstraction.grounding import (
     SIDES,
     GroundingConfig,
     check_effects,
@@ -21,8 +21,8 @@ from planner.grounding import (
     side_region,
 )
 from planner.pddl.domain import Domain
-from planner.pddl_io import DOMAINS_DIR
-from planner.symbolic import GroundAction
+from planner.pddl.files import DOMAINS_DIR
+from planner.pddl.symbolic import GroundAction
 
 TABLE = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
 PUSH_PLANNING = Domain.from_file(DOMAINS_DIR / "push-planning.pddl")
@@ -247,7 +247,7 @@ def test_make_side_free_fails_when_another_object_still_occupies_the_side():
 
 
 def test_hidden_state_follows_the_unobservable_effects_of_a_lift():
-    from planner.grounding import NOTHING_HIDDEN
+    from planner.abstraction.grounding import NOTHING_HIDDEN
 
     lift = GroundAction("lift-secured", ("a", "b", "left_hand", "right_hand"))
     after = NOTHING_HIDDEN.after(ROBOT_ACTIONS, lift)
@@ -265,7 +265,7 @@ def test_hidden_state_follows_the_unobservable_effects_of_a_lift():
 
 @pytest.mark.parametrize("margin_m", [0.01, -0.01, -0.2])
 def test_regions_grow_and_shrink_as_their_mitred_buffers(margin_m: float) -> None:
-    from planner.grounding import _grown
+    from planner.abstraction.grounding import _grown
 
     rng = np.random.default_rng(7)
     for _ in range(20):

@@ -7,17 +7,17 @@ from pathlib import Path
 import pytest
 import yaml
 
-from planner import executive
-from planner.executive import RunOptions, run_scenario
-from planner.scenario import load_scenario
-from planner.sim_world import SimWorld
+from planner.execution import executive
+from planner.execution.executive import RunOptions, run_scenario
+from planner.execution.sim_world import SimWorld
+from planner.scenario.loading import load_scenario
 from robot.world import World
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
 
 # Who may read the simulated world's true state: the world itself (its camera copy, its
 # recorder), the scorer after the run, and the oracle ablation when asked for.
-ALLOWED = ("planner.sim_world", "planner.scorer", "planner.oracle")
+ALLOWED = ("planner.execution.sim_world", "planner.execution.scorer", "planner.execution.oracle")
 # The skills fill their outcomes' `object_poses` from the world they execute in; the
 # robot body strips them before the executive sees an outcome.
 OUTCOME_FIELDS = ("robot.skills.",)
@@ -99,7 +99,7 @@ def test_the_run_makes_the_same_decisions_with_every_true_state_accessor_raising
 def test_the_guard_fails_when_the_executive_reads_the_truth(tmp_path, monkeypatch):
     """The boundary test can fail: an executive that peeks at the world is caught."""
     real = executive._Run.believed_done
-    # a goal check that peeks at the world, compiled as code of planner.executive
+    # a goal check that peeks at the world, compiled as code of planner.execution.executive
     source = ("def peeking(self, perception, looks=3):\n"
               "    self.body._world.visible_scene()\n"
               "    return real(self, perception, looks)\n")
@@ -107,12 +107,12 @@ def test_the_guard_fails_when_the_executive_reads_the_truth(tmp_path, monkeypatc
     exec(source, vars(executive) | {"real": real}, namespace)  # noqa: S102
     monkeypatch.setattr(executive._Run, "believed_done", namespace["peeking"])
     install_guards(monkeypatch)
-    with pytest.raises(PrivilegedRead, match="planner.executive"):
+    with pytest.raises(PrivilegedRead, match="planner.execution.executive"):
         run_scenario(load_scenario(_camera_one_push(tmp_path)), RunOptions(drawn_scenes=0))
 
 
 def test_the_executive_holds_no_true_state_accessor():
-    from planner.robot_body import RobotBody
+    from planner.execution.robot_body import RobotBody
 
     public = {name for name in dir(RobotBody) if not name.startswith("_")}
     assert not public & {"scene", "visible_scene", "world", "data", "trace", "object_poses"}

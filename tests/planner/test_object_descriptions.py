@@ -4,8 +4,8 @@ from pathlib import Path
 
 import yaml
 
-from planner.object_descriptions import identity_notes
-from planner.scenario import load_scenario
+from planner.scenario.loading import load_scenario
+from planner.scenario.object_descriptions import identity_notes
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
 

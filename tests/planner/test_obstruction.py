@@ -1,5 +1,5 @@
-"""Obstruction-aware replanning (planner.obstruction): a push whose candidates all shove the
-same object teaches the planner that the object is in the way, and the plan moves it first."""
+"""Obstruction-aware replanning (planner.refinement.obstruction): a push whose candidates all shove
+the same object teaches the planner that the object is in the way, and the plan moves it first."""
 
 import json
 from pathlib import Path
@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from perception.scene import Scene
-from planner.grounding import HiddenState, ground_scene
-from planner.obstruction import find_obstruction, sweep_obstruction
+from planner.abstraction.grounding import HiddenState, ground_scene
 from planner.pddl.planning_task import PlanningTask
-from planner.push_sampling import cleared_path, push_path, sample_candidates
-from planner.refinement import RefinementStatus, plan_and_refine
-from planner.refinement_types import ActionAttempt, CandidateEvaluation, Rejection
-from planner.symbolic import GroundAction
+from planner.pddl.symbolic import GroundAction
+from planner.refinement.obstruction import find_obstruction, sweep_obstruction
+from planner.refinement.plan_refinement import RefinementStatus, plan_and_refine
+from planner.refinement.push_sampling import cleared_path, push_path, sample_candidates
+from planner.refinement.refinement_types import ActionAttempt, CandidateEvaluation, Rejection
 from robot.reach_map import REACH_GRID, ReachMap
 from tests.planner.test_refinement import DOMAIN, TABLE, KinematicEffects, box, context
 
@@ -150,9 +150,9 @@ def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Pat
     sweeping green_box (or at all): that refusal is the evidence learned here; the plan
     then goes around it, and red_box's last push reaches the goal."""
     from planner.commands.run import _summary
-    from planner.executive import RunOptions, run_scenario
-    from planner.report import write_report
-    from planner.scenario import load_scenario
+    from planner.execution.executive import RunOptions, run_scenario
+    from planner.reporting.report import write_report
+    from planner.scenario.loading import load_scenario
 
     result = run_scenario(load_scenario(FIXTURE),
                           RunOptions(seed=0, effects="simulated", drawn_scenes=0))
@@ -189,7 +189,7 @@ def near_reach_map(robot: str, table, max_x_m: float) -> ReachMap:
 
 
 def test_a_push_out_of_reach_says_where_the_hands_path_goes() -> None:
-    from planner.candidate_judging import judge_candidate
+    from planner.refinement.candidate_judging import judge_candidate
 
     scene = blocked_scene()
     names = {o.name: o.name for o in scene.objects}

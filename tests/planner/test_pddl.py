@@ -11,15 +11,15 @@ from perception.errors import InputError
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
-from planner.forbid import action_context
-from planner.grounding import SymbolicState, ground_scene
+from planner.abstraction.grounding import SymbolicState, ground_scene
 from planner.pddl.atoms import formula_atoms
 from planner.pddl.domain import Domain
+from planner.pddl.engines import compile_for
+from planner.pddl.files import DOMAINS_DIR
 from planner.pddl.planning_task import PlanningTask
 from planner.pddl.progression import goal_holds, progress, task_problem
-from planner.pddl_engines import compile_for
-from planner.pddl_io import DOMAINS_DIR
-from planner.symbolic import GroundAction, PlanStatus, solve
+from planner.pddl.symbolic import GroundAction, PlanStatus, solve
+from planner.refinement.forbid import action_context
 
 DOMAIN = Domain.from_file(DOMAINS_DIR / "push-planning.pddl")
 ROBOT_ACTIONS = Domain.from_file(DOMAINS_DIR / "robot-actions.pddl")

@@ -8,8 +8,8 @@ import pytest
 from perception.errors import InputError
 from perception.fitting import ProbabilisticObject
 from planner.cli import main
-from planner.perception_pipeline import PerceptionWarning, fit_objects, perceive
-from planner.scenario import SCENARIOS_DIR, load_scenario
+from planner.execution.perception_pipeline import PerceptionWarning, fit_objects, perceive
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 from robot.depth_camera import head_camera, render_depth
 from robot.settle import build_and_settle
 

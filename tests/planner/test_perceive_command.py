@@ -8,8 +8,8 @@ import pytest
 from perception.errors import InputError
 from perception.pcd import read_pcd
 from planner.cli import main
-from planner.perception_pipeline import perceive
-from planner.scenario import SCENARIOS_DIR, load_scenario
+from planner.execution.perception_pipeline import perceive
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 from robot.settle import build_and_settle
 
 SCENARIO = SCENARIOS_DIR / "default.yaml"

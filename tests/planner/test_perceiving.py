@@ -7,7 +7,7 @@ import numpy as np
 from perception.pose import Pose
 from perception.primitives import Cylinder
 from perception.scene import Scene, SceneObject
-from planner.perceiving import _implausible, _kept, _pass_into
+from planner.execution.perceiving import _implausible, _kept, _pass_into
 from tests.planner.test_refinement import TABLE, box
 
 

@@ -1,4 +1,4 @@
-"""Place regions and free spots for putting a held object down (planner.place_regions)."""
+"""Place regions and free spots for putting a held object down (planner.scenario.place_regions)."""
 
 import numpy as np
 import pytest
@@ -8,14 +8,14 @@ from perception.errors import InputError
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
-from planner.place_regions import (
+from planner.scenario.loading import load_scenario
+from planner.scenario.place_regions import (
     PlaceRegion,
     default_place_regions,
     free_spots,
     in_place_region,
     placed_footprint,
 )
-from planner.scenario import load_scenario
 
 TABLE = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
 

@@ -7,9 +7,9 @@ import pytest
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
-from planner.effect_models import PADDLE_HAND, SimulatedEffects
-from planner.push_sampling import SAMPLING, hand_height_m, sample_candidates
-from planner.symbolic import GroundAction
+from planner.pddl.symbolic import GroundAction
+from planner.refinement.effect_models import PADDLE_HAND, SimulatedEffects
+from planner.refinement.push_sampling import SAMPLING, hand_height_m, sample_candidates
 from prediction.push import PushAction
 from robot.skills.push import PUSH
 

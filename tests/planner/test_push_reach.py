@@ -3,9 +3,9 @@
 import numpy as np
 
 from perception.scene import Scene
-from planner.push_reach import candidate_arms, hand_paths_m
-from planner.push_sampling import sample_detours
-from planner.robot_push_plan import push_end_m
+from planner.execution.robot_push_plan import push_end_m
+from planner.refinement.push_reach import candidate_arms, hand_paths_m
+from planner.refinement.push_sampling import sample_detours
 from robot.reach_map import load_reach_map
 from robot.skills.push import PUSH, push_waypoints
 from tests.planner.test_refinement import TABLE, box

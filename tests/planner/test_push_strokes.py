@@ -1,5 +1,5 @@
-"""Pushes in several strokes (planner.push_strokes, planner.stroke_following): one symbolic
-push realised by straight strokes in a row when no single straight push can do it."""
+"""Pushes in several strokes (planner.refinement.push_strokes, planner.execution.stroke_following):
+one symbolic push realised by straight strokes in a row when no single straight push can do it."""
 
 import dataclasses
 import json
@@ -10,10 +10,14 @@ import pytest
 
 from perception.pose import Pose, quat_from_yaw
 from perception.scene import Scene
-from planner.grounding import ground_scene
-from planner.refinement import RefinementStatus, Rejection, refine_plan
-from planner.stroke_following import MAX_STROKES_PER_ACTION, after_stroke, next_stroke_context
-from planner.symbolic import GroundAction
+from planner.abstraction.grounding import ground_scene
+from planner.execution.stroke_following import (
+    MAX_STROKES_PER_ACTION,
+    after_stroke,
+    next_stroke_context,
+)
+from planner.pddl.symbolic import GroundAction
+from planner.refinement.plan_refinement import RefinementStatus, Rejection, refine_plan
 from tests.planner.test_refinement import DOMAIN, TABLE, KinematicEffects, box, context
 
 FIXTURE = Path(__file__).parent / "scenarios" / "l-shaped-push.yaml"
@@ -125,8 +129,8 @@ def test_the_executive_refines_the_next_stroke_only_after_a_stroke_that_went_as_
 
 
 def test_the_learned_model_predicts_pushes_from_several_scenes_in_one_batch() -> None:
-    from planner.effect_models import LearnedEffects, predict_each
-    from planner.push_sampling import sample_candidates
+    from planner.refinement.effect_models import LearnedEffects, predict_each
+    from planner.refinement.push_sampling import sample_candidates
 
     model = LearnedEffects()
     start = behind_the_wide_box()
@@ -149,9 +153,9 @@ def test_a_run_pushes_the_large_box_around_the_small_box_in_two_strokes(tmp_path
     (the fixture's perception.mode): the first stroke, a look, the action refined again
     from what was seen, the second stroke; the scorer judges (~40 s on 2 cores)."""
     from planner.commands.run import _summary
-    from planner.executive import RunOptions, run_scenario
-    from planner.report import write_report
-    from planner.scenario import load_scenario
+    from planner.execution.executive import RunOptions, run_scenario
+    from planner.reporting.report import write_report
+    from planner.scenario.loading import load_scenario
 
     result = run_scenario(load_scenario(FIXTURE), RunOptions(seed=0))
     assert result.succeeded and result.score.goal_holds, result.reason

@@ -1,5 +1,5 @@
-"""Refinement of symbolic plans into pushes (planner.refinement, thesis Algorithm 6), the
-effect models, bans and the ground planning problem."""
+"""Refinement of symbolic plans into pushes (planner.refinement.plan_refinement, thesis Algorithm
+6), the effect models, bans and the ground planning problem."""
 
 import dataclasses
 
@@ -11,12 +11,12 @@ from perception.errors import InputError
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
-from planner.effect_models import EffectModel, LearnedEffects, SimulatedEffects
-from planner.grounding import check_effects, ground_scene
+from planner.abstraction.grounding import check_effects, ground_scene
 from planner.pddl.domain import Domain
-from planner.pddl_io import DOMAINS_DIR
-from planner.push_sampling import UnsupportedAction, extent_behind_m, sample_candidates
-from planner.refinement import (
+from planner.pddl.files import DOMAINS_DIR
+from planner.pddl.symbolic import GroundAction
+from planner.refinement.effect_models import EffectModel, LearnedEffects, SimulatedEffects
+from planner.refinement.plan_refinement import (
     RefinementConfig,
     RefinementContext,
     RefinementStatus,
@@ -24,7 +24,7 @@ from planner.refinement import (
     plan_and_refine,
     refine_plan,
 )
-from planner.symbolic import GroundAction
+from planner.refinement.push_sampling import UnsupportedAction, extent_behind_m, sample_candidates
 from prediction.push import PushAction
 
 DOMAIN_PATH = DOMAINS_DIR / "push-planning.pddl"
@@ -153,7 +153,7 @@ def test_checker_verdicts_replace_the_models_on_the_best_candidates():
     plain = context(KinematicEffects(), goal, samples_per_action=32)
     checked = dataclasses.replace(plain, checker=_StuckBehind(),
                                   config=dataclasses.replace(plain.config, check_top_k=4))
-    from planner.refinement import evaluate_action
+    from planner.refinement.plan_refinement import evaluate_action
 
     model_only = evaluate_action(0, [MSF], SPONGE_SCENE, plain, np.random.default_rng(0))
     attempt = evaluate_action(0, [MSF], SPONGE_SCENE, checked, np.random.default_rng(0))
@@ -176,7 +176,7 @@ def test_when_the_model_finds_nothing_the_checker_judges_every_candidate():
 
     plain = context(NoMotion(), "(free small_box right)", samples_per_action=16)
     checked = dataclasses.replace(plain, checker=KinematicEffects())
-    from planner.refinement import evaluate_action
+    from planner.refinement.plan_refinement import evaluate_action
 
     assert evaluate_action(0, [MSF], SPONGE_SCENE, plain, np.random.default_rng(0)).ranked == ()
     attempt = evaluate_action(0, [MSF], SPONGE_SCENE, checked, np.random.default_rng(0))
@@ -221,7 +221,7 @@ BLOCKING_SCENE = Scene(TABLE, (
 def test_backtracking_when_the_first_push_blocks_the_second():
     # without the corridor lookahead, which would avoid the block in the first place, and
     # with one stroke per action (an L-shaped push of large_box around the sponge would
-    # need no backtracking, planner.push_strokes)
+    # need no backtracking, planner.refinement.push_strokes)
     ctx = context(KinematicEffects(), travel_weight=1.0, robustness_weight=0.0,
                   diversity_m=0.15, max_backtracks=4, corridor_weight=0.0, max_strokes=1)
     result = refine_plan([MSF, PTS_RIGHT], BLOCKING_SCENE, ctx, np.random.default_rng(1))
@@ -387,7 +387,7 @@ def test_with_two_hands_the_bottom_of_three_is_lifted_after_a_hand_over():
 
 
 def test_a_held_object_stays_an_object_of_the_problem():
-    from planner.grounding import NOTHING_HIDDEN
+    from planner.abstraction.grounding import NOTHING_HIDDEN
 
     ctx = RefinementContext.create(ROBOT_DOMAIN_PATH, "(lifted base)", KinematicEffects(),
                                    RefinementConfig(samples_per_action=8))
@@ -407,7 +407,7 @@ def test_a_held_object_stays_an_object_of_the_problem():
 
 
 def test_a_refused_lift_rules_out_every_lift_of_its_object_with_a_free_hand():
-    from planner.lift_refinement import same_attempt
+    from planner.refinement.lift_refinement import same_attempt
 
     objects = {"table": "item", "board": "movable", "a": "movable", "b": "movable",
                "left_hand": "hand", "right_hand": "hand", "cup": "movable"}
@@ -449,8 +449,8 @@ def test_time_limit_stops_refinement():
 
 
 def test_a_push_ending_in_the_next_pushes_corridor_costs_more():
-    from planner.candidate_judging import _in_next_corridor
-    from planner.push_sampling import PushCandidate
+    from planner.refinement.candidate_judging import _in_next_corridor
+    from planner.refinement.push_sampling import PushCandidate
 
     config = RefinementConfig()
     start = Scene(TABLE, (box("large_box", 0.52, 0.24, (0.20, 0.12, 0.10)),
@@ -464,8 +464,8 @@ def test_a_push_ending_in_the_next_pushes_corridor_costs_more():
 
 
 def test_auto_effects_are_learned_only_for_scenes_on_the_table():
-    from planner.effect_models import resolve_effects
-    from planner.scenario import SCENARIOS_DIR, load_scenario
+    from planner.refinement.effect_models import resolve_effects
+    from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 
     assert resolve_effects("auto", SPONGE_SCENE)[0] == "learned"
     cereal = load_scenario(SCENARIOS_DIR / "cereal-push-top-down.yaml").scene

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from perception.pose import quat_from_yaw
-from planner.robot_push_eval import ROBOT_TABLE
-from planner.robot_push_stats import compare, facts, orientation_error_rad, summary
+from planner.evaluation.robot_push_eval import ROBOT_TABLE
+from planner.evaluation.robot_push_stats import compare, facts, orientation_error_rad, summary
 
 TOP = ROBOT_TABLE.top_polygon()
 UPRIGHT = [1.0, 0.0, 0.0, 0.0]

@@ -1,4 +1,4 @@
-"""The robot's alternatives to a push it cannot do (planner.action_execution.robot_tries):
+"""The robot's alternatives to a push it cannot do (planner.execution.action_execution.robot_tries):
 the best first, then spread over push directions, then by rank."""
 
 import dataclasses
@@ -6,10 +6,10 @@ import dataclasses
 import numpy as np
 
 from perception.scene import Scene
-from planner.action_execution import robot_tries
-from planner.push_sampling import sample_candidates
-from planner.refinement_types import CandidateEvaluation
-from planner.symbolic import GroundAction
+from planner.execution.action_execution import robot_tries
+from planner.pddl.symbolic import GroundAction
+from planner.refinement.push_sampling import sample_candidates
+from planner.refinement.refinement_types import CandidateEvaluation
 from tests.planner.test_refinement import TABLE, box
 
 ACTION = GroundAction("push-to-side", ("red_box", "blue_box", "left"))

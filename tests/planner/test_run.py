@@ -1,4 +1,5 @@
-"""`stacktamp run` end to end (planner.executive, planner.report, planner.commands.run)."""
+"""`stacktamp run` end to end (planner.execution.executive, planner.reporting.report,
+planner.commands.run)."""
 
 import json
 import re
@@ -8,9 +9,9 @@ import pytest
 import yaml
 
 from planner import cli
-from planner.executive import RunOptions, RunStatus, run_scenario
-from planner.report import write_report
-from planner.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR, load_scenario
+from planner.execution.executive import RunOptions, RunStatus, run_scenario
+from planner.reporting.report import write_report
+from planner.scenario.loading import DEFAULT_SCENARIO, SCENARIOS_DIR, load_scenario
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
 HONEST_LOOP = ("the outcome of one seed measured before the honest loop (issue 17): the robot "
@@ -70,7 +71,7 @@ def test_one_push_scene_reaches_its_goal_with_the_robot(tmp_path):
 
 
 def test_a_failed_look_after_a_push_still_records_the_push(monkeypatch):
-    from planner import executive
+    from planner.execution import executive
 
     looks = []
     real = executive._Run.perceive
@@ -252,7 +253,7 @@ def test_the_arm_a_load_leaves_free_is_refused_and_the_load_handed_over(tmp_path
 def test_clearing_the_table_puts_every_object_down_in_a_place_region():
     """Both boxes lifted, the top one first, and put down at rest in the default place
     regions; none is removed from the world (~20 s)."""
-    from planner.place_regions import in_place_region
+    from planner.scenario.place_regions import in_place_region
 
     scenario = load_scenario(Path(__file__).parent / "scenarios" / "clear-two.yaml")
     result = run_scenario(scenario)

@@ -75,7 +75,7 @@ def test_workers_end_when_the_bench_is_killed(tmp_path: Path) -> None:
     script.write_text(
         "import multiprocessing, os, time\n"
         "from concurrent.futures import ProcessPoolExecutor\n"
-        "from planner.run_pool import _share_cpus\n"
+        "from planner.execution.run_pool import _share_cpus\n"
         "if __name__ == '__main__':\n"
         "    pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context('spawn'),\n"
         "                               initializer=_share_cpus, initargs=(1,))\n"

@@ -9,7 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from planner.cli import main
-from planner.scenario import SCENARIOS_DIR, load_scenario
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 from tests.fuzzing import (
     FAST,
     FUZZ_CASES,

@@ -9,7 +9,7 @@ import pytest
 
 from perception.errors import InputError
 from planner.cli import main
-from planner.scenario import SCENARIOS_DIR, load_scenario
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 
 VALID = """\
 name: test
@@ -184,7 +184,7 @@ def test_perceive_uses_the_scenario_camera(tmp_path: Path, capsys: pytest.Captur
 
 
 def test_clear_table_task_loads_with_robot_actions(tmp_path):
-    from planner.scenario import task_text
+    from planner.scenario.loading import task_text
 
     scenario = load_scenario(SCENARIOS_DIR / "clear-table.yaml")
     assert scenario.task.clear_table and scenario.task.goal is None

@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner.push_sampling import PushCandidate
-from planner.robot_body import RobotBody
-from planner.scenario import load_scenario
-from planner.sim_world import SimWorld
+from planner.execution.robot_body import RobotBody
+from planner.execution.sim_world import SimWorld
+from planner.refinement.push_sampling import PushCandidate
+from planner.scenario.loading import load_scenario
 from prediction.push.trajectory import PushAction
 
 SCENARIO = Path(__file__).parents[2] / "scenarios" / "default.yaml"

@@ -15,28 +15,28 @@ from perception.primitives import Box
 from perception.scene import Table
 from perception.support import DepthView, PosedPrimitive, rest_hidden_bottoms
 from planner.cli import main
-from planner.scenario import load_scenario
-from planner.support_benchmark.dataset import (
+from planner.evaluation.support_benchmark.dataset import (
     SCENE_FILE,
     TRUTH_CSV,
     BenchmarkSpec,
     generate,
     scene_dir,
 )
-from planner.support_benchmark.evaluate import (
+from planner.evaluation.support_benchmark.evaluate import (
     EvalOptions,
     evaluate_generated_scene,
     generated_scene_folders,
 )
-from planner.support_benchmark.groups import GROUPS, KIT_SR_GROUPS
-from planner.support_benchmark.kit_sr import load_kit_sr_scene, read_support_csv
-from planner.support_benchmark.metrics import (
+from planner.evaluation.support_benchmark.groups import GROUPS, KIT_SR_GROUPS
+from planner.evaluation.support_benchmark.kit_sr import load_kit_sr_scene, read_support_csv
+from planner.evaluation.support_benchmark.metrics import (
     AddedEdges,
     PairCounts,
     added_edges,
     score,
     scored_pairs,
 )
+from planner.scenario.loading import load_scenario
 from robot.settle import build_and_settle
 from robot.support_truth import support_by_removal
 

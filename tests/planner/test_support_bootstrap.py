@@ -1,10 +1,11 @@
-"""Paired bootstrap of score differences over scenes (`planner.support_benchmark.bootstrap`)."""
+"""Paired bootstrap of score differences over scenes
+(`planner.evaluation.support_benchmark.bootstrap`)."""
 
 import numpy as np
 import pytest
 
-from planner.support_benchmark.bootstrap import paired_bootstrap
-from planner.support_benchmark.metrics import PairCounts
+from planner.evaluation.support_benchmark.bootstrap import paired_bootstrap
+from planner.evaluation.support_benchmark.metrics import PairCounts
 
 
 def _scenes(rng: np.random.Generator, n: int, fp_rate: float) -> list[PairCounts]:

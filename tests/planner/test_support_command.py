@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from planner.cli import main
-from planner.scenario import SCENARIOS_DIR
+from planner.scenario.loading import SCENARIOS_DIR
 
 
 def support_json(capsys: pytest.CaptureFixture, *args: str) -> dict:

@@ -1,4 +1,4 @@
-"""Symbolic planning (planner.symbolic, planner.pddl_io, planner.pddl_engines) and the
+"""Symbolic planning (planner.pddl.symbolic, planner.pddl.files, planner.pddl.engines) and the
 `stacktamp plan` command, on standard benchmark problems and tiny hand-written ones."""
 
 import dataclasses
@@ -12,9 +12,9 @@ from unified_planning.shortcuts import PlanValidator
 
 from perception.errors import InputError
 from planner import cli
-from planner.pddl_engines import available_engines, compile_for
-from planner.pddl_io import PddlText, read_problem, read_problem_text, resolve_domain
-from planner.symbolic import (
+from planner.pddl.engines import available_engines, compile_for
+from planner.pddl.files import PddlText, read_problem, read_problem_text, resolve_domain
+from planner.pddl.symbolic import (
     GroundAction,
     PlanResult,
     PlanStatus,

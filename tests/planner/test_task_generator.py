@@ -8,14 +8,14 @@ import pytest
 from shapely.geometry import Point
 
 from perception.errors import InputError
+from planner.abstraction.grounding import ground_scene, side_region
 from planner.cli import main
-from planner.grounding import ground_scene, side_region
 from planner.pddl.atoms import formula_atoms
 from planner.pddl.domain import Domain
 from planner.pddl.progression import goal_holds
-from planner.scenario import SCENARIOS_DIR, load_scenario
-from planner.task_drafts import COLOURS, MIN_GAP_M, MIN_GOAL_DISTANCE_M, ROBOTS, draw_task
-from planner.task_generator import MAX_MOVE_M, TaskSetSpec, generate, task_rng
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
+from planner.scenario.task_drafts import COLOURS, MIN_GAP_M, MIN_GOAL_DISTANCE_M, ROBOTS, draw_task
+from planner.scenario.task_generator import MAX_MOVE_M, TaskSetSpec, generate, task_rng
 from robot.settle import build_and_settle
 
 FIXED_SET = SCENARIOS_DIR / "random-tasks"
@@ -120,8 +120,8 @@ def test_bad_arguments_exit_2_before_writing(argv: list[str], tmp_path: Path,
 
 
 def test_a_task_whose_goal_already_holds_is_refused(tmp_path: Path) -> None:
-    from planner.task_drafts import TaskDraft
-    from planner.task_generator import refusal
+    from planner.scenario.task_drafts import TaskDraft
+    from planner.scenario.task_generator import refusal
 
     entries = tuple({"name": name, "shape": "box", "size": [0.06, 0.06, 0.06], "pos": [0.6, y],
                      "mass": 0.2, "friction": 0.6, "color": list(COLOURS[name][:3])}

@@ -1,8 +1,8 @@
-"""The Fig. 5.8 picture of a run's report (`planner.yaw_profile_plot`)."""
+"""The Fig. 5.8 picture of a run's report (`planner.reporting.yaw_profile_plot`)."""
 
 import numpy as np
 
-from planner.yaw_profile_plot import draw_yaw_profile
+from planner.reporting.yaw_profile_plot import draw_yaw_profile
 from robot.skills.push_yaw_profile import YawProfile
 
 

@@ -6,7 +6,7 @@ import pytest
 from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
-from planner.effect_models import LearnedEffects, SimulatedEffects
+from planner.refinement.effect_models import LearnedEffects, SimulatedEffects
 from prediction.predictor import PushPredictor
 from prediction.push import PushAction
 from prediction.push_rollout import rollout_poses, segment_counts

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from perception.scene import Scene
-from planner.task_drafts import TABLE
+from planner.scenario.task_drafts import TABLE
 from robot.hand_frames import fingers_down_rotation
 from robot.ik import IkOptions, arm_solver
 from robot.reach_map import (

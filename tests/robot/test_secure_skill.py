@@ -5,7 +5,7 @@ import pytest
 from shapely.geometry import Point
 
 from perception.scene import Scene
-from planner.scenario import SCENARIOS_DIR, load_scenario
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 from robot.fall_detection import wrist_force_along_gravity_n
 from robot.hand_frames import palm_points_m
 from robot.scene_world import build_robot_world, new_robot_data

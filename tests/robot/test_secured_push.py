@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from perception.support_graph import SupportEdge, SupportGraph, SupportKind
-from planner.scenario import SCENARIOS_DIR, load_scenario
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 from robot.scene_world import build_robot_world, new_robot_data
 from robot.settle import settle
 from robot.skills.bimanual import BimanualStatus

@@ -1,4 +1,4 @@
-# Pushes in several strokes (planner.push_strokes): the large box must go to the right of
+# Pushes in several strokes (planner.refinement.push_strokes): the large box must go to the right of
 # the small box. It starts to the small box's front left, turned, and every straight push
 # from there into region(small_box, right) clips the small box (docs/benchmarks.md,
 # default), so one straight push cannot do it; an L-shaped push can: to the right past

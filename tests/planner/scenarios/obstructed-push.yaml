@@ -1,4 +1,4 @@
-# Obstruction-aware replanning (planner.obstruction): the red box must go to the left of the
+# Obstruction-aware replanning (planner.refinement.obstruction): the red box must go to the left of the
 # blue box, but the long green box lies across its way, outside the region (so the side is
 # free) and wider than any path of the red box to it: every straight push of the red box
 # shoves the green one. The plan must push the green box out of the path first.

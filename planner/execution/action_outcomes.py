@@ -1,0 +1,138 @@
+"""After an action: what the robot learned that the camera cannot show, the verdict on
+what it sees, a refusal noted for the next planning round, and the look that follows.
+
+`ActionOutcomes` is a part of the executive's run (`planner.execution.executive`), as
+`planner.execution.clear_table_loop.ClearingTable` is: it uses the run's body, context, hidden
+state, perceptions and records.
+"""
+
+import numpy as np
+
+from perception.scene import Scene
+from planner.abstraction.grounding import check_effects, ground_scene
+from planner.action_bindings import Refinement, bind
+from planner.execution.run_records import (
+    ActionRefused,
+    ExecutionRecord,
+    PerceptionRecord,
+    PushExecution,
+    RunOptions,
+    RunStatus,
+)
+from planner.execution.run_records import RunStopped as _Stop
+from planner.execution.stroke_following import after_stroke
+from planner.pddl.progression import normal_goal, progress
+from planner.pddl.symbolic import GroundAction
+from planner.refinement.drawn_scenes import scenes_close
+from planner.refinement.forbid import action_context
+from planner.refinement.lift_refinement import same_attempt
+from planner.refinement.obstruction import sweep_obstruction
+from planner.refinement.plan_refinement import RefinedAction
+
+__all__ = ["ActionOutcomes"]
+
+
+def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
+    """Whether every observed object is where the prediction put it."""
+    return scenes_close(predicted, observed, options.follow_tolerance_m,
+                        options.follow_tolerance_rad)
+
+
+class ActionOutcomes:
+    """The after-action part of the executive's run."""
+
+    def remember(self, refined: RefinedAction, execution: PushExecution,
+                 before: Scene, seen: Scene) -> None:
+        """Adds what the action did that the camera cannot see, when the robot's senses show
+        it was done: a lift whose hand holds the object; a push whose object the camera
+        (`seen`, after it) shows moved from where it was (`before`)."""
+        action = refined.action
+        if not execution.success:
+            return
+        if refined.lift is None and bind(action).refinement is Refinement.FREE_PUSH:
+            moved = execution.candidate.candidate.moved
+            try:
+                shift = (seen.object(moved).pose.position_m[:2]
+                         - before.object(moved).pose.position_m[:2])
+            except KeyError:  # not seen now or before: nothing shows that it moved
+                return
+            if np.linalg.norm(shift) < self.config.pushed_min_m:
+                return
+        if bind(action).refinement is Refinement.LIFT:
+            action = self.body.with_hands_used(action)
+        self.hidden = self.hidden.after(self.context.domain, action, self.config.grounding)
+
+    def refuse(self, action: RefinedAction, refused: ActionRefused,
+               perception: PerceptionRecord) -> None:
+        """Notes a refused action for the next planning round: an obstruction when the arm
+        would sweep one object in most of its pushes (learned once a run), else a ban there."""
+        self.refusals.append((len(self.executions), refused.reason))
+        obstruction = sweep_obstruction(action.action, refused.swept, self.context.domain)
+        if obstruction is not None and obstruction.atom not in self.swept_learned:
+            self.swept_learned.add(obstruction.atom)
+            self.learned.append(obstruction)  # move it first rather than forbid
+            return
+        state = ground_scene(perception.scene, self.context.domain, perception.support,
+                             self.config.grounding, hidden=self.hidden)
+        self.refused += [action_context(self.context.domain, state, banned, refused.reason)
+                         for banned in same_attempt(action.action, state.objects, state.facts)]
+
+    def look_after(self, action: RefinedAction, index: int, execution: PushExecution
+                   ) -> PerceptionRecord:
+        """The look after an executed action; when it fails, the action is recorded (the
+        report still shows what the robot did) and the run stops."""
+        self.body.mark_step()
+        self.expected = execution.expected
+        try:
+            return self.perceive(len(self.executions) + 1)
+        except _Stop as stop:
+            if stop.status is RunStatus.PERCEPTION_FAILED:
+                last = self.perceptions[-1]
+                check = check_effects(action.action, self.context.domain, last.scene, None,
+                                      self.config.grounding)
+                self.executions.append(ExecutionRecord(
+                    len(self.executions) + 1, len(self.rounds) - 1, index, action.action,
+                    action, execution, last, check, False, f"{stop.reason}: the run stops",
+                    self.hidden))
+            raise
+        finally:
+            self.expected = None
+
+    def judge_execution(self, action: RefinedAction, execution: PushExecution,
+                        perception: PerceptionRecord, rest: list[GroundAction], done: bool,
+                        stroke: int, planned: int, last: bool):
+        """After an action: whether its effects hold in what was seen, whether the rest of
+        the plan still applies, the stroke verdict (`after_stroke`), whether the next push
+        stays as refined, and the verdict's text."""
+        perceived = perception.scene
+        check = check_effects(action.action, self.context.domain, perceived, None,
+                              self.config.grounding)
+        state = ground_scene(perceived, self.context.domain, perception.support,
+                             self.config.grounding, hidden=self.hidden)
+        still = progress(self.context.domain, state.facts, rest, self.context.goal_text,
+                         state.objects)
+        keep = False
+        pending = after_stroke(action, execution.success, execution.expected, perceived,
+                               check.achieved, stroke, planned, self.context)
+        if done:
+            verdict = (f"the goal {normal_goal(self.context.goal_text)} holds in the "
+                       "perceived scene: done")
+        elif pending is not None:
+            verdict = pending.text
+        elif check.achieved and still.valid:
+            keep = not last and action.stroke_count == 1 and \
+                _close(execution.expected, perceived, self.options)
+            verdict = ("the effects hold and the scene is where the prediction put it: the "
+                       "next push stays as refined" if keep else
+                       "the effects hold but the scene differs from the prediction: the "
+                       "rest of the plan is refined again from what was seen")
+        else:
+            if not check.achieved:
+                why = check.describe()
+            elif not rest:
+                why = "the plan is done but the goal does not hold in the perceived scene"
+            else:
+                why = f"the rest of the plan no longer applies ({', '.join(still.unmet)})"
+            verdict = f"{why}: replanning from what was seen"
+        return check, still, pending, keep, verdict
+
