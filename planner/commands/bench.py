@@ -149,7 +149,7 @@ def _register_predict(benches) -> None:
                         help="weights (default: the shipped prediction/weights/push_gnn.pt)")
     parser.add_argument("--config", default=None, metavar="NAME",
                         help="time an untrained network of this architecture instead "
-                        "(a name from prediction/push_model.py CONFIGS, e.g. thesis)")
+                        "(a name from prediction/push/model.py CONFIGS, e.g. thesis)")
     parser.add_argument("--chunk", type=int, default=128,
                         help="graphs per forward pass (0: all at once)")
     parser.add_argument("--dense", action="store_true", help="complete-graph dense layout")
@@ -162,8 +162,8 @@ def _register_predict(benches) -> None:
 
 
 def run_predict(args: argparse.Namespace) -> int:
-    from prediction.predictor import DEFAULT_WEIGHTS, benchmark_predict
-    from prediction.push_model import CONFIGS
+    from prediction.push.model import CONFIGS
+    from prediction.push.predictor import DEFAULT_WEIGHTS, benchmark_predict
 
     for flag in ("objects", "n", "simulate", "repeats"):
         if getattr(args, flag) < 1:

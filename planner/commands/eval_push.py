@@ -22,7 +22,7 @@ from prediction.shipped import DEFAULT_WEIGHTS
 
 
 def _errors_row(model, data, index) -> dict:
-    from prediction.push_training import evaluate
+    from prediction.push.training import evaluate
 
     return {"pushes": int(len(index)), "model": evaluate(model, data, index).summary(),
             "no_motion": evaluate(None, data, index).summary()}
@@ -44,9 +44,9 @@ def _without_scenes(manifest: dict | None) -> dict | None:
 
 
 def evaluate_push(data_dir: Path, model_path: Path, more: list[Path]) -> dict:
-    from prediction.push_data import PushData, split_by_scene
-    from prediction.push_model import fold_batch_norm
-    from prediction.push_training import dataset_manifest, load_weights
+    from prediction.push.data import PushData, split_by_scene
+    from prediction.push.model import fold_batch_norm
+    from prediction.push.training import dataset_manifest, load_weights
 
     model, metadata = load_weights(model_path)
     model = fold_batch_norm(model)
@@ -89,13 +89,13 @@ def evaluate_push(data_dir: Path, model_path: Path, more: list[Path]) -> dict:
 
 
 def _errors_parts(model, data, index):
-    from prediction.push_training import evaluate
+    from prediction.push.training import evaluate
 
     return len(index), evaluate(model, data, index), evaluate(None, data, index)
 
 
 def _merge(parts) -> dict:
-    from prediction.push_training import Errors
+    from prediction.push.training import Errors
 
     def cat(which: int) -> dict:
         return Errors(np.concatenate([p[which].position_m for p in parts]),

@@ -12,8 +12,8 @@ from prediction.shipped import DEFAULT_WEIGHTS
 def run(args: argparse.Namespace) -> int:
     import torch
 
-    from prediction.predictor import PushPredictor
     from prediction.push.jsonl import read_pushes, result_line, write_result_lines
+    from prediction.push.predictor import PushPredictor
 
     torch.set_num_threads(args.threads)
     cases = list(read_pushes(args.pushes))  # validate every line before predicting any

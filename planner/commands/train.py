@@ -21,10 +21,10 @@ def run_push(args: argparse.Namespace) -> int:
     # then the model card's numbers; each part is a few lines of the same command.
     import torch
 
-    from prediction.push_data import PushData
-    from prediction.push_model import CONFIGS
-    from prediction.push_plots import plot_history
-    from prediction.push_training import (
+    from prediction.push.data import PushData
+    from prediction.push.model import CONFIGS
+    from prediction.push.plots import plot_history
+    from prediction.push.training import (
         TrainConfig,
         dataset_manifest,
         evaluate,
@@ -121,7 +121,7 @@ def _register_push(kinds: argparse._SubParsersAction) -> None:
                         help=f"weights file (default {TRAINED_PUSH_WEIGHTS}; the shipped "
                         f"weights, {DEFAULT_WEIGHTS}, are only written when named)")
     parser.add_argument("--config", default="default",
-                        help="model configuration (prediction/push_model.py CONFIGS): "
+                        help="model configuration (prediction/push/model.py CONFIGS): "
                         "default | thesis | small | small-global-mean | small-mean")
     parser.add_argument("--epochs", type=int, default=100, metavar="E")
     parser.add_argument("--batch", type=int, default=256, metavar="B")

@@ -11,7 +11,7 @@ quasi-static table-top pushes barely depend on the speed, and simulation time is
 cost of refinement. Its hand starts 10 cm before the first object behind e however far
 that is (`ReachingPushSimulator`), as the robot's push skill does; the data generator's
 path starts no more than 12 cm behind e and so misses objects pushed further.
-`LearnedEffects` wraps `prediction.predictor.PushPredictor` (thesis chapter 4), imported
+`LearnedEffects` wraps `prediction.push.predictor.PushPredictor` (thesis chapter 4), imported
 only when used, so the planner runs before that model exists.
 """
 
@@ -91,7 +91,7 @@ class SimulatedEffects:
 
 
 class LearnedEffects:
-    """The learned push predictor (`prediction.predictor.PushPredictor`), batched."""
+    """The learned push predictor (`prediction.push.predictor.PushPredictor`), batched."""
 
     name = "learned"
 
@@ -104,19 +104,19 @@ class LearnedEffects:
         self.predictor = predictor
         self.motion, self.hand = motion, hand
         if segment_m is None:
-            from prediction.push_rollout import SEGMENT_M as segment_m
+            from prediction.push.rollout import SEGMENT_M as segment_m
         self.segment_m = segment_m
 
     def predict(self, scene: Scene, pushes: Sequence[PushAction],
                 held: tuple[str, ...] = ()) -> list[Scene]:
         """Each push rolled out in segments the model was trained on
-        (`prediction.push_rollout`), the hand meeting objects where the simulated hand
+        (`prediction.push.rollout`), the hand meeting objects where the simulated hand
         does. `held` is ignored: the graph network was trained without a securing hand
         (the secured object's motion is not judged, `planner.refinement.plan_refinement`)."""
         if not pushes:
             return []
+        from prediction.push.rollout import rollout_poses
         from prediction.push.trajectory import contact_distance_m
-        from prediction.push_rollout import rollout_poses
 
         contact = np.array([contact_distance_m(scene, push, self.hand, self.motion,
                                                reach_far=True) or 0.0 for push in pushes])
@@ -133,8 +133,8 @@ class LearnedEffects:
         same order, in different poses (where earlier strokes left them)."""
         if not pushes:
             return []
+        from prediction.push.rollout import rollout_poses
         from prediction.push.trajectory import contact_distance_m
-        from prediction.push_rollout import rollout_poses
 
         contact = np.array([contact_distance_m(scene, push, self.hand, self.motion,
                                                reach_far=True) or 0.0
@@ -179,7 +179,7 @@ def prefetch_learned_model(effects: str) -> None:
 
     def quietly_import() -> None:
         with contextlib.suppress(Exception):  # the import in `_load_predictor` reports it
-            importlib.import_module("prediction.predictor")
+            importlib.import_module("prediction.push.predictor")
 
     _prefetch = threading.Thread(target=quietly_import, name="prefetch-torch", daemon=True)
     _prefetch.start()
@@ -195,15 +195,15 @@ def _load_predictor(model_path: Path | None):
     # whenever another process holds a core (docs/benchmarks.md, push prediction)
     torch.set_num_threads(1)
     try:
-        module = importlib.import_module("prediction.predictor")
+        module = importlib.import_module("prediction.push.predictor")
     except ModuleNotFoundError:
         raise InputError(
-            "--effects learned: the learned push model (prediction/predictor.py) is not "
+            "--effects learned: the learned push model (prediction/push/predictor.py) is not "
             "installed in this checkout yet; use --effects simulated"
         ) from None
     predictor_class = getattr(module, "PushPredictor", None)
     if predictor_class is None:
-        raise InputError("--effects learned: prediction.predictor has no PushPredictor")
+        raise InputError("--effects learned: prediction.push.predictor has no PushPredictor")
     try:
         if hasattr(predictor_class, "load"):  # PushPredictor.load(path=shipped weights)
             return (predictor_class.load(model_path) if model_path is not None

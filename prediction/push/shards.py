@@ -91,11 +91,17 @@ class DatasetSpec:
         return range(start, min(start + self.scenes_per_shard, self.scenes))
 
 
+SIMULATION_MODULES = ("__init__.py", "datagen.py", "hand.py", "jsonl.py", "shards.py",
+                      "simulate.py", "trajectory.py")
+"""The push code whose changes change the data (the model's modules beside them do not)."""
+
+
 def code_version() -> str:
-    """Package version plus a hash of the push code: data from other code get another tag."""
+    """Package version plus a hash of the push simulation code: data from other code get
+    another tag."""
     digest = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
-        digest.update(path.read_bytes())
+    for name in SIMULATION_MODULES:
+        digest.update((Path(__file__).parent / name).read_bytes())
     try:
         version = metadata.version("stacktamp")
     except metadata.PackageNotFoundError:

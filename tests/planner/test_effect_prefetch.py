@@ -9,7 +9,7 @@ def test_the_prefetch_has_ended_when_the_learned_model_is_made() -> None:
     effect_models.prefetch_learned_model("auto")
     model = effect_models.effect_model("learned")
     assert effect_models._prefetch is not None and not effect_models._prefetch.is_alive()
-    assert "prediction.predictor" in sys.modules
+    assert "prediction.push.predictor" in sys.modules
     assert model.name == "learned"
 
 

@@ -51,7 +51,7 @@ def test_datagen_bag_resumes_to_identical_files(tmp_path: Path) -> None:
 
 @pytest.mark.long  # about a minute: `make test-long` (CI stays under 15 min)
 def test_train_push_resumes_to_the_same_weights(tmp_path: Path) -> None:
-    from prediction.push_training import load_weights
+    from prediction.push.training import load_weights
 
     data = tmp_path / "data"
     run_cli([*PUSH_DATAGEN, "--out", str(data)], tmp_path)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from prediction.graphs import (
+from prediction.push.graphs import (
     action_frames,
     build_graphs,
     node_features,
@@ -126,7 +126,7 @@ def test_quaternion_round_trip() -> None:
 
 
 def test_mirroring_is_a_reflection_that_keeps_rotations_proper() -> None:
-    from prediction.graphs import mirror_y
+    from prediction.push.graphs import mirror_y
 
     position, rotation, _, _, _ = _random_scenes(4, 3, seed=3)
     flip = torch.tensor([True, False, True, False])

@@ -14,11 +14,11 @@ from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box, Cylinder
 from perception.scene import Scene, SceneObject, Table
 from planner.cli import main
-from prediction.predictor import DEFAULT_WEIGHTS, PushPredictor
+from prediction.push.data import PushData
+from prediction.push.model import PushGNN, PushModelConfig
+from prediction.push.predictor import DEFAULT_WEIGHTS, PushPredictor
 from prediction.push.shards import DatasetSpec, generate
-from prediction.push_data import PushData
-from prediction.push_model import PushGNN, PushModelConfig
-from prediction.push_training import evaluate, save_weights
+from prediction.push.training import evaluate, save_weights
 
 SMALL = PushModelConfig(encoder_mlp=(16,), decoder_mlp=(16,), edge_mlp=(16,), node_mlp=(16,),
                         global_mlp=(8,), steps=2)
@@ -237,7 +237,7 @@ def _arrays(pushes):
 
 
 def test_benchmark_runs_prediction_and_simulation_side_by_side() -> None:
-    from prediction.predictor import benchmark_predict
+    from prediction.push.predictor import benchmark_predict
 
     result = benchmark_predict(None, n_objects=2, n_pushes=20, n_simulated=2, repeats=2,
                                config="small", chunk=8)

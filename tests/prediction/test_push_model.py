@@ -6,18 +6,18 @@ import numpy as np
 import pytest
 import torch
 
-from prediction.graphs import quat_to_rotation, scene_graphs, unflatten
 from prediction.orthogonalize import orthogonalize, orthogonalize_svd
-from prediction.push.shards import DatasetSpec, generate
-from prediction.push_data import PushData, split_by_scene
-from prediction.push_model import (
+from prediction.push.data import PushData, split_by_scene
+from prediction.push.graphs import quat_to_rotation, scene_graphs, unflatten
+from prediction.push.model import (
     CONFIGS,
     THESIS_CONFIG,
     PushGNN,
     PushModelConfig,
     fold_batch_norm,
 )
-from prediction.push_training import TrainConfig, evaluate, load_weights, save_weights, train
+from prediction.push.shards import DatasetSpec, generate
+from prediction.push.training import TrainConfig, evaluate, load_weights, save_weights, train
 
 TINY = PushModelConfig(encoder_mlp=(16,), decoder_mlp=(16,), edge_mlp=(16,), node_mlp=(16,),
                        global_mlp=(8,), steps=2)
@@ -175,7 +175,7 @@ def test_fast_orthogonalization_agrees_with_the_svd() -> None:
 @pytest.mark.parametrize("aggregation", [("sum", "sum"), ("mean", "sum"), ("mean", "mean")])
 @pytest.mark.parametrize("k", [1, 4])
 def test_dense_layout_computes_the_same_function(aggregation: tuple[str, str], k: int) -> None:
-    from prediction.graphs import dense_edges
+    from prediction.push.graphs import dense_edges
 
     model = _trained_bn(PushModelConfig(steps=3, edge_mlp=(32, 32), node_mlp=(32, 32),
                                         global_aggregation=aggregation[0],

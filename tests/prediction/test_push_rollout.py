@@ -1,4 +1,4 @@
-"""Long pushes rolled out in short segments with the push model (prediction.push_rollout)."""
+"""Long pushes rolled out in short segments with the push model (prediction.push.rollout)."""
 
 import numpy as np
 import pytest
@@ -7,9 +7,9 @@ from perception.pose import Pose, quat_from_yaw
 from perception.primitives import Box
 from perception.scene import Scene, SceneObject, Table
 from planner.refinement.effect_models import LearnedEffects, SimulatedEffects
-from prediction.predictor import PushPredictor
 from prediction.push import PushAction
-from prediction.push_rollout import rollout_poses, segment_counts
+from prediction.push.predictor import PushPredictor
+from prediction.push.rollout import rollout_poses, segment_counts
 
 TABLE = Table((1.6, 1.6, 0.04), 0.85, (0.75, 0.0))
 

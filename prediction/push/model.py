@@ -31,8 +31,8 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor, nn
 
-from prediction.graphs import EDGE_FEATURES, NODE_FEATURES, POSE_FEATURES, SceneGraphs
 from prediction.orthogonalize import orthogonalize
+from prediction.push.graphs import EDGE_FEATURES, NODE_FEATURES, POSE_FEATURES, SceneGraphs
 from prediction.scatter import scatter
 
 
@@ -311,7 +311,7 @@ class PushGNN(nn.Module):
 
     def forward_dense(self, x: Tensor, edge_attr: Tensor) -> Tensor:
         """`forward` for B complete graphs of K vertices: `x` [B, K, 15], `edge_attr`
-        [B, K, K, 3] (`prediction.graphs.dense_graphs`); output [B, K, 12]. Evaluation
+        [B, K, K, 3] (`prediction.push.graphs.dense_graphs`); output [B, K, 12]. Evaluation
         mode only. Faster than the edge-list layout when every scene has K objects."""
         if self.training:
             raise RuntimeError("forward_dense is for evaluation mode (batch statistics would "

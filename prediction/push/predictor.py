@@ -27,7 +27,7 @@ from perception.errors import InputError
 from perception.pose import Pose
 from perception.primitives import Primitive
 from perception.scene import Scene
-from prediction.graphs import (
+from prediction.push.graphs import (
     action_frames,
     build_graphs,
     dense_edges,
@@ -38,8 +38,8 @@ from prediction.graphs import (
     to_world,
     unflatten,
 )
-from prediction.push_model import PushGNN, fold_batch_norm
-from prediction.push_training import load_weights
+from prediction.push.model import PushGNN, fold_batch_norm
+from prediction.push.training import load_weights
 from prediction.shipped import DEFAULT_WEIGHTS
 
 
@@ -230,7 +230,7 @@ def benchmark_predict(model_path: Path | None, n_objects: int = 5, n_pushes: int
     actions = [sample_push(rng, scene) for _ in range(n_pushes)]
     pushes = [(a.direction, a.end_m) for a in actions]
     if config is not None:
-        from prediction.push_model import CONFIGS
+        from prediction.push.model import CONFIGS
 
         torch.manual_seed(seed)
         predictor = PushPredictor(PushGNN(CONFIGS[config]).eval(), chunk=chunk, dense=dense)

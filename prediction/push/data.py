@@ -2,7 +2,7 @@
 
 Poses are kept padded as in the shards, [M, K, ...] with a mask [M, K], M pushes of up
 to K objects; `PushData.graphs` turns a batch of pushes into action-centric graphs and
-targets (`prediction.graphs`).
+targets (`prediction.push.graphs`).
 """
 
 from dataclasses import dataclass
@@ -13,7 +13,7 @@ import torch
 from torch import Tensor
 
 from perception.errors import InputError
-from prediction.graphs import (
+from prediction.push.graphs import (
     ActionFrames,
     SceneGraphs,
     action_frames,

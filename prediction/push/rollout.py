@@ -14,7 +14,7 @@ on from where the hand stopped is the same push. One batched pass per segment in
 import numpy as np
 
 from perception.scene import Scene
-from prediction.predictor import PushPredictor, bounding_size_m
+from prediction.push.predictor import PushPredictor, bounding_size_m
 
 __all__ = ["SEGMENT_M", "rollout_poses", "segment_counts"]
 

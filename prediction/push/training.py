@@ -21,9 +21,9 @@ import numpy as np
 import torch
 
 from perception.errors import InputError
+from prediction.push.data import PushBatch, PushData, split_by_scene
+from prediction.push.model import Normalization, PushGNN, PushModelConfig
 from prediction.push.shards import MANIFEST
-from prediction.push_data import PushBatch, PushData, split_by_scene
-from prediction.push_model import Normalization, PushGNN, PushModelConfig
 from prediction.weights_file import atomic_save, load_model, save_model
 
 WEIGHTS_FORMAT = "stacktamp-push-gnn-v1"
