@@ -13,7 +13,7 @@ import numpy as np
 
 from perception.depth_noise import CameraIntrinsics, DepthNoiseModel, apply_depth_noise
 from perception.errors import InputError
-from perception.pose import rotation_from_quat
+from perception.rotations import rotation_from_quat
 from perception.scene import TABLE
 from robot.renderers import shared_renderer
 from robot.world import World, look_at_quat

@@ -13,6 +13,7 @@ import functools
 import mujoco
 import numpy as np
 
+from perception.rotations import axis_angle_matrix_mujoco
 from robot.models.hands import HAND_GEOMETRY, finger_box_corners_m, palm_box_corners_m
 from robot.models.mjcf_builder import build_robot_spec
 from robot.models.robot_data import RobotName, Side
@@ -59,7 +60,7 @@ def fingers_down_rotation(robot: RobotName, side: Side, heading_rad: float) -> n
     world_axes = np.column_stack(
         [world_heading, [0.0, 0.0, -1.0], np.cross(world_heading, [0.0, 0.0, -1.0])]
     )
-    palm_in_world = _axis_rotation(np.cross(world_heading, [0.0, 0.0, 1.0]),
+    palm_in_world = axis_angle_matrix_mujoco(np.cross(world_heading, [0.0, 0.0, 1.0]),
                                    FINGERS_DOWN_TILT_RAD[robot]) @ world_axes @ palm_axes.T
     return palm_in_world @ tcp_in_palm.reshape(3, 3)
 
@@ -116,10 +117,3 @@ def hand_rotation(
     world_axes = np.column_stack([a, c, np.cross(a, c)])
     return tcp_rotation_from_palm(robot, side, world_axes @ palm_axes.T)
 
-
-def _axis_rotation(axis: np.ndarray, angle_rad: float) -> np.ndarray:
-    quat = np.zeros(4)
-    mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, dtype=float), angle_rad)
-    matrix = np.zeros(9)
-    mujoco.mju_quat2Mat(matrix, quat)
-    return matrix.reshape(3, 3)

@@ -14,6 +14,7 @@ import functools
 import numpy as np
 import pinocchio as pin
 
+from perception.rotations import rpy_to_matrix
 from robot.models.hands import HAND_GEOMETRY
 from robot.models.mjcf_builder import (
     PROFILES,
@@ -28,7 +29,6 @@ from robot.models.robot_data import (
     Side,
     load_robot_data,
     make_transform,
-    rpy_to_matrix,
 )
 
 _AXES = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}

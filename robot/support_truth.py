@@ -12,6 +12,7 @@ from math import radians
 import mujoco
 import numpy as np
 
+from perception.rotations import angle_between_quats_rad
 from perception.scene import TABLE
 from perception.support_graph import SupportEdge, SupportGraph, SupportKind
 from robot.world import TABLE_TOP_GEOM, World
@@ -37,12 +38,6 @@ _PARKING_SPOT_M = np.array([50.0, 50.0, 1.0])
 """Removed objects are moved here, far from the table, onto the floor."""
 
 
-def _rotation_angle_rad(quat_a: np.ndarray, quat_b: np.ndarray) -> np.ndarray:
-    """Angle between unit quaternions, row-wise for arrays of shape (N, 4)."""
-    dots = np.abs(np.sum(quat_a * quat_b, axis=-1))
-    return 2.0 * np.arccos(np.clip(dots, -1.0, 1.0))
-
-
 def moved_after_removal(
     world: World, settled_qpos: np.ndarray, removed: int,
     thresholds: RemovalThresholds = REMOVAL,
@@ -58,7 +53,7 @@ def moved_after_removal(
     mujoco.mj_step(world.model, data, nstep=steps)
     after = world.object_qpos(data)
     translation = np.linalg.norm(after[:, :3] - before[:, :3], axis=1)
-    rotation = _rotation_angle_rad(after[:, 3:], before[:, 3:])
+    rotation = angle_between_quats_rad(after[:, 3:], before[:, 3:])
     moved = (translation > thresholds.translation_m) | (rotation > thresholds.rotation_rad)
     moved[removed] = False
     return moved

@@ -5,8 +5,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from perception.pose import Pose, quat_from_rotation
+from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Primitive, Sphere
+from perception.rotations import quat_from_rotation
 from perception.scene import TABLE, Scene
 from robot.physics import PHYSICS, PhysicsConfig, apply_contact, apply_physics
 

@@ -7,8 +7,9 @@ import numpy as np
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS, FitParameters
 from perception.fitting.ransac import fit_primitive
 from perception.fitting.synthetic import visible_surface_points
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Primitive, Sphere
+from perception.rotations import quat_from_yaw
 
 CAMERA_POSITION_M = np.array([0.0, 0.0, 1.6])
 """A head camera above the robot base, looking at the table in front (+x)."""

@@ -27,16 +27,11 @@ from perception.fitting.base import (
     draw_from_masks,
     draw_uniform,
 )
+from perception.fitting.box_axes import align_box_axes, canonical_box_frame
 from perception.fitting.parameters import FitParameters
-from perception.fitting.rotations import (
-    align_box_axes,
-    canonical_box_frame,
-    exp_so3,
-    log_so3,
-    quat_wxyz_from_rotation,
-)
 from perception.pose import Pose
 from perception.primitives import Box, Primitive
+from perception.rotations import exp_so3, log_so3, quat_wxyz_from_rotation
 
 
 class BoxModel(PrimitiveModel):

@@ -21,15 +21,15 @@ from perception.fitting.base import (
     draw_uniform,
 )
 from perception.fitting.parameters import FitParameters
-from perception.fitting.rotations import (
+from perception.pose import Pose
+from perception.primitives import Cylinder, Primitive
+from perception.rotations import (
     exp_so3,
     frame_from_axis,
     log_so3,
     quat_wxyz_from_rotation,
     rotation_between,
 )
-from perception.pose import Pose
-from perception.primitives import Cylinder, Primitive
 
 
 def _canonical_axis(axis: np.ndarray) -> np.ndarray:

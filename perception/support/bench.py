@@ -4,8 +4,9 @@ import time
 
 import numpy as np
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Primitive, Sphere
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from perception.support.distribution import GaussianGeometry, GeometryNoise
 from perception.support.extraction import probabilistic_support

@@ -13,6 +13,7 @@ import numpy as np
 from perception.errors import InputError
 from perception.pose import Pose
 from perception.primitives import Primitive, primitive_from_size
+from perception.rotations import quat_from_rotvecs, quat_multiply
 from perception.scene import SceneObject
 from perception.support.samples import PosedPrimitive
 
@@ -55,28 +56,6 @@ SINGLE_VIEW_NOISE = GeometryNoise(
 of single-view fitting (thesis §3.4), so `prob` has uncertainty to integrate over."""
 
 
-def _quat_multiply(left: np.ndarray, right: np.ndarray) -> np.ndarray:
-    """Hamilton products of quaternions [w, x, y, z], shapes (m, 4) and (4,) -> (m, 4)."""
-    w1, x1, y1, z1 = np.moveaxis(left, -1, 0)
-    w2, x2, y2, z2 = right
-    return np.stack(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ],
-        axis=-1,
-    )
-
-
-def _quat_from_rotation_vectors(rotvec: np.ndarray) -> np.ndarray:
-    """Quaternions (m, 4) of rotation vectors (m, 3); exactly [1, 0, 0, 0] for zero vectors."""
-    angle = np.linalg.norm(rotvec, axis=1)
-    scale = np.where(angle > 0.0, np.sin(angle / 2.0) / np.where(angle > 0, angle, 1.0), 0.0)
-    return np.column_stack([np.cos(angle / 2.0), rotvec * scale[:, None]])
-
-
 @dataclass(frozen=True)
 class GaussianGeometry:
     """A primitive at a pose, perturbed by `noise`; the type never changes."""
@@ -98,7 +77,7 @@ class GaussianGeometry:
             [rng.normal(0.0, noise.tilt_std_rad, (m, 2)), rng.normal(0.0, noise.yaw_std_rad, m)]
         )
         # World-frame perturbation: q_sample = q_noise * q_mean.
-        quats = _quat_multiply(_quat_from_rotation_vectors(rotvec), np.asarray(self.pose.quat_wxyz))
+        quats = quat_multiply(quat_from_rotvecs(rotvec), np.asarray(self.pose.quat_wxyz))
         size = np.asarray(self.primitive.to_size_list(), dtype=float)
         sizes = np.maximum(size + rng.normal(0.0, noise.size_std_m, (m, size.size)), _SIZE_MIN_M)
         if noise.size_std_m == 0.0:

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 import shapely
 
-from perception.pose import rotation_from_quat
+from perception.rotations import rotation_from_quat
 from planner.refinement.refinement_types import RefinementConfig
 
 __all__ = ["COMPARISONS", "FACTS", "compare", "facts", "orientation_error_rad", "summary"]

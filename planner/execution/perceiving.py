@@ -15,7 +15,8 @@ from perception.errors import InputError, StacktampError
 from perception.identity import ObjectDescription, identify
 from perception.parameters import SUPPORT
 from perception.physics_priors import PHYSICS_PRIORS
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from perception.support import (
     SINGLE_VIEW_NOISE,

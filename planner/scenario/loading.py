@@ -7,8 +7,9 @@ import numpy as np
 from pydantic import ValidationError
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw, rotation_from_quat
+from perception.pose import Pose
 from perception.primitives import primitive_from_size
+from perception.rotations import quat_from_yaw, rotation_from_quat
 from perception.scene import DEFAULT_FRICTION, TABLE, Scene, SceneObject, Table
 from planner.abstraction.grounding import DEFAULT_GROUNDING
 from planner.pddl.atoms import format_atom, formula_atoms

@@ -15,8 +15,9 @@ import yaml
 from shapely.geometry import Point
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import primitive_from_size
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from planner.abstraction.grounding import SIDES, side_region
 from planner.scenario.loading import PALETTE

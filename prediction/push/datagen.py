@@ -14,8 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from prediction.push.simulate import PushSimulator
 from prediction.push.trajectory import PushAction

@@ -20,8 +20,9 @@ from shapely.ops import unary_union
 
 from perception.errors import InputError
 from perception.limits import FRICTION, MASS_KG, MAX_COORDINATE_M, OBJECT_EXTENT_M
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import SHAPES, primitive_from_size
+from perception.rotations import quat_from_yaw
 from perception.scene import DEFAULT_FRICTION, Scene, SceneObject, Table
 from prediction.push.trajectory import PushAction
 

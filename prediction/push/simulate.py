@@ -19,7 +19,8 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene
 from prediction.push.hand import (
     ARMAR6_HAND,

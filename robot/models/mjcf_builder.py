@@ -16,6 +16,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from perception.rotations import matrix_to_quat, rpy_to_matrix
 from robot.models import hands
 from robot.models.robot_data import (
     SIDES,
@@ -24,8 +25,6 @@ from robot.models.robot_data import (
     link_poses,
     load_robot_data,
     make_transform,
-    matrix_to_quat,
-    rpy_to_matrix,
 )
 
 TIMESTEP_S = 0.002

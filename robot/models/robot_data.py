@@ -17,6 +17,7 @@ from typing import Literal
 import numpy as np
 
 from perception.errors import InputError
+from perception.rotations import axis_angle_matrix, rpy_to_matrix
 
 RobotName = Literal["armar6", "armar3"]
 ROBOT_NAMES: tuple[RobotName, ...] = ("armar6", "armar3")
@@ -160,47 +161,11 @@ def load_robot_data(name: str) -> RobotData:
 # --- small rigid-transform helpers (4x4 homogeneous matrices, quaternions [w, x, y, z]) ---
 
 
-def rpy_to_matrix(rpy: np.ndarray) -> np.ndarray:
-    """R = Rz(yaw) · Ry(pitch) · Rx(roll)."""
-    roll, pitch, yaw = rpy
-    cr, sr, cp, sp, cy, sy = (
-        np.cos(roll),
-        np.sin(roll),
-        np.cos(pitch),
-        np.sin(pitch),
-        np.cos(yaw),
-        np.sin(yaw),
-    )
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-def axis_angle_matrix(axis: np.ndarray, angle_rad: float) -> np.ndarray:
-    """Rotation by `angle_rad` about the unit vector `axis` (Rodrigues)."""
-    x, y, z = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + np.sin(angle_rad) * k + (1.0 - np.cos(angle_rad)) * (k @ k)
-
-
 def make_transform(rotation: np.ndarray, translation_m: np.ndarray) -> np.ndarray:
     out = np.eye(4)
     out[:3, :3] = rotation
     out[:3, 3] = translation_m
     return out
-
-
-def matrix_to_quat(rotation: np.ndarray) -> np.ndarray:
-    """3x3 rotation -> unit quaternion [w, x, y, z] with w >= 0."""
-    import mujoco
-
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).ravel())
-    return quat if quat[0] >= 0 else -quat
 
 
 def joint_motion(joint: JointData, q: float) -> np.ndarray:

@@ -8,8 +8,9 @@ import pytest
 from perception.fitting import fit_primitive
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
 from perception.fitting.synthetic import visible_surface_points
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 
 CAMERA = np.array([0.1, 0.0, 1.55])
 

@@ -13,9 +13,9 @@ from perception.fitting import (
     prepare_cloud,
     visible_surface_points,
 )
-from perception.fitting.rotations import exp_so3, quat_wxyz_from_rotation
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Sphere
+from perception.rotations import exp_so3, quat_from_yaw, quat_wxyz_from_rotation
 
 CAMERA_M = np.array([-0.6, 0.25, 0.6])
 BOX = (Box((0.20, 0.12, 0.10)), Pose([0.1, 0.0, 0.05], quat_from_yaw(0.3)))

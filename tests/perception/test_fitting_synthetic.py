@@ -6,14 +6,14 @@ import pytest
 from perception.errors import InputError
 from perception.fitting import BoxModel, CylinderModel, SphereModel, visible_surface_points
 from perception.fitting.base import HypothesisSet
-from perception.fitting.rotations import (
+from perception.fitting.box_axes import (
     BOX_SYMMETRY_PERMUTATIONS,
     align_box_axes,
     canonical_box_frame,
-    exp_so3,
 )
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Sphere
+from perception.rotations import exp_so3, quat_from_yaw
 
 CAMERA_M = np.array([-0.5, 0.3, 0.7])
 SHAPES = [

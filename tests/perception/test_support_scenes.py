@@ -2,8 +2,9 @@
 
 import numpy as np
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Primitive, Sphere
+from perception.rotations import quat_from_yaw
 from perception.scene import TABLE, Scene, SceneObject, Table
 
 TABLE_TOP_Z_M = 0.85

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from perception.support import GaussianGeometry, GeometryNoise
 from planner.execution.run_records import RunOptions

@@ -6,8 +6,9 @@ import pytest
 import shapely
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from perception.support_graph import SupportEdge, SupportGraph, SupportKind
 from planner.abstraction.grounding import (

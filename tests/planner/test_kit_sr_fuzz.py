@@ -11,8 +11,9 @@ from hypothesis import strategies as st
 
 from perception.fitting.synthetic import visible_surface_points
 from perception.pcd import write_pcd
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from planner.cli import main
 from tests.fuzzing import Outcomes, mutated_text, slow
 

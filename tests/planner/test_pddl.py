@@ -8,8 +8,9 @@ from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import PlanValidator
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from planner.abstraction.grounding import SymbolicState, ground_scene
 from planner.pddl.atoms import formula_atoms

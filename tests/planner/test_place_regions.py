@@ -5,8 +5,9 @@ import pytest
 import shapely
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from planner.scenario.loading import load_scenario
 from planner.scenario.place_regions import (

@@ -4,8 +4,9 @@ object above the supporter, as the robot's fingers are."""
 import numpy as np
 import pytest
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from planner.pddl.symbolic import GroundAction
 from planner.refinement.effect_models import PADDLE_HAND, SimulatedEffects

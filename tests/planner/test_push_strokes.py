@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene
 from planner.abstraction.grounding import ground_scene
 from planner.execution.stroke_following import (

@@ -8,8 +8,9 @@ import pytest
 import shapely
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from planner.abstraction.grounding import check_effects, ground_scene
 from planner.pddl.domain import Domain

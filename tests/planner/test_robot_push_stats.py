@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from perception.pose import quat_from_yaw
+from perception.rotations import quat_from_yaw
 from planner.evaluation.robot_push_eval import ROBOT_TABLE
 from planner.evaluation.robot_push_stats import compare, facts, orientation_error_rad, summary
 

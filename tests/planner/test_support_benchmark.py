@@ -10,8 +10,9 @@ import pytest
 from perception.errors import InputError
 from perception.fitting import BoxModel, ProbabilisticObject, StateGaussian, visible_surface_points
 from perception.pcd import read_pcd, write_pcd
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Table
 from perception.support import DepthView, PosedPrimitive, rest_hidden_bottoms
 from planner.cli import main

@@ -119,7 +119,7 @@ def test_quaternion_round_trip() -> None:
     torch.testing.assert_close(rotation @ rotation.transpose(-1, -2),
                                torch.eye(3, dtype=torch.float64).expand(200, 3, 3))
     # Agrees with perception's convention ([w, x, y, z]).
-    from perception.pose import rotation_from_quat
+    from perception.rotations import rotation_from_quat
 
     np.testing.assert_allclose(quat_to_rotation(quat[:1])[0].numpy(),
                                rotation_from_quat(quat[0].numpy()), atol=1e-12)

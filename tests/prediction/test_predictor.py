@@ -10,8 +10,9 @@ import pytest
 import torch
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box, Cylinder
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from planner.cli import main
 from prediction.push.data import PushData

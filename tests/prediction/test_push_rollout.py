@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from planner.refinement.effect_models import LearnedEffects, SimulatedEffects
 from prediction.push import PushAction

@@ -10,8 +10,9 @@ from perception.depth_noise import (
     noise_model,
 )
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box
+from perception.rotations import quat_from_yaw
 from perception.scene import TABLE, Scene, SceneObject, Table
 from robot.depth_camera import FreeCamera, NamedCamera, head_camera, render_depth
 from robot.world import OVERVIEW_CAMERA, build_world

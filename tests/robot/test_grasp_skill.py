@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Cylinder
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject
 from robot.hand_frames import finger_points_m, palm_points_m
 from robot.models.hands import HAND_GEOMETRY

@@ -4,8 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Cylinder, Sphere
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject
 from robot.physics import PHYSICS
 from robot.settle import RestCriteria, build_and_settle, settle

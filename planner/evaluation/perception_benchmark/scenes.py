@@ -8,8 +8,9 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from perception.errors import InputError
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Box, Cylinder, Primitive, Sphere
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from robot.world import World
 

@@ -13,8 +13,9 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from perception.pose import Pose, quat_from_yaw
+from perception.pose import Pose
 from perception.primitives import Primitive, primitive_from_size
+from perception.rotations import quat_from_yaw
 from perception.scene import Scene, SceneObject, Table
 from planner.evaluation.support_benchmark.catalogue import ObjectDraw
 

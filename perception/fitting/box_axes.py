@@ -6,55 +6,6 @@ Rotation matrices are 3x3 with the body axes as columns; batches have shape (H, 
 import itertools
 
 import numpy as np
-from scipy.spatial.transform import Rotation
-
-
-def quat_wxyz_from_rotation(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternion [w, x, y, z] (w >= 0) of a rotation matrix (3, 3)."""
-    quat = Rotation.from_matrix(np.array(rotation, dtype=float)).as_quat(scalar_first=True)
-    return quat if quat[0] >= 0.0 else -quat
-
-
-def exp_so3(rotvec: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of rotation vectors (..., 3) [rad]."""
-    rotvec = np.array(rotvec, dtype=float)  # a writable copy (SciPy rejects read-only input)
-    flat = Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_matrix()
-    return flat.reshape(*rotvec.shape[:-1], 3, 3)
-
-
-def log_so3(rotation: np.ndarray) -> np.ndarray:
-    """Rotation vectors (..., 3) [rad] of rotation matrices (..., 3, 3)."""
-    rotation = np.array(rotation, dtype=float)
-    flat = Rotation.from_matrix(rotation.reshape(-1, 3, 3)).as_rotvec()
-    return flat.reshape(*rotation.shape[:-2], 3)
-
-
-def rotation_between(source: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """Smallest rotations (H, 3, 3) taking unit vectors `source` (H, 3) onto `target` (H, 3).
-
-    Antiparallel pairs get a half turn about an axis perpendicular to `source`.
-    """
-    source = np.atleast_2d(source)
-    target = np.atleast_2d(target)
-    axis = np.cross(source, target)
-    sin = np.linalg.norm(axis, axis=1)
-    cos = np.clip(np.einsum("hi,hi->h", source, target), -1.0, 1.0)
-    angle = np.arctan2(sin, cos)
-    unit = np.divide(axis, sin[:, None], out=np.zeros_like(axis), where=sin[:, None] > 1e-12)
-    # Antiparallel (or identical) vectors: any perpendicular axis serves.
-    perpendicular = np.cross(source, np.array([1.0, 0.0, 0.0]))
-    small = np.linalg.norm(perpendicular, axis=1) < 1e-6
-    perpendicular[small] = np.cross(source[small], np.array([0.0, 1.0, 0.0]))
-    perpendicular /= np.linalg.norm(perpendicular, axis=1, keepdims=True)
-    unit = np.where((sin <= 1e-12)[:, None], perpendicular, unit)
-    return exp_so3(unit * angle[:, None])
-
-
-def frame_from_axis(axis: np.ndarray) -> np.ndarray:
-    """Rotations (H, 3, 3) whose local z is `axis` (H, 3): the smallest turn from world z."""
-    axis = np.atleast_2d(axis)
-    world_z = np.broadcast_to(np.array([0.0, 0.0, 1.0]), axis.shape)
-    return rotation_between(world_z, axis)
 
 
 def _proper_signed_permutations() -> tuple[np.ndarray, np.ndarray]:
