@@ -10,7 +10,6 @@ record (docs/DESIGN.md §1.1).
 """
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 __all__ = ["angle_between_quats_rad", "axis_angle_matrix", "axis_angle_matrix_mujoco",
            "exp_so3", "frame_from_axis", "log_so3", "matrix_to_quat", "quat_from_rotation",
@@ -58,12 +57,16 @@ def quat_from_rotation(rotation: np.ndarray) -> np.ndarray:
 
 def quat_wxyz_from_rotation(rotation: np.ndarray) -> np.ndarray:
     """Unit quaternion [w, x, y, z] (w >= 0) of a rotation matrix (3, 3)."""
+    from scipy.spatial.transform import Rotation  # scipy.spatial: 0.7 s to import
+
     quat = Rotation.from_matrix(np.array(rotation, dtype=float)).as_quat(scalar_first=True)
     return quat if quat[0] >= 0.0 else -quat
 
 
 def exp_so3(rotvec: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of rotation vectors (..., 3) [rad]."""
+    from scipy.spatial.transform import Rotation  # scipy.spatial: 0.7 s to import
+
     rotvec = np.array(rotvec, dtype=float)  # a writable copy (SciPy rejects read-only input)
     flat = Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_matrix()
     return flat.reshape(*rotvec.shape[:-1], 3, 3)
@@ -71,6 +74,8 @@ def exp_so3(rotvec: np.ndarray) -> np.ndarray:
 
 def log_so3(rotation: np.ndarray) -> np.ndarray:
     """Rotation vectors (..., 3) [rad] of rotation matrices (..., 3, 3)."""
+    from scipy.spatial.transform import Rotation  # scipy.spatial: 0.7 s to import
+
     rotation = np.array(rotation, dtype=float)
     flat = Rotation.from_matrix(rotation.reshape(-1, 3, 3)).as_rotvec()
     return flat.reshape(*rotation.shape[:-2], 3)

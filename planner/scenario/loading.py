@@ -11,10 +11,6 @@ from perception.pose import Pose
 from perception.primitives import primitive_from_size
 from perception.rotations import quat_from_yaw, rotation_from_quat
 from perception.scene import DEFAULT_FRICTION, TABLE, Scene, SceneObject, Table
-from planner.abstraction.grounding import DEFAULT_GROUNDING
-from planner.pddl.atoms import format_atom, formula_atoms
-from planner.pddl.domain import Domain
-from planner.pddl.progression import task_problem
 from planner.scenario.place_regions import PlaceRegion, default_place_regions, in_place_region
 from planner.scenario.scenario_bounds import (
     check_com_offset,
@@ -237,6 +233,13 @@ def _domain_path(domain: str, source: YamlSource) -> Path:
 
 
 def _check_goal(goal: str, domain_path: Path, scene: Scene, source: YamlSource) -> None:
+    # imported here: unified-planning and the grounding (scipy, shapely) cost a second to
+    # import, which commands that only share this module's helpers should not pay
+    from planner.abstraction.grounding import DEFAULT_GROUNDING
+    from planner.pddl.atoms import format_atom, formula_atoms
+    from planner.pddl.domain import Domain
+    from planner.pddl.progression import task_problem
+
     key = ("task", "goal")
     try:
         atoms = formula_atoms(goal)
@@ -284,6 +287,8 @@ def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig 
             raise source.error(("task",), "clear_table: true takes no goal or problem (the "
                                "goal is the table cleared)")
         domain_path = _domain_path(task.domain or CLEAR_TABLE_DOMAIN, source)
+        from planner.pddl.domain import Domain
+
         try:
             predicates = Domain.from_file(domain_path).predicates
         except InputError as error:
