@@ -232,52 +232,6 @@ def _domain_path(domain: str, source: YamlSource) -> Path:
     )
 
 
-def _check_goal(goal: str, domain_path: Path, scene: Scene, source: YamlSource) -> None:
-    # imported here: unified-planning and the grounding (scipy, shapely) cost a second to
-    # import, which commands that only share this module's helpers should not pay
-    from planner.abstraction.grounding import DEFAULT_GROUNDING
-    from planner.pddl.atoms import format_atom, formula_atoms
-    from planner.pddl.domain import Domain
-    from planner.pddl.progression import task_problem
-
-    key = ("task", "goal")
-    try:
-        atoms = formula_atoms(goal)
-    except ValueError as error:
-        raise source.error(key, f"found {goal!r}: {error}; expected a PDDL goal formula such "
-                           "as (on-side large_box small_box right)") from None
-    try:
-        domain = Domain.from_file(domain_path)
-    except InputError as error:
-        raise source.error(("task", "domain"), f"cannot read PDDL domain {domain_path}: "
-                           f"{error}") from None
-    predicates = domain.predicates
-    known = {name.lower() for name in scene.names} | {TABLE, *SIDES, *HANDS}
-    for atom in atoms:
-        name, arguments = atom[0], atom[1:]
-        if predicates and name not in predicates:
-            raise source.error(key, f"found predicate {name!r} in {format_atom(atom)}, which "
-                               f"domain {domain_path.name} does not declare; expected one "
-                               f"of: {', '.join(sorted(predicates))}")
-        if predicates and len(arguments) != predicates[name]:
-            raise source.error(key, f"found {format_atom(atom)} with {len(arguments)} "
-                               f"arguments; expected {predicates[name]} for {name!r}")
-        for argument in arguments:
-            if not argument.startswith("?") and argument not in known:
-                raise source.error(
-                    key, f"found unknown object {argument!r} in {format_atom(atom)}; expected "
-                    f"one of the scene's objects ({', '.join([TABLE, *scene.names])}) or a "
-                    f"side ({', '.join(SIDES)})",
-                )
-    objects = {TABLE: "item", **{n.lower(): "movable" for n in scene.names},
-               **{hand.lower(): "hand" for hand in DEFAULT_GROUNDING.hands}}
-    try:
-        task_problem(domain, objects, goal)  # what unified-planning makes of it
-    except InputError as error:
-        raise source.error(key, f"found {goal!r}, which the domain {domain_path.name} does "
-                           f"not accept: {error}") from None
-
-
 def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig | None:
     if parsed.task is None:
         return None
@@ -314,7 +268,9 @@ def _task(parsed: ScenarioFile, scene: Scene, source: YamlSource) -> TaskConfig 
             raise source.error(("task", "problem"), f"found {task.problem!r}: file not found "
                                f"(looked at {problem_path})")
     if task.goal is not None:
-        _check_goal(task.goal, domain_path, scene, source)
+        from planner.scenario.goal_check import check_goal  # unified-planning: 1 s to import
+
+        check_goal(task.goal, domain_path, scene, source, SIDES, HANDS)
     return TaskConfig(domain_path=domain_path, goal=task.goal, problem_path=problem_path)
 
 
