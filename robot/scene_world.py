@@ -36,7 +36,6 @@ import numpy as np
 from perception.scene import TABLE, Scene
 from robot.hand_frames import fingers_down_rotation, robot_model
 from robot.ik import IkOptions, arm_solver, home_posture
-from robot.kinematics import robot_kinematics
 from robot.models.hands import (
     gripper_joint_names,
 )
@@ -223,14 +222,17 @@ def gaze_posture(
 def arm_limit_distance_rad(
     robot: RobotName, side: Side, model: mujoco.MjModel, qpos: np.ndarray
 ) -> float:
-    """Δq_min of §5.2.3 at one configuration: the `side` arm's smallest distance to a limit.
+    """Δq_min of §5.2.3 at one configuration: the `side` arm's smallest distance to a limit
+    (the model's joint ranges; unlimited joints never count).
 
     `qpos` is a full qpos of `model` (a robot model, or a world with the robot in it).
     """
-    kinematics = robot_kinematics(robot)
-    q = np.asarray(qpos, dtype=float)[kinematics.qpos_indices(model)]
-    arm = kinematics.index(kinematics.arm_joints[side])
-    return float(np.min(kinematics.distance_to_limits(q)[arm]))
+    ids = np.array([model.joint(name).id for name in load_robot_data(robot).arm_joints(side)])
+    q = np.asarray(qpos, dtype=float)[model.jnt_qposadr[ids]]
+    lower, upper = model.jnt_range[ids].T
+    distance = np.where(model.jnt_limited[ids].astype(bool), np.minimum(q - lower, upper - q),
+                        np.inf)
+    return float(np.min(distance))
 
 
 GRASP_NOSLIP_ITERATIONS = 3

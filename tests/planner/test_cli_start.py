@@ -32,6 +32,19 @@ def test_the_top_level_help_imports_no_heavy_library() -> None:
                            "except SystemExit:\n    pass") == set()
 
 
+def test_production_code_needs_no_test_only_dependency() -> None:
+    """Pinocchio, open3d and torch-geometric are dev extras (docs/DESIGN.md §1.1): the run,
+    refinement, prediction and evaluations import none of them."""
+    probe = ("import sys\nimport planner.execution.executive, planner.commands.bench\n"
+             "import planner.evaluation.support_benchmark\n"
+             "import planner.evaluation.perception_benchmark\n"
+             "import prediction.push.predictor, prediction.push.training, prediction.bag.model\n"
+             "print([m for m in ('pinocchio', 'open3d', 'torch_geometric') if m in sys.modules])")
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                            check=True)
+    assert result.stdout.strip().splitlines()[-1] == "[]"
+
+
 def test_no_command_imports_torch_to_build_its_parser() -> None:
     """`stacktamp COMMAND --help` for every command: torch only once a command runs."""
     assert "torch" not in _imported_after("from planner.cli import build_parser\nbuild_parser()")

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from robot.ik import IkResult, arm_solver, bimanual_solver, sample_reachable_targets
-from robot.kinematics import robot_kinematics
 from robot.models.robot_data import ROBOT_NAMES
+from tests.robot.pinocchio_kinematics import robot_kinematics
 
 
 @pytest.mark.parametrize("name", ROBOT_NAMES)

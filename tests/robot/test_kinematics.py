@@ -4,9 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from robot.kinematics import robot_kinematics
 from robot.models.mjcf_builder import build_robot_spec
 from robot.models.robot_data import ROBOT_NAMES, load_robot_data
+from tests.robot.pinocchio_kinematics import robot_kinematics
 
 
 @pytest.mark.parametrize("name", ROBOT_NAMES)
@@ -62,3 +62,25 @@ def test_distance_to_limits():
     assert np.isinf(distance[kin.index(["arm_t23_joint_r0"])[0]])
     q[kin.index(["arm_t12_joint_r0"])[0]] = 2.0
     assert not kin.within_limits(q)
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_the_robots_limit_distance_is_pinocchios(name):
+    """Δq_min from the MuJoCo model's ranges equals the independent model's, inside and
+    outside the limits, bit for bit."""
+    from robot.models.robot_data import SIDES
+    from robot.scene_world import arm_limit_distance_rad
+
+    kin = robot_kinematics(name)
+    model = build_robot_spec(name).compile()
+    index = kin.qpos_indices(model)
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        q = kin.random_configuration(rng) + rng.normal(0.0, 0.3, kin.nq)
+        qpos = np.zeros(model.nq)
+        qpos[index] = q
+        for side in SIDES:
+            arm = kin.index(kin.arm_joints[side])
+            assert arm_limit_distance_rad(name, side, model, qpos) == float(
+                np.min(kin.distance_to_limits(q)[arm]))
+

@@ -1,4 +1,9 @@
-"""Pinocchio model of the same kinematic tree as the MJCF: FK, Jacobians, joint-limit distances.
+"""An independent model of the robots for the tests: Pinocchio, built from the fact table,
+checks the MJCF builder (FK of the TCP and wrist frames, joint limits) and gives IK tests
+their random in-limit configurations. Production code does not use it: the robot's own
+limit distances come from the MuJoCo model (`robot.scene_world.arm_limit_distance_rad`).
+
+Pinocchio model of the same kinematic tree as the MJCF: FK, Jacobians, joint-limit distances.
 
 Built directly from the fact table (`robot.models.robot_data`) with the
 `pinocchio.Model` API: one Pinocchio joint per movable data joint kept in the
