@@ -25,6 +25,7 @@ __all__ = [
     "compile_for",
     "engine_kind",
     "require_engine",
+    "simplified_goals",
 ]
 
 
@@ -117,14 +118,30 @@ def _identity(action: ActionInstance) -> ActionInstance:
     return action
 
 
+def simplified_goals(problem: Problem) -> Problem:
+    """`problem` with its goals simplified, true ones dropped: a `()` in a goal conjunction
+    reads as the constant true, which no engine accepts (pyperplan raises on it)."""
+    simplify = problem.environment.simplifier.simplify
+    goals = [simplify(goal) for goal in problem.goals]
+    if goals == list(problem.goals):
+        return problem
+    simplified = problem.clone()
+    simplified.clear_goals()
+    for goal in goals:
+        if not goal.is_true():
+            simplified.add_goal(goal)
+    return simplified
+
+
 def compile_for(problem: Problem, engine: str) -> Compilation:
-    """Rewrite `problem` until `engine` supports it, or until no compiler helps."""
+    """Rewrite `problem` until `engine` supports it, or until no compiler helps; its goals
+    simplified first (`simplified_goals`)."""
     factory = _quiet_environment().factory
     engine_class = factory.engine(require_engine(engine))
     supported = engine_class.supported_kind().features
     map_backs: list[Callable[[ActionInstance], ActionInstance | None]] = []
     steps: list[str] = []
-    current = problem
+    current = simplified_goals(problem)
     kind = current.kind  # computed from the whole problem each time it is asked for
     for step in COMPILATION_STEPS:
         needed = (kind.features & step.features) - supported

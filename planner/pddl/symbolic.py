@@ -124,6 +124,8 @@ def _run_engine(problem: Problem, engine: str, timeout_s: float) -> _Outcome:
     environment = get_environment()
     environment.credits_stream = None
     compilation = compile_for(problem, engine)
+    if any(goal.is_false() for goal in compilation.problem.goals):
+        return (PlanStatus.UNSOLVABLE, (), "the goal is false in every state (e.g. (or))")
     if not compilation.supported:
         missing = ", ".join(sorted(compilation.missing)) or "unknown features"
         return (PlanStatus.UNSUPPORTED, (), f"engine {engine} does not support: {missing}")

@@ -14,10 +14,6 @@ from planner.reporting.report import write_report
 from planner.scenario.loading import DEFAULT_SCENARIO, SCENARIOS_DIR, load_scenario
 
 ONE_PUSH = Path(__file__).parent / "scenarios" / "one-push.yaml"
-HONEST_LOOP = ("the outcome of one seed measured before the honest loop (issue 17): the robot "
-               "now perceives by itself, estimates masses and plans in its model of what it "
-               "saw, and this seed's outcome is being measured again (docs/benchmarks.md, "
-               "Honest loop)")
 
 
 def _without_timings(data: dict) -> dict:
@@ -170,7 +166,6 @@ def test_default_scenario_is_the_default():
     assert parser.parse_args(["run"]).scenario == DEFAULT_SCENARIO
 
 
-@pytest.mark.xfail(strict=False, reason=HONEST_LOOP)
 @pytest.mark.long
 @pytest.mark.slow
 def test_default_scenario_end_to_end(tmp_path):
@@ -228,7 +223,6 @@ def test_a_knife_edge_push_is_not_chosen_and_the_stack_stays_standing():
         assert obj.pose.rotation[2, 2] > 0.95 and obj.bottom_z_m > table_top_m - 0.01
 
 
-@pytest.mark.xfail(strict=False, reason=HONEST_LOOP)
 @pytest.mark.long
 @pytest.mark.slow
 def test_the_arm_a_load_leaves_free_is_refused_and_the_load_handed_over(tmp_path):

@@ -119,6 +119,20 @@ def test_unsolvable_problem_gives_unsolvable(tmp_path):
     assert result.reason and "\n" not in result.reason
 
 
+def test_constant_goals_are_simplified_before_the_engine(tmp_path):
+    """A `()` in a goal conjunction reads as true, which pyperplan refused with an internal
+    error (found by the PDDL fuzz test); `(or)` is false: unsolvable, not an error."""
+    domain_path, _ = benchmark("blocks", "task01")
+    problem = ("(define (problem b) (:domain BLOCKS) (:objects A B - block) (:INIT (CLEAR A) "
+               "(CLEAR B) (ONTABLE A) (ONTABLE B) (HANDEMPTY)) (:goal (AND {} (ON A B))))")
+    for empty, status in (("()", PlanStatus.SOLVED), ("(or)", PlanStatus.UNSOLVABLE)):
+        path = write(tmp_path, "problem.pddl", problem.format(empty))
+        result = plan_files(domain_path, path, timeout_s=30)
+        assert result.status is status, result.reason
+        if status is PlanStatus.SOLVED:
+            assert_valid(domain_path, path, result)
+
+
 def test_same_problem_from_strings_gives_same_result():
     problem = read_problem_text(
         PddlText(UNSOLVABLE_DOMAIN, "test domain"), PddlText(UNSOLVABLE_PROBLEM, "test problem")
