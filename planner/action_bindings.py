@@ -113,10 +113,12 @@ class BoundAction:
             return None
         return self.action.args[self.binding.parameters.index(parameter)]
 
-    def with_role(self, role: str, value: str) -> GroundAction:
-        """The action with `value` as the argument of `role`."""
+    def with_roles(self, **values: str) -> GroundAction:
+        """The action with each given role's argument replaced, e.g.
+        ``with_roles(hand=b, second_hand=a)`` swaps the hands of a secured action."""
         args = list(self.action.args)
-        args[self.binding.parameters.index(getattr(self.binding, role))] = value
+        for role, value in values.items():
+            args[self.binding.parameters.index(getattr(self.binding, role))] = value
         return GroundAction(self.action.name, tuple(args))
 
     @property
@@ -125,7 +127,7 @@ class BoundAction:
 
     @property
     def moved(self) -> str:
-        return self.action.args[self.binding.parameters.index(self.binding.moved)]
+        return self.role("moved")
 
     @property
     def reference(self) -> str | None:

@@ -157,7 +157,8 @@ def _execute_with_robot_hands(body: RobotBody, refined: RefinedAction, perceived
                              expected_scene=refined.predicted,
                              fall=_fall_note(outcome, refined.lift.secured))
     names = {obj.name.lower(): obj.name for obj in perceived.objects}
-    secured = names.get(bind(action).secured, bind(action).secured)
+    secured = bind(action).secured
+    secured = names.get(secured, secured)
     misses = []
     for evaluation in refined.next_best()[:1 + options.secured_alternatives]:
         outcome = body.push_secured(evaluation.candidate, perceived, secured, support)

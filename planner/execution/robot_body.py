@@ -84,9 +84,8 @@ class RobotBody:
         if bound.hand == hand:
             return lift
         if bound.second_hand is None:
-            return bound.with_role("hand", hand)
-        return bind(bound.with_role("hand", bound.second_hand)).with_role("second_hand",
-                                                                           bound.hand)
+            return bound.with_roles(hand=hand)
+        return bound.with_roles(hand=bound.second_hand, second_hand=bound.hand)
 
     # --- sensing --------------------------------------------------------------------------
 

@@ -84,9 +84,6 @@ def same_attempt(action: GroundAction, objects: Mapping[str, str],
         supporters = sorted(atom[1] for atom in facts if atom[0] == "supp"
                             and atom[2] == bound.moved and objects.get(atom[1]) != "hand")
         hands = sorted(atom[1] for atom in facts if atom[0] == "hand-free")
-        tried = [bind(bound.with_role("reference", b)).with_role("hand", h)
-                 for b in supporters for h in hands]
+        tried = [bound.with_roles(reference=b, hand=h) for b in supporters for h in hands]
         return tuple(dict.fromkeys([action, *tried]))
-    swapped = bind(bound.with_role("hand", bound.second_hand)).with_role("second_hand",
-                                                                          bound.hand)
-    return (action, swapped)
+    return (action, bound.with_roles(hand=bound.second_hand, second_hand=bound.hand))

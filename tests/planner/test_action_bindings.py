@@ -38,8 +38,8 @@ def test_roles_read_the_argument_of_their_parameter_whatever_its_position() -> N
             parameter = getattr(binding, role)
             expected = None if parameter is None else args[binding.parameters.index(parameter)]
             assert action.role(role) == expected
-            if parameter is not None:  # with_role changes that argument alone
-                changed = bind(action.with_role(role, "new"))
+            if parameter is not None:  # with_roles changes that argument alone
+                changed = bind(action.with_roles(**{role: "new"}))
                 assert changed.role(role) == "new"
                 assert sum(a != b for a, b in zip(changed.action.args, args, strict=True)) == 1
 
