@@ -60,5 +60,29 @@ class FallDetectionParameters:
     """Median window of the reference force, w = 101 samples at the thesis's rate (§5.1.3)."""
 
 
+@dataclass(frozen=True)
+class LookAgainParameters:
+    """When the support of a perceived pile is in doubt and the robot looks again from a
+    second viewpoint (the thesis names single-viewpoint clouds as the limit of its support
+    estimates, §3.4.2; the numbers are this project's, issue 21)."""
+
+    uncertain_probability_min: float = 0.2
+    """A top-down edge with P(SUPP) in [min, max] is in doubt."""
+    uncertain_probability_max: float = 0.8
+    hidden_extent_std_m: float = 0.015
+    """An object whose fitted extents (box e, cylinder r and h) have a standard deviation at
+    least this large is in doubt: its hidden sides were not seen."""
+    completion_m: float = 0.02
+    """An object whose fit the resting prior extended by this much (bottom and top moved,
+    summed) has doubt 0.5, twice as much 1: its support was assumed, not seen."""
+    min_doubt: float = 0.5
+    """The robot looks again when an object's doubt (0-1, `perception.support.doubt`) is at
+    least this large."""
+    min_gain: float = 0.02
+    """A second viewpoint is taken only when it sees this much more of the doubtful region
+    (share of its sample points) than the first."""
+
+
 SUPPORT = SupportParameters()
+LOOK_AGAIN = LookAgainParameters()
 FALL_DETECTION = FallDetectionParameters()

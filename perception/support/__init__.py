@@ -10,6 +10,7 @@ from perception.support.decisions import (
     unsupported_notes,
     unsupported_objects,
 )
+from perception.support.depth_view import DepthView, DepthViews
 from perception.support.distribution import (
     SINGLE_VIEW_NOISE,
     GaussianGeometry,
@@ -26,7 +27,7 @@ from perception.support.extraction import (
     support_from_samples,
 )
 from perception.support.polygon import support_area_ratio
-from perception.support.resting import RESTING, DepthView, RestingParameters, rest_hidden_bottoms
+from perception.support.resting import RESTING, RestingParameters, rest_hidden_bottoms
 from perception.support.samples import PosedPrimitive, SceneSamples
 from perception.support.strategy import DEFAULT_STRATEGY, ExtractionStrategy, VerticalPlanePolicy
 
@@ -36,6 +37,7 @@ __all__ = [
     "RESTING",
     "BimanualNeed",
     "DepthView",
+    "DepthViews",
     "ExtractionStrategy",
     "GaussianGeometry",
     "GeometryDistribution",

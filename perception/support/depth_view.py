@@ -52,3 +52,33 @@ class DepthView:
         free = np.zeros(len(seen), dtype=bool)
         free[seen] = observed[seen] > predicted[seen] + depth_margin_m
         return seen, free
+
+
+@dataclass(frozen=True)
+class DepthViews:
+    """Several registered depth views of one scene: a point is seen where any view saw its
+    pixel, and free where any view's ray went through it."""
+
+    views: tuple[DepthView, ...]
+
+    def __post_init__(self) -> None:
+        if not self.views:
+            raise InputError("DepthViews: at least one view expected")
+
+    def seen_and_free(self, points_m: np.ndarray,
+                      depth_margin_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """`DepthView.seen_and_free` of every view, or-ed."""
+        seen, free = self.views[0].seen_and_free(points_m, depth_margin_m)
+        for view in self.views[1:]:
+            more_seen, more_free = view.seen_and_free(points_m, depth_margin_m)
+            seen, free = seen | more_seen, free | more_free
+        return seen, free
+
+
+def each_view(view: "DepthView | DepthViews") -> tuple[DepthView, ...]:
+    """The single views of `view`."""
+    return view.views if isinstance(view, DepthViews) else (view,)
+
+
+Views = DepthView | DepthViews
+"""What the free-space tests accept: one view or several registered ones."""

@@ -32,7 +32,7 @@ from shapely.geometry import Polygon
 
 from perception.fitting import ProbabilisticObject, StateGaussian
 from perception.scene import Table
-from perception.support.depth_view import DepthView
+from perception.support.depth_view import Views
 
 HEIGHT_FRACTIONS = np.array([0.15, 0.4, 0.65, 0.9])
 """Heights of the test points within the fit's height range (as the resting prior's)."""
@@ -88,7 +88,7 @@ def _occupied(points_m: np.ndarray, others: list[_Prism]) -> np.ndarray:
 
 def side_extension_m(centre_m: np.ndarray, outward: np.ndarray, lateral: np.ndarray,
                      half_depth_m: float, half_width_m: float, bottom_m: float, top_m: float,
-                     view: DepthView, others: list[_Prism], cover: Polygon,
+                     view: Views, others: list[_Prism], cover: Polygon,
                      free_space_depth_m: float, max_free_fraction: float,
                      parameters: HiddenSideParameters = HIDDEN_SIDES) -> float:
     """The largest extension d_max of one side (unit horizontal `outward` (3,), the face at
@@ -126,7 +126,7 @@ def extended_gaussian(gaussian: StateGaussian, axis: int, sign: float,
     return replace(gaussian, mean=mean, covariance=covariance)
 
 
-def _extend_box(gaussian: StateGaussian, vertical_axis: int, table: Table, view: DepthView,
+def _extend_box(gaussian: StateGaussian, vertical_axis: int, table: Table, view: Views,
                 others: list[_Prism], cover: Polygon, free_space_depth_m: float,
                 max_free_fraction: float, parameters: HiddenSideParameters) -> StateGaussian:
     """The box Gaussian with each of its four horizontal sides extended by its d_max, all
@@ -156,7 +156,7 @@ def extend_hidden_sides(
     objects: Mapping[str, ProbabilisticObject],
     covering: Mapping[str, Mapping[str, Polygon]],
     table: Table,
-    view: DepthView,
+    view: Views,
     vertical_index: Callable[[StateGaussian], int | None],
     free_space_depth_m: float,
     max_free_fraction: float,

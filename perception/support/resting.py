@@ -45,7 +45,7 @@ from perception.fitting import ProbabilisticObject, StateGaussian
 from perception.pose import Pose
 from perception.primitives import Primitive
 from perception.scene import Table
-from perception.support.depth_view import DepthView
+from perception.support.depth_view import Views, each_view
 from perception.support.hidden_sides import extend_hidden_sides
 from perception.support.type_consistency import FreeSpaceTest, consistent_types
 
@@ -175,21 +175,24 @@ def _highest_below(name: str, footprint: Polygon, own_top_m: float, table: Table
 
 
 def _hidden_from_view(primitive: Primitive, pose: Pose, upper_z_m: float, lower_z_m: float,
-                      view: DepthView, parameters: RestingParameters) -> bool:
+                      view: Views, parameters: RestingParameters) -> bool:
     """Whether the camera saw (almost) no free space beside the sides of the prism over the
     primitive's footprint between `lower_z_m` and `upper_z_m`, and saw some of it at all."""
     points, normals = _side_points(primitive, pose, upper_z_m, lower_z_m)
-    facing = np.einsum("ij,ij->i", normals, view.position_m - points) > 0.0
-    observed, predicted = view.observed_and_predicted(points[facing])
-    seen = np.isfinite(observed)
-    if not seen.any():
+    free: list[np.ndarray] = []
+    for single in each_view(view):  # every view's observations of the sides facing it
+        facing = np.einsum("ij,ij->i", normals, single.position_m - points) > 0.0
+        observed, predicted = single.observed_and_predicted(points[facing])
+        seen = np.isfinite(observed)
+        free.append(observed[seen] > predicted[seen] + parameters.free_space_depth_m)
+    observations = np.concatenate(free)
+    if not observations.size:
         return False
-    free = observed[seen] > predicted[seen] + parameters.free_space_depth_m
-    return bool(free.mean() <= parameters.max_free_fraction)
+    return bool(observations.mean() <= parameters.max_free_fraction)
 
 
 def _rest_gaussian(name: str, gaussian: StateGaussian, table: Table,
-                   tops: Mapping[str, tuple[float, Polygon]], view: DepthView,
+                   tops: Mapping[str, tuple[float, Polygon]], view: Views,
                    parameters: RestingParameters) -> StateGaussian | None:
     """The Gaussian rested on the surface below, or None where it stays as fitted (not
     upright, already resting, nothing below, or free space seen under it)."""
@@ -221,7 +224,7 @@ def _extents(objects: Mapping[str, ProbabilisticObject]) -> dict[str, tuple[floa
     return extents
 
 
-def _raise_gaussian(gaussian: StateGaussian, top_z_m: float, view: DepthView,
+def _raise_gaussian(gaussian: StateGaussian, top_z_m: float, view: Views,
                     parameters: RestingParameters) -> StateGaussian | None:
     """The Gaussian with its top raised to `top_z_m`, or None where it stays as fitted (not
     upright, already reaching it, or free space seen beside the extension)."""
@@ -237,7 +240,7 @@ def _raise_gaussian(gaussian: StateGaussian, top_z_m: float, view: DepthView,
     return _completed(gaussian, index, top_z_m, False, parameters)
 
 
-def _raise_hidden_tops(objects: dict[str, ProbabilisticObject], table: Table, view: DepthView,
+def _raise_hidden_tops(objects: dict[str, ProbabilisticObject], table: Table, view: Views,
                        parameters: RestingParameters) -> dict[str, ProbabilisticObject]:
     """The fits with the fit under each still-floating fit raised up to it (hidden top)."""
     extents = _extents(objects)
@@ -298,7 +301,7 @@ def _covering(objects: Mapping[str, ProbabilisticObject],
 def rest_hidden_bottoms(
     objects: Mapping[str, ProbabilisticObject],
     table: Table,
-    view: DepthView,
+    view: Views,
     parameters: RestingParameters = RESTING,
 ) -> dict[str, ProbabilisticObject]:
     """The fits (name → ProbabilisticObject, same order) with contradicted types dropped,

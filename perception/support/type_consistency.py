@@ -20,7 +20,7 @@ from perception.fitting import ProbabilisticObject
 from perception.pose import Pose
 from perception.primitives import Cylinder, Primitive, Sphere
 from perception.scene import Table
-from perception.support.depth_view import DepthView
+from perception.support.depth_view import Views
 
 GRID = np.linspace(-0.45, 0.45, 7)
 """Interior test points: this grid of fractions of the primitive's local bounding box."""
@@ -46,7 +46,7 @@ def interior_points_m(primitive: Primitive, pose: Pose) -> np.ndarray:
     return pose.transform_points(local * extent)
 
 
-def violation_fraction(primitive: Primitive, pose: Pose, table: Table, view: DepthView,
+def violation_fraction(primitive: Primitive, pose: Pose, table: Table, view: Views,
                        test: FreeSpaceTest) -> float:
     """The fraction of the posed primitive's tested interior points (seen, or inside the
     table) that the camera saw as free space or that lie inside the table; 0 if none."""
@@ -60,14 +60,14 @@ def violation_fraction(primitive: Primitive, pose: Pose, table: Table, view: Dep
     return int((free | in_table).sum()) / tested if tested else 0.0
 
 
-def contradicted(primitive: Primitive, pose: Pose, table: Table, view: DepthView,
+def contradicted(primitive: Primitive, pose: Pose, table: Table, view: Views,
                  test: FreeSpaceTest) -> bool:
     """Whether the camera contradicts the posed primitive: more than `max_free_fraction` of
     its interior seen as free space or lying inside the table."""
     return violation_fraction(primitive, pose, table, view, test) > test.max_free_fraction
 
 
-def consistent_types(fitted: ProbabilisticObject, table: Table, view: DepthView,
+def consistent_types(fitted: ProbabilisticObject, table: Table, view: Views,
                      test: FreeSpaceTest) -> ProbabilisticObject:
     """The object with the types whose mean primitive the camera contradicts set to
     probability 0 (the others renormalized); where it contradicts all of them, only the

@@ -139,6 +139,18 @@ def output_file(text: str) -> Path:
     return path
 
 
+def add_views_argument(parser: argparse.ArgumentParser) -> None:
+    """`--views`, shared by `support` and `eval support`."""
+    parser.add_argument("--views", type=int, choices=(1, 2), default=1,
+                        help="--perceive: 1, one look from the head camera (the thesis's "
+                        "protocol; default), or 2, a second look where the first leaves "
+                        "support in doubt (an object nothing perceived below supports, a "
+                        "top-down edge with P between 0.2 and 0.8, widely varying hidden "
+                        "extents), from the reachable view (the robot's torso or hip, then "
+                        "its neck) that sees the doubtful space best; the clouds of both "
+                        "views are fused and fitted again")
+
+
 def add_deterministic_fits_argument(parser: argparse.ArgumentParser) -> None:
     """`--deterministic-fits`: what perceived geometry the deterministic strategies see."""
     from planner.evaluation.support_benchmark.evaluate import DETERMINISTIC_FITS

@@ -15,7 +15,12 @@ from rich.table import Table as RichTable
 from perception.errors import InputError
 from perception.parameters import SUPPORT
 from perception.support import SINGLE_VIEW_NOISE as GROUND_TRUTH_NOISE
-from planner.commands.common import add_deterministic_fits_argument, console, integer_at_least
+from planner.commands.common import (
+    add_deterministic_fits_argument,
+    add_views_argument,
+    console,
+    integer_at_least,
+)
 from planner.evaluation.support_benchmark.bootstrap import Difference, paired_bootstrap
 from planner.evaluation.support_benchmark.evaluate import (
     STRATEGIES,
@@ -153,6 +158,8 @@ def report_json(results: list[SceneResult], options: EvalOptions, source: str,
         "deterministic_fits": options.deterministic_fits if options.perceive or kit_sr
         else None,
         "samples": options.samples, "draws": options.draws if options.perceive else 1,
+        "views": options.views,
+        "second_looks": sum(r.looked_again for r in results),
         "convention": CONVENTION,
         "scenes": len(results), "objects": sum(r.objects for r in results),
         "unperceived": sorted(f"{r.group}/{r.scene}/{name}" for r in results
@@ -194,8 +201,11 @@ def run(args: argparse.Namespace) -> int:
                           holders_beyond_tipping_line=not (args.spa_as_printed
                                                            or args.all_holders),
                           deterministic_fits=args.deterministic_fits, draws=args.draws,
-                          table_label=args.table_label, unit=args.unit)
+                          table_label=args.table_label, unit=args.unit, views=args.views)
     kit_sr = args.kit_sr is not None
+    if args.views > 1 and (kit_sr or not args.perceive):
+        raise InputError("--views 2 needs --perceive on a generated benchmark (--data): a "
+                         "second look renders the scene again")
     roots = [args.kit_sr] if kit_sr else (args.data or [DEFAULT_DATA])
     folders = [folder for root in roots
                for folder in (scene_folders(root) if kit_sr else generated_scene_folders(root))]
@@ -233,6 +243,10 @@ def run(args: argparse.Namespace) -> int:
            else ", from every object on it")
         + (" (Algorithm 2 as printed)" if margin is None
            and not options.holders_beyond_tipping_line else ""))
+    if options.views > 1:
+        looks = sum(r.looked_again for r in results)
+        out.print(f"second look (the robot's best reachable view of what is in doubt) in "
+                  f"{looks} of {sum(r.draws for r in results)} perceptions")
     if options.perceive or kit_sr:
         out.print("deterministic strategies on " + (
             "classic RANSAC fits (the most inliers)" if options.max_inlier
@@ -363,6 +377,7 @@ def register_eval(kinds: argparse._SubParsersAction) -> None:
                         "(default 1)")
     parser.add_argument("--samples", type=int, default=None, metavar="M",
                         help="Monte-Carlo samples for prob (default: the scenario's, 100)")
+    add_views_argument(parser)
     parser.add_argument("--workers", type=int, default=1, metavar="W",
                         help="local worker processes (default 1)")
     parser.add_argument("--table-label", type=int, default=None, metavar="L",

@@ -7,6 +7,7 @@ import warnings
 
 import numpy as np
 
+from perception.errors import InputError
 from perception.parameters import SUPPORT
 from perception.support import (
     SINGLE_VIEW_NOISE,
@@ -19,16 +20,18 @@ from perception.support import (
 from planner.commands.common import (
     add_deterministic_fits_argument,
     add_scenario_argument,
+    add_views_argument,
     console,
     integer_at_least,
     load,
     output_file,
     support_table,
 )
-from planner.evaluation.support_benchmark.evaluate import STRATEGIES
+from planner.evaluation.support_benchmark.evaluate import SECOND_LOOK_SEED, STRATEGIES
 from planner.execution.perception_pipeline import PerceptionWarning, perceive, scenario_view
+from planner.execution.second_look import changed_edges, look_again_if_in_doubt
 from planner.reporting.support_plot import draw_support_graph
-from robot.depth_camera import NamedCamera
+from robot.depth_camera import FreeCamera, NamedCamera
 from robot.settle import build_and_settle
 from robot.world import OVERVIEW_CAMERA
 
@@ -57,6 +60,13 @@ def run(args: argparse.Namespace) -> int:
             else:
                 warnings.warn_explicit(warning.message, warning.category, warning.filename,
                                        warning.lineno)
+    if args.views > 1:
+        if perception is None or not isinstance(view, FreeCamera):
+            raise InputError("--views 2 needs --perceive from the head camera (or the "
+                             "scenario's free camera): the second view moves that camera")
+        perception, look_notes = _second_look(args, scenario, world, data, scene, perception,
+                                              view, max_inlier)
+        notes += look_notes
     if args.strategy == "prob":
         if perception is not None:
             distributions = dict(perception.objects)
@@ -96,6 +106,37 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _second_look(args, scenario, world, data, scene, first, view, max_inlier):
+    """The fused perception of a second look where the first leaves support in doubt, and
+    what it did, as notes."""
+    samples = args.samples or scenario.perception.support_samples
+
+    def graph_of(perception):
+        return probabilistic_support(
+            scene.table, dict(perception.objects), np.random.default_rng(scenario.seed),
+            samples, ExtractionStrategy.from_name("a10n+spa"), SUPPORT).graph()
+
+    before = graph_of(first)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PerceptionWarning)
+        look = look_again_if_in_doubt(
+            world, data, np.random.default_rng([scenario.seed, SECOND_LOOK_SEED]), first,
+            before, scenario.robot, view, scenario.perception.noise,
+            max_inlier)
+    notes = [f"in doubt: {d.name} ({'; '.join(d.reasons)})" for d in look.doubts]
+    if not look.looked:
+        reason = ("nothing in doubt" if look.choice is None else
+                  f"no reachable view sees enough more of the doubtful space "
+                  f"({look.choice.first_share:.0%} seen, best {look.choice.best_share:.0%})")
+        return first, [*notes, f"no second look: {reason}"]
+    choice = look.choice
+    notes.append(f"second look ({choice.candidate.label}) in {look.seconds:.2f} s: doubtful "
+                 f"space seen {choice.first_share:.0%} -> {choice.best_share:.0%}")
+    notes += [f"edge {a} -> {b}: P {p0:.2f} -> {p1:.2f}"
+              for a, b, p0, p1 in changed_edges(before, graph_of(look.perception))]
+    return look.perception, notes
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "support", help="support graph from geometry (ACT, support polygons, Monte-Carlo)",
@@ -118,6 +159,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "(the scenario's perception.noise) and probabilistic primitive "
                         "fitting")
     add_deterministic_fits_argument(parser)
+    add_views_argument(parser)
     parser.add_argument("--camera", choices=("head", "overview"), default="head",
                         help="viewpoint for --perceive: a head pose above the robot base "
                         "looking at the table centre (default), or the overview camera")

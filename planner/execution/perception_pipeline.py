@@ -10,6 +10,7 @@ for evaluation only.
 
 import dataclasses
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -26,7 +27,8 @@ from perception.fitting import (
     fit_primitive,
 )
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
-from perception.scene import TABLE, Scene
+from perception.fusion import ViewPoints, fuse_views
+from perception.scene import TABLE, Scene, SceneObject
 from perception.segmentation import (
     DEFAULT_SEGMENTATION_PARAMETERS,
     Segmentation,
@@ -34,7 +36,8 @@ from perception.segmentation import (
     match_segments,
     segment_cloud,
 )
-from perception.support.resting import RESTING, DepthView, RestingParameters, rest_hidden_bottoms
+from perception.support.depth_view import DepthView, DepthViews
+from perception.support.resting import RESTING, RestingParameters, rest_hidden_bottoms
 from robot.depth_camera import BACKGROUND, DepthImage, PointCloud, View, head_camera, render_depth
 from robot.world import World
 
@@ -69,6 +72,19 @@ class Perception:
     """With `perceive(max_inlier_fits=True)`: the same objects as classic RANSAC fits them
     (`FitResult.max_inlier_object`), with the same scene priors: the geometry of a
     deterministic pipeline, which commits to one hypothesis per object."""
+    completed_m: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    """Object → how far the resting prior moved its fit's bottom and top (summed, m): space
+    the camera did not see, filled by the assumption that objects rest."""
+    unrested_objects: MappingProxyType | None = None
+    """The fits before the resting prior completed them (None: not kept)."""
+    more_images: tuple[DepthImage, ...] = ()
+    """A second look's further views (oracle segmentation): their clouds are fused with
+    `image`'s per object before fitting."""
+
+    @property
+    def images(self) -> tuple[DepthImage, ...]:
+        """Every view of this perception, the first one first."""
+        return (self.image, *self.more_images)
 
     def segment_points(self) -> dict[str, np.ndarray]:
         """World points (K, 3) of every segment, fitted or skipped: the object's pixels
@@ -101,6 +117,15 @@ class Perception:
         return Scene(scene.table, tuple(objects))
 
 
+def seen_scene(perception: Perception, table) -> Scene:
+    """The perceived objects as the camera saw them: each fit's mean primitive before the
+    resting prior filled space the camera did not see (a belief for asking what another
+    view would see)."""
+    fits = perception.unrested_objects or perception.objects
+    return Scene(table, tuple(SceneObject(name, *fitted.mean_primitive(), 1.0)
+                              for name, fitted in fits.items()))
+
+
 def scene_cloud(image: DepthImage) -> PointCloud:
     """Every pixel with a depth as a world-frame point, with its oracle label (`BACKGROUND`
     for floor, robot, ...): what a real sensor gives, for auto segmentation."""
@@ -116,10 +141,13 @@ def fit_segment_results(
     rng: np.random.Generator,
     parameters: FitParameters = DEFAULT_FIT_PARAMETERS,
     min_points: int = MIN_POINTS,
+    normals: dict[str, np.ndarray] | None = None,
 ) -> tuple[dict[str, FitResult], tuple[str, ...]]:
     """The RANSAC fit (every hypothesis kept) of every segment (name → points (K, 3)) with
     at least `min_points` points, and the names skipped (each with a `PerceptionWarning`).
-    Normals come from `fit_primitive` (full-resolution neighbourhoods of the scored points)."""
+    Normals are the segment's `normals` where given (fused views), else `fit_primitive`'s
+    (full-resolution neighbourhoods of the scored points)."""
+    normals = normals or {}
     results: dict[str, FitResult] = {}
     skipped: list[str] = []
     for name, points in segments.items():
@@ -131,8 +159,8 @@ def fit_segment_results(
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", FittingWarning)
             try:
-                result = fit_primitive(points, rng=rng, parameters=parameters,
-                                       viewpoint_m=viewpoint_m)
+                result = fit_primitive(points, normals.get(name), rng=rng,
+                                       parameters=parameters, viewpoint_m=viewpoint_m)
             except InputError as error:
                 warnings.warn(f"{name}: fitting failed ({error}); not perceived",
                               PerceptionWarning, stacklevel=3)
@@ -194,13 +222,35 @@ def auto_segments(
     return cloud, segmentation, matches
 
 
-def rest_fits(objects: dict[str, ProbabilisticObject], table, image: DepthImage,
+def depth_view(image: DepthImage) -> DepthView:
+    """The image as the free-space tests see it."""
+    return DepthView(image.depth_m, image.intrinsics.focal_px, image.position_m, image.rotation)
+
+
+def completions_m(raw: dict[str, ProbabilisticObject], rested: dict[str, ProbabilisticObject]
+                  ) -> dict[str, float]:
+    """How far resting moved each fit's bottom and top (summed, m), for the fits it moved."""
+    moved = {}
+    for name, fitted in rested.items():
+        before = SceneObject(name, *raw[name].mean_primitive(), 1.0)
+        after = SceneObject(name, *fitted.mean_primitive(), 1.0)
+        change = abs(after.bottom_z_m - before.bottom_z_m) + abs(after.top_z_m - before.top_z_m)
+        if change > 1e-6:
+            moved[name] = float(change)
+    return moved
+
+
+def rest_fits(objects: dict[str, ProbabilisticObject], table,
+              image: DepthImage | Sequence[DepthImage],
               resting: RestingParameters | None = RESTING) -> dict[str, ProbabilisticObject]:
     """The fits with hidden bottoms rested on the `table` or the fit below (support-aware
-    completion of single-view fits); unchanged when `resting` is None."""
+    completion of fits), where every image (one, or the registered views of a second look)
+    saw no free space; unchanged when `resting` is None."""
     if resting is None:
         return objects
-    view = DepthView(image.depth_m, image.intrinsics.focal_px, image.position_m, image.rotation)
+    images = (image,) if isinstance(image, DepthImage) else tuple(image)
+    view = (depth_view(images[0]) if len(images) == 1
+            else DepthViews(tuple(depth_view(one) for one in images)))
     return rest_hidden_bottoms(objects, table, view, resting)
 
 
@@ -237,15 +287,65 @@ def perceive(
                   for k, name in enumerate(segments.names)}
         viewpoint_m = cloud.viewpoint_m
     results, skipped = fit_segment_results(points, viewpoint_m, rng, parameters)
-    objects = rest_fits({name: r.object for name, r in results.items()}, world.scene.table, image,
-                        resting)
+    raw = {name: r.object for name, r in results.items()}
+    objects = rest_fits(raw, world.scene.table, image, resting)
     max_inlier = None
     if max_inlier_fits:
         max_inlier = MappingProxyType(rest_fits(
             {name: r.max_inlier_object() for name, r in results.items()}, world.scene.table, image,
             resting))
     return Perception(image, MappingProxyType(objects), skipped, segmentation, segments,
-                      MappingProxyType(matches), max_inlier)
+                      MappingProxyType(matches), max_inlier,
+                      MappingProxyType(completions_m(raw, objects)), MappingProxyType(raw))
+
+
+def fused_oracle_segments(images: Sequence[DepthImage], parameters: FitParameters
+                          ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Every labelled object's points fused over the registered `images` (world frame, one
+    point per voxel) and their normals, each toward the camera that saw the point."""
+    clouds = [image.point_cloud(keep_table=False) for image in images]
+    names = [name for name in images[0].label_names if name != TABLE]
+    points, normals = {}, {}
+    for name in names:
+        points[name], normals[name] = fuse_views(
+            [ViewPoints(cloud.of(name), cloud.viewpoint_m) for cloud in clouds],
+            parameters=parameters)
+    return points, normals
+
+
+def perceive_again(
+    world: World,
+    data: mujoco.MjData,
+    rng: np.random.Generator,
+    first: Perception,
+    view: View,
+    noise: str = "kinect",
+    parameters: FitParameters = DEFAULT_FIT_PARAMETERS,
+    resting: RestingParameters | None = RESTING,
+    max_inlier_fits: bool = False,
+) -> Perception:
+    """A second look (oracle segmentation): renders `view`, fuses every object's points with
+    `first`'s views and fits again; identities are the renderer's labels, as in `first`."""
+    if first.segmentation != "oracle":
+        raise InputError("perceive_again fuses oracle segments; the run's looks fuse their "
+                         "colour-identified segments themselves")
+    height_px, width_px = first.image.depth_m.shape
+    image = render_depth(world, data, view, width_px, height_px, noise_model(noise), rng)
+    images = (*first.images, image)
+    points, normals = fused_oracle_segments(images, parameters)
+    results, skipped = fit_segment_results(points, first.image.position_m, rng, parameters,
+                                           normals=normals)
+    raw = {name: r.object for name, r in results.items()}
+    objects = rest_fits(raw, world.scene.table, images, resting)
+    max_inlier = None
+    if max_inlier_fits:
+        max_inlier = MappingProxyType(rest_fits(
+            {name: r.max_inlier_object() for name, r in results.items()}, world.scene.table,
+            images, resting))
+    return Perception(first.image, MappingProxyType(objects), skipped, "oracle", None,
+                      MappingProxyType({}), max_inlier,
+                      MappingProxyType(completions_m(raw, objects)), MappingProxyType(raw),
+                      images[1:])
 
 
 def scenario_view(world, camera) -> View:

@@ -21,7 +21,7 @@ import numpy as np
 
 from perception.errors import InputError
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
-from perception.parameters import SUPPORT, SupportParameters
+from perception.parameters import LOOK_AGAIN, SUPPORT, SupportParameters
 from perception.scene import Scene, SceneObject, Table
 from perception.support import (
     RESTING,
@@ -29,6 +29,7 @@ from perception.support import (
     GaussianGeometry,
     GeometryDistribution,
     GeometryNoise,
+    RestingParameters,
     extract_support,
     probabilistic_support,
 )
@@ -44,6 +45,7 @@ from planner.evaluation.support_benchmark.metrics import (
     score,
 )
 from planner.execution.perception_pipeline import PerceptionWarning, perceive
+from planner.execution.second_look import VIEW_COUNTS, look_again_if_in_doubt
 from planner.scenario.loading import load_scenario
 from robot.depth_camera import head_camera
 from robot.settle import build_and_settle
@@ -53,6 +55,9 @@ DETERMINISTIC_FITS = ("max-inlier", "mean")
 """Perceived geometry of the deterministic strategies: classic RANSAC's hypothesis with the
 most inliers (the thesis's deterministic pipeline, §3.2/§3.4.2) or the mean of the
 probabilistic fit (a stronger baseline: it already averages over the hypotheses)."""
+SECOND_LOOK_SEED = 1_000_021
+"""The second look draws its noise and fits from [the look's seed..., SECOND_LOOK_SEED]
+(a tag no draw number reaches)."""
 PROB_STRATEGY = "a10n+spa"
 """The deterministic extraction inside the Monte-Carlo estimate (as `stacktamp support`)."""
 
@@ -87,6 +92,9 @@ class EvalOptions:
     draws: int = 1
     """With perception: perceptions per scene (camera noise, fitting and Monte-Carlo seeds);
     their pairs are pooled, so strategy differences smaller than one draw's noise show."""
+    views: int = 1
+    """With perception: 1 (the thesis's protocol) or 2, a second look from the robot's best
+    reachable view wherever the first look's support is in doubt (`second_look`)."""
     table_label: int | None = None
     unit: str = "auto"
 
@@ -98,6 +106,8 @@ class EvalOptions:
         if unknown or not self.strategies:
             raise InputError(f"unknown strategies {unknown}; valid strategies: "
                              f"{list(STRATEGIES)}")
+        if self.views not in VIEW_COUNTS:
+            raise InputError(f"--views: found {self.views}, expected one of {list(VIEW_COUNTS)}")
         if self.draws < 1:
             raise InputError(f"--draws: found {self.draws}, expected an integer >= 1")
         if self.samples is not None and self.samples < 1:
@@ -131,6 +141,8 @@ class SceneResult:
     """Perceptions summed in `counts` (`unperceived` lists each draw's)."""
     spa_added: dict[str, AddedEdges] = field(default_factory=dict)
     """Each scored `X+spa` whose `X` was scored too: the edges SPA adds to X's graph."""
+    looked_again: int = 0
+    """Draws in which a second look (`EvalOptions.views` 2) was taken."""
 
 
 def hypotheses(table: Table, mean_scene: Scene,
@@ -188,20 +200,42 @@ def evaluate_generated_scene(folder: Path, options: EvalOptions) -> SceneResult:
     for draw in range(options.draws):
         seed = scenario.seed if draw == 0 else [scenario.seed, draw]
         perception = _perceived(world, data, seed, scenario.perception.noise, options)
+        looked = False
+        if options.views == 2:
+            look = _second_look(world, data, scene, seed, scenario, perception, samples,
+                                options)
+            perception, looked = look.perception, look.looked
         predicted = hypotheses(scene.table, perception.mean_scene(scene, options.max_inlier),
                                dict(perception.objects), seed, samples, options.strategies,
                                options.support)
         unperceived = tuple(name for name in scene.names if name not in perception.objects)
-        results.append(_scored(folder.parent.name, folder.name, tuple(scene.names),
-                               unperceived, truth, predicted, draw))
+        results.append(replace(_scored(folder.parent.name, folder.name, tuple(scene.names),
+                                       unperceived, truth, predicted, draw),
+                               looked_again=int(looked)))
     return _summed(results)
+
+
+def _second_look(world, data, scene: Scene, seed, scenario, first, samples: int,
+                 options: EvalOptions):
+    """`stacktamp support --perceive --views 2`'s second look: doubt from the first look's
+    `prob` estimate (the same Monte-Carlo seed), a view of the scenario's robot."""
+    graph = probabilistic_support(
+        world.scene.table, dict(first.objects), np.random.default_rng(seed), samples,
+        ExtractionStrategy.from_name(PROB_STRATEGY), options.support).graph()
+    resting = _resting(options)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PerceptionWarning)
+        return look_again_if_in_doubt(
+            world, data, np.random.default_rng([*np.atleast_1d(seed).tolist(), SECOND_LOOK_SEED]),
+            first, graph,
+            scenario.robot, head_camera(world),
+            options.noise or scenario.perception.noise, options.max_inlier, resting,
+            LOOK_AGAIN)
 
 
 def _perceived(world, data, seed: int | list[int], noise: str, options: EvalOptions):
     """`stacktamp support --perceive`'s perception, with the options' ablations."""
-    resting = replace(RESTING, raise_hidden_tops=options.raise_hidden_tops,
-                      extend_hidden_sides=options.extend_hidden_sides,
-                      check_types=options.check_types) if options.resting else None
+    resting = _resting(options)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PerceptionWarning)
         return perceive(world, data, np.random.default_rng(seed), options.noise or noise,
@@ -209,6 +243,13 @@ def _perceived(world, data, seed: int | list[int], noise: str, options: EvalOpti
                         replace(DEFAULT_FIT_PARAMETERS, one_face_boxes=options.one_face_boxes),
                         resting=resting,
                         max_inlier_fits=options.max_inlier)
+
+
+def _resting(options: EvalOptions) -> RestingParameters | None:
+    """The resting prior with the options' ablations (None: no resting)."""
+    return replace(RESTING, raise_hidden_tops=options.raise_hidden_tops,
+                   extend_hidden_sides=options.extend_hidden_sides,
+                   check_types=options.check_types) if options.resting else None
 
 
 def _summed(results: list[SceneResult]) -> SceneResult:
@@ -221,7 +262,7 @@ def _summed(results: list[SceneResult]) -> SceneResult:
     spa_added = {s: sum((r.spa_added[s] for r in results), AddedEdges())
                  for s in first.spa_added}
     return SceneResult(first.group, first.scene, first.objects, unperceived, counts, mistakes,
-                       len(results), spa_added)
+                       len(results), spa_added, sum(r.looked_again for r in results))
 
 
 def evaluate_kit_sr_scene(folder: Path, options: EvalOptions, seed: int = 0) -> SceneResult:
