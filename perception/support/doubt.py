@@ -110,9 +110,11 @@ def doubtful_region_points(scene: Scene, doubt: Doubt, spacing_m: float = 0.02) 
     table_z = scene.table.top_z_m
     area = obj.footprint().buffer(-0.01 if doubt.below else 0.03)
     upper_z = obj.bottom_z_m if doubt.below else obj.top_z_m
+    if area.is_empty or not upper_z > table_z:  # a sliver, or nothing under it
+        return np.zeros((0, 3))
     x0, y0, x1, y1 = area.bounds
     xs = np.arange(x0 + spacing_m / 2, x1, spacing_m)
     ys = np.arange(y0 + spacing_m / 2, y1, spacing_m)
-    zs = np.arange(table_z + spacing_m / 2, max(upper_z, table_z + spacing_m), spacing_m)
+    zs = np.arange(table_z + spacing_m / 2, upper_z, spacing_m)
     grid = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1).reshape(-1, 3)
     return grid[shapely.contains_xy(area, grid[:, 0], grid[:, 1])]

@@ -38,10 +38,13 @@ def _record(result) -> dict:
                          else round(math.degrees(x.execution.yaw_rad), 1)}
                         for x in result.executions],
         "secured": secured, "replans": result.replans,
+        "second_looks": sum(1 for p in result.perceptions
+                            if p.second_look and p.second_look.get("looked_again")),
         "planning_s": planning, "refinement_per_action_s": refinement,
         "time_s": round(result.time_s, 2),
         "options": {"effects": result.options.effects, "check_top_k": result.options.check_top_k,
                     "drawn_scenes": result.options.drawn_scenes,
+                    "views": result.options.views,
                     "executor": result.options.executor,
                     "perception": result.options.perception},
     }
@@ -135,7 +138,7 @@ def run_bench(args: argparse.Namespace) -> int:
     done = _done(args.out)
     jobs = [RunJob(Path(f), RunOptions(seed=seed, effects=args.effects,
                                        time_limit_s=args.time_limit, check_top_k=args.check,
-                                       drawn_scenes=args.drawn_scenes,
+                                       drawn_scenes=args.drawn_scenes, views=args.views,
                                        executor=args.executor, perception=args.perception),
                    repeat)
             for f in files for seed in range(args.first_seed, args.first_seed + args.seeds)

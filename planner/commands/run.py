@@ -19,7 +19,7 @@ EXIT_FAILURE = 1
 
 
 def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
-    """--effects, --check and --drawn-scenes, shared by `run` and `bench run`."""
+    """--effects, --check, --drawn-scenes and --views, shared by `run` and `bench run`."""
     parser.add_argument("--effects", choices=EFFECT_MODELS, default="auto",
                         help="effect model for refinement: the learned push predictor "
                         "(learned), MuJoCo physics (simulated), or auto (default): learned "
@@ -35,6 +35,10 @@ def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
                         "robot dry-runs the chosen push in them too and refuses it if "
                         "something topples (then the action is forbidden there and the run "
                         "replans). Default 4; 0: the perceived scene alone")
+    parser.add_argument("--views", type=int, choices=(1, 2), default=2,
+                        help="2 (default): where a look leaves support in doubt, look again "
+                        "from the reachable viewpoint (torso or hip, then neck) that sees the "
+                        "doubtful space best and fuse both views; 1: one view per look")
 
 
 _count = integer_at_least(0)
@@ -56,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
     options = RunOptions(seed=args.seed, effects=args.effects, model_path=args.model,
                          samples_per_action=args.samples, executor=args.executor,
                          perception=args.perception, time_limit_s=args.time_limit,
-                         check_top_k=args.check, drawn_scenes=args.drawn_scenes)
+                         check_top_k=args.check, drawn_scenes=args.drawn_scenes,
+                         views=args.views)
     scenario = load(args)
     out = console()
     from planner.scenario.object_descriptions import identity_notes

@@ -212,7 +212,7 @@ class _Run(ClearingTable, ActionOutcomes):
             previous = self.perceptions[-1].scene if self.perceptions else None
             record = perceive_world(self.body, self.oracle, self.scenario, self.table,
                                     self.descriptions, self.perception_rng, step,
-                                    self.expected or previous)
+                                    self.expected or previous, views=self.options.views)
             self.perceptions.append(record)
             seen = {obj.name.lower() for obj in record.scene.objects} | gone
             missing = sorted(w for w in named if w in known and w not in seen)

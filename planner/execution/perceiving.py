@@ -8,6 +8,7 @@ physics instead.
 import time
 import warnings
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -119,19 +120,26 @@ def robot_camera(scenario: Scenario):
     return head_camera_over(scenario.scene.table)
 
 
-def _robot_look(body: RobotBody, scenario: Scenario, table: Table,
-                descriptions: Sequence[ObjectDescription], last_seen: Mapping[str, np.ndarray],
-                rng: np.random.Generator):
-    """(scene, distributions, skipped, identity notes) from one RGB-D image: auto
-    segmentation, colour identity, fits, estimated physics."""
-    from perception.segmentation import segment_cloud
-    from planner.execution.perception_pipeline import fit_segment_results, rest_fits, scene_cloud
-    from robot.depth_camera import FreeCamera
+@dataclass(frozen=True)
+class _RobotView:
+    """One RGB-D image of a look, its segments named by colour identity."""
 
-    camera = scenario.perception.camera
-    view = None if camera is None else FreeCamera(camera.eye_m, camera.target_m,
-                                                  camera.fovy_deg)
-    image = body.look(view, scenario.perception.noise, rng)
+    image: object
+    points: dict[str, np.ndarray]
+    """Name (a description's, or `unknown_K`) → world points (K, 3)."""
+    unknown_rgb: dict[str, tuple[float, float, float]]
+    notes: tuple[str, ...]
+
+
+def _robot_view(body: RobotBody, view, noise: str, table: Table,
+                descriptions: Sequence[ObjectDescription], last_seen: Mapping[str, np.ndarray],
+                rng: np.random.Generator) -> _RobotView:
+    """One RGB-D image from `view` (None: the head camera): auto segmentation and colour
+    identity (`last_seen`: where each object was last believed to be, for permanence)."""
+    from perception.segmentation import segment_cloud
+    from planner.execution.perception_pipeline import scene_cloud
+
+    image = body.look(view, noise, rng)
     cloud = scene_cloud(image)  # its renderer labels are never read here
     colours = image.colour[np.isfinite(image.depth_m)]
     segmentation = segment_cloud(cloud.points_m, cloud.viewpoint_m, rng)
@@ -139,19 +147,64 @@ def _robot_look(body: RobotBody, scenario: Scenario, table: Table,
                      table.top_z_m, last_seen)
     points = {name: cloud.points_m[idx] for name, idx in
               (*named.objects.items(), *named.unknown.items())}
-    results, skipped = fit_segment_results(points, cloud.viewpoint_m, rng)
-    fits = rest_fits({name: r.object for name, r in results.items()}, table, image)
+    return _RobotView(image, points, dict(named.unknown_rgb), tuple(named.notes))
+
+
+def _robot_objects(views: Sequence[_RobotView], table: Table,
+                   descriptions: Sequence[ObjectDescription], rng: np.random.Generator):
+    """(scene, distributions, skipped, unrested fits, completions) from the named points of
+    one view, or of several fused per name (an unknown segment only from the first view:
+    its name is not an identity across views)."""
+    from perception.fusion import ViewPoints, fuse_views
+    from planner.execution.perception_pipeline import completions_m, fit_segment_results, rest_fits
+
+    first = views[0]
+    normals = None
+    points = dict(first.points)
+    if len(views) > 1:
+        normals = {}
+        names = [*(d.name for d in descriptions if any(d.name in v.points for v in views)),
+                 *first.unknown_rgb]
+        for name in names:
+            seen = [ViewPoints(v.points[name], v.image.position_m) for v in views
+                    if name in v.points and (v is first or name not in first.unknown_rgb)]
+            points[name], normals[name] = fuse_views(seen)
+    results, skipped = fit_segment_results(points, first.image.position_m, rng, normals=normals)
+    raw = {name: r.object for name, r in results.items()}
+    fits = rest_fits(raw, table, [v.image for v in views])
     described = {d.name: d for d in descriptions}
     objects = []
-    for name in [*(d.name for d in descriptions), *named.unknown]:
+    for name in [*(d.name for d in descriptions), *first.unknown_rgb]:
         if name not in fits:
             continue
         description = described.get(name)
         rgba = ((*description.rgb, 1.0) if description is not None
-                else (*named.unknown_rgb[name], 1.0))
+                else (*first.unknown_rgb[name], 1.0))
         objects.append(_estimated(name, fits[name], description and description.shape, rgba))
     distributions = {obj.name: fits[obj.name] for obj in objects}
-    return Scene(table, tuple(objects)), distributions, skipped, named.notes
+    return (Scene(table, tuple(objects)), distributions, skipped, raw,
+            completions_m(raw, fits))
+
+
+def _robot_look(body: RobotBody, scenario: Scenario, table: Table,
+                descriptions: Sequence[ObjectDescription], last_seen: Mapping[str, np.ndarray],
+                rng: np.random.Generator):
+    """(scene, distributions, skipped, identity notes, (view, unrested fits, completions))
+    from one RGB-D image: auto segmentation, colour identity, fits, estimated physics."""
+    view = _robot_view(body, _scenario_camera(scenario), scenario.perception.noise, table,
+                       descriptions, last_seen, rng)
+    scene, distributions, skipped, raw, completed = _robot_objects([view], table, descriptions,
+                                                                   rng)
+    return scene, distributions, skipped, view.notes, (view, raw, completed)
+
+
+def _scenario_camera(scenario: Scenario):
+    """The scenario's free camera, or None for the head camera."""
+    from robot.depth_camera import FreeCamera
+
+    camera = scenario.perception.camera
+    return None if camera is None else FreeCamera(camera.eye_m, camera.target_m,
+                                                  camera.fovy_deg)
 
 
 def _oracle_look(oracle: OracleSensor, scenario: Scenario, rng: np.random.Generator):
@@ -160,13 +213,77 @@ def _oracle_look(oracle: OracleSensor, scenario: Scenario, rng: np.random.Genera
     if scenario.perception.mode == GROUND_TRUTH_MODE:
         distributions = {obj.name: GaussianGeometry.from_object(obj, SINGLE_VIEW_NOISE)
                          for obj in truth.objects}
-        return truth, distributions, (), ()
+        return truth, distributions, (), (), None
     from planner.execution.perception_pipeline import perceive, scenario_view
 
     world, data = oracle.camera()
     perception = perceive(world, data, rng, scenario.perception.noise,
                           view=scenario_view(world, scenario.perception.camera))
-    return perception.mean_scene(truth), dict(perception.objects), perception.skipped, ()
+    return perception.mean_scene(truth), dict(perception.objects), perception.skipped, (), None
+
+
+@dataclass(frozen=True)
+class _SecondLook:
+    record: Mapping
+    """For the report: the doubts, the view and the edges that changed."""
+    scene: Scene | None = None
+    distributions: Mapping | None = None
+    estimate: object | None = None
+    """None: the robot did not look again."""
+    note: str = ""
+
+
+def _look_again(body: RobotBody, scenario: Scenario, table: Table,
+                descriptions: Sequence[ObjectDescription], seen, scene: Scene,
+                distributions: Mapping, graph, rng: np.random.Generator) -> _SecondLook:
+    """A second look (`planner.execution.second_look`) where the first look's support is in
+    doubt: the reachable view that sees the doubtful space best, the two views' named points
+    fused per object and fitted again."""
+    from perception.parameters import LOOK_AGAIN
+    from perception.support.doubt import doubtful_region_points, in_doubt, support_doubts
+    from planner.execution.perception_pipeline import seen_scene
+    from planner.execution.second_look import changed_edges
+    from robot.viewpoints import choose_view
+
+    t0 = time.perf_counter()
+    view, raw, completed = seen
+    doubts = support_doubts(graph, distributions, LOOK_AGAIN, SUPPORT, completed)
+    record: dict = {"doubts": [{"object": d.name, "score": round(d.score, 3),
+                                "reasons": list(d.reasons)} for d in doubts],
+                    "looked_again": False}
+    worth = in_doubt(doubts, LOOK_AGAIN)
+    if not worth:
+        return _SecondLook(record | {"seconds": round(time.perf_counter() - t0, 3)})
+    belief = seen_scene(raw, distributions, table)
+    choice = choose_view(belief, scenario.robot, robot_camera(scenario),
+                         [(doubtful_region_points(belief, d), d.score) for d in worth],
+                         LOOK_AGAIN.min_gain)
+    record |= {"candidates": choice.candidates,
+               "doubtful_region_seen_first": round(choice.first_share, 3),
+               "doubtful_region_seen_best": round(choice.best_share, 3)}
+    if choice.candidate is None:
+        return _SecondLook(record | {"seconds": round(time.perf_counter() - t0, 3)})
+    last_seen = {obj.name: obj.pose.position_m for obj in scene.objects}
+    second = _robot_view(body, choice.candidate.camera, scenario.perception.noise, table,
+                         descriptions, last_seen, rng)
+    scene2, distributions, _, _, _ = _robot_objects([view, second], table, descriptions, rng)
+    estimate = probabilistic_support(
+        table, distributions, rng, scenario.perception.support_samples,
+        ExtractionStrategy.from_name(SUPPORT_STRATEGY), SUPPORT)
+    changes = changed_edges(graph, estimate.graph())
+    camera = choice.candidate.camera
+    record |= {"looked_again": True, "view": choice.candidate.label,
+               "eye_m": [round(v, 4) for v in camera.eye_m],
+               "target_m": [round(v, 4) for v in camera.target_m],
+               "changed_edges": [{"supporter": a, "supported": b, "p_before": round(p0, 3),
+                                  "p_after": round(p1, 3)} for a, b, p0, p1 in changes],
+               "seconds": round(time.perf_counter() - t0, 3)}
+    note = (f"looked again ({choice.candidate.label}; camera placed at the pose the robot's "
+            f"kinematics give, the motion itself not simulated) for "
+            f"{', '.join(d.name for d in worth)}: doubtful space seen "
+            f"{choice.first_share:.0%} -> {choice.best_share:.0%}; "
+            f"{len(changes)} support edges changed")
+    return _SecondLook(record, scene2, distributions, estimate, note)
 
 
 def _look(body, oracle, scenario, table, descriptions, last_seen, rng):
@@ -185,11 +302,13 @@ def _look(body, oracle, scenario, table, descriptions, last_seen, rng):
 def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scenario,
                    table: Table, descriptions: Sequence[ObjectDescription],
                    rng: np.random.Generator, step: int, previous: Scene | None,
-                   looks: int = 3) -> PerceptionRecord:
+                   looks: int = 3, views: int = 2) -> PerceptionRecord:
     """Perceives the world; looks again (up to `looks` times in all) while a fitted object
     is implausible (`_implausible`), keeping the look with the fewest such objects; an
     object still implausible keeps its previous perception (it is probably occluded).
-    `previous` is where the robot last believed the objects to be (identity permanence)."""
+    `previous` is where the robot last believed the objects to be (identity permanence).
+    With `views` 2, the robot looks again from a second viewpoint where the look leaves
+    support in doubt (`_look_again`)."""
     t0 = time.perf_counter()
     notes: list[str] = []
     last_seen = {} if previous is None else {o.name: o.pose.position_m for o in previous.objects}
@@ -197,16 +316,16 @@ def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scena
         warnings.simplefilter("always")
         best = None
         for look in range(looks):
-            scene, distributions, skipped, identity = _look(body, oracle, scenario, table,
-                                                            descriptions, last_seen, rng)
+            scene, distributions, skipped, identity, seen = _look(
+                body, oracle, scenario, table, descriptions, last_seen, rng)
             bad = _implausible(scene, previous)
             if best is None or len(bad) < len(best[3]):
-                best = (scene, distributions, skipped, bad, identity)
+                best = (scene, distributions, skipped, bad, identity, seen)
             if not bad:
                 break
             notes.append(f"look {look + 1}: implausible fit of {', '.join(bad)}"
                          + ("; looking again" if look + 1 < looks else ""))
-        scene, distributions, skipped, bad, identity = best
+        scene, distributions, skipped, bad, identity, seen = best
         if bad and previous is not None:
             # object permanence: an object fitted wrongly in every look is most likely
             # partly hidden; keep its last shape, size and height, but where the visible
@@ -224,6 +343,14 @@ def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scena
             scene.table, distributions, rng, scenario.perception.support_samples,
             ExtractionStrategy.from_name(SUPPORT_STRATEGY), SUPPORT,
         )
+        second = None
+        if views > 1 and seen is not None and not bad:
+            second = _look_again(body, scenario, table, descriptions, seen, scene,
+                                 distributions, estimate.graph(), rng)
+            if second.estimate is not None:
+                scene, distributions, estimate = second.scene, second.distributions, \
+                    second.estimate
+                notes.append(second.note)
     notes += [str(w.message) for w in recorded]
     graph = estimate.graph()
     mode = "oracle" if oracle is not None else "robot"
@@ -232,4 +359,5 @@ def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scena
     else:
         notes += unsupported_notes(graph)
     return PerceptionRecord(step, mode, scene, graph, tuple(skipped), tuple(notes),
-                            time.perf_counter() - t0, distributions, tuple(identity))
+                            time.perf_counter() - t0, distributions, tuple(identity),
+                            None if second is None else second.record)

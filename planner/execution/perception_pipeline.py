@@ -10,7 +10,7 @@ for evaluation only.
 
 import dataclasses
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -117,13 +117,18 @@ class Perception:
         return Scene(scene.table, tuple(objects))
 
 
-def seen_scene(perception: Perception, table) -> Scene:
-    """The perceived objects as the camera saw them: each fit's mean primitive before the
-    resting prior filled space the camera did not see (a belief for asking what another
-    view would see)."""
-    fits = perception.unrested_objects or perception.objects
-    return Scene(table, tuple(SceneObject(name, *fitted.mean_primitive(), 1.0)
-                              for name, fitted in fits.items()))
+def seen_scene(unrested: Mapping[str, ProbabilisticObject],
+               rested: Mapping[str, ProbabilisticObject], table) -> Scene:
+    """The perceived objects as the camera saw them: each fit's mean primitive of the type
+    the perception settled on, before the resting prior filled space the camera did not see
+    (a belief for asking what another view would see)."""
+    objects = []
+    for name, fitted in rested.items():
+        shape = fitted.most_probable_shape
+        raw = unrested.get(name, fitted)
+        primitive, pose = raw.mean_primitive(shape if shape in raw.gaussians else None)
+        objects.append(SceneObject(name, primitive, pose, 1.0))
+    return Scene(table, tuple(objects))
 
 
 def scene_cloud(image: DepthImage) -> PointCloud:

@@ -75,6 +75,9 @@ class RunOptions:
     secured_alternatives: int = 12
     """The same for secured pushes, where trying costs only planning (nothing has moved
     when the arms find no push or secure pose, or the move to the push would hit the pile)."""
+    views: int = 2
+    """2: a second look where a look leaves support in doubt
+    (`planner.execution.perceiving._look_again`); 1: one view per look."""
     drawn_scenes: int = 4
     """Scenes drawn from the perception's uncertainty after each look (those that rest on
     their own are kept): refinement rejects the first action's candidates that topple
@@ -126,6 +129,10 @@ class PerceptionRecord:
     """Each perceived object's geometry distribution (what P(SUPP) was estimated from)."""
     identity: tuple[str, ...] = ()
     """How segments were named: splits, joins, look-alikes, unknown obstacles, not seen."""
+    second_look: Mapping | None = None
+    """Where support was in doubt: the doubts, and the second view with the support edges it
+    changed (`planner.execution.perceiving._look_again`); None without a second look's
+    check (one view, the oracle)."""
 
 
 @dataclass(frozen=True)

@@ -69,7 +69,8 @@ def look_again_if_in_doubt(
     worth = in_doubt(doubts, parameters)
     if not worth:
         return SecondLook(doubts, None, first, time.perf_counter() - t0)
-    belief = seen_scene(first, world.scene.table)
+    belief = seen_scene(first.unrested_objects or first.objects, first.objects,
+                        world.scene.table)
     regions = [(doubtful_region_points(belief, d), d.score) for d in worth]
     choice = choose_view(belief, robot, first_camera, regions, parameters.min_gain)
     perception = first

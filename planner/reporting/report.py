@@ -99,6 +99,7 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
                          + "".join(f"<td>{v:.3f}</td>" for v in obj["pos"])
                          + f"<td>{obj['yaw_deg']:.1f}</td></tr>")
         parts.append("</table><p>Perceived at the start.</p>")
+    parts += _second_looks_html(data["perceptions"])
     parts.append("<h2>Actions</h2>")
     for record, entry in zip(result.executions, data["executions"], strict=True):
         chosen = entry["executed"]
@@ -175,6 +176,29 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
                      + "</ul>")
     parts.append("<p>Full numbers: <a href='report.json'>report.json</a>.</p></body></html>")
     return "\n".join(parts)
+
+
+def _second_looks_html(perceptions: list[dict]) -> list[str]:
+    """The looks that found support in doubt: what, from where the robot looked again, and
+    the support edges the second view changed."""
+    e = html.escape
+    items = []
+    for p in perceptions:
+        look = p.get("second_look")
+        if not look or not look["doubts"]:
+            continue
+        doubts = "; ".join(f"{d['object']} ({', '.join(d['reasons'])})" for d in look["doubts"])
+        if look["looked_again"]:
+            changes = ", ".join(f"{c['supporter']} → {c['supported']} P {c['p_before']:.2f} → "
+                                f"{c['p_after']:.2f}" for c in look["changed_edges"]) or "none"
+            what = (f"looked again ({e(look['view'])}, camera at {look['eye_m']}): doubtful space "
+                    f"seen {look['doubtful_region_seen_first']:.0%} → "
+                    f"{look['doubtful_region_seen_best']:.0%}; edges changed: {e(changes)}")
+        else:
+            what = "no reachable view sees more of it; one view kept"
+        items.append(f"<li>after {p['step']} actions, in doubt: {e(doubts)}. {what} "
+                     f"({look['seconds']:.2f} s).</li>")
+    return ["<h2>Second looks</h2><ul>", *items, "</ul>"] if items else []
 
 
 def _strokes_html(record, entry: dict) -> str:

@@ -354,6 +354,7 @@ def report_json(result: RunResult) -> dict:
                                            "friction": _r(o.friction, 2)}
                                   for o in p.scene.objects},
             "support": p.support.to_json(),
+            "second_look": None if p.second_look is None else dict(p.second_look),
         } for p in result.perceptions],
         "rounds": _rounds_json(result),
         "executions": [_execution_json(e) for e in result.executions],

@@ -163,3 +163,49 @@ def head_camera_over_table() -> FreeCamera:
     from robot.depth_camera import head_camera_over
 
     return head_camera_over(TABLE)
+
+
+HIDDEN_SCENARIO = """
+name: hidden-supporter
+robot: armar3
+seed: 0
+table: {size: [1.2, 1.6, 0.04], top_z: 0.85, pos: [0.75, 0.0]}
+objects:
+  - {name: wall, shape: box, size: [0.05, 0.4, 0.2], pos: [0.42, 0.0], mass: 1.0,
+     color: [0.2, 0.6, 0.3, 1]}
+  - {name: hidden, shape: box, size: [0.08, 0.08, 0.08], pos: [0.58, 0.1], mass: 0.3,
+     color: [0.9, 0.2, 0.2, 1]}
+  - {name: pillar, shape: box, size: [0.08, 0.08, 0.08], pos: [0.58, -0.1], mass: 0.3,
+     color: [0.15, 0.4, 0.75, 1]}
+  - {name: plank, shape: box, size: [0.12, 0.36, 0.02], pos: [0.58, 0.0, 0.94], mass: 0.2,
+     color: [0.95, 0.8, 0.15, 1]}
+task:
+  domain: robot-actions
+  goal: "(lifted plank)"
+"""
+
+
+@pytest.mark.parametrize("views", [1, 2])
+def test_the_robot_looks_again_in_the_run_where_support_is_in_doubt(tmp_path, views) -> None:
+    from planner.execution.perceiving import perceive_world
+    from planner.execution.robot_body import RobotBody
+    from planner.execution.sim_world import SimWorld
+    from planner.scenario.loading import load_scenario
+    from planner.scenario.object_descriptions import describe_objects
+
+    path = tmp_path / "hidden.yaml"
+    path.write_text(HIDDEN_SCENARIO)
+    scenario = load_scenario(path)
+    body = RobotBody(SimWorld(scenario, "robot"))
+    record = perceive_world(body, None, scenario, scenario.scene.table,
+                            describe_objects(scenario), np.random.default_rng(0), 0, None,
+                            views=views)
+    look = record.second_look
+    seen = {obj.name for obj in record.scene.objects}
+    if views == 1:
+        assert look is None and not {"hidden", "pillar"} & seen
+        return
+    assert "plank" in [doubt["object"] for doubt in look["doubts"]], look
+    assert look["looked_again"], look
+    assert {"hidden", "pillar"} & seen
+    assert look["view"] and any("looked again" in w for w in record.warnings)
