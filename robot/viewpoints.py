@@ -58,16 +58,23 @@ def _camera_position_m(robot: RobotName, motion: tuple[tuple[str, float], ...],
     """The `head_depth` camera's position (3,) at the body posture `motion`, the neck as
     `gaze_posture` aims it at `gaze_target_m` from the start posture: the head carried by
     the torso (the neck's own small offset when it re-aims is left out)."""
-    from robot.scene_world import HEAD_CAMERA, gaze_posture, robot_model
+    from robot.scene_world import HEAD_CAMERA, robot_model
 
     model = robot_model(robot)
-    posture = gaze_posture(robot, {}, np.asarray(gaze_target_m)) | dict(motion)
+    posture = _gaze(robot, gaze_target_m) | dict(motion)
     data = mujoco.MjData(model)
     for name, value in posture.items():
         data.qpos[model.joint(name).qposadr[0]] = value
     mujoco.mj_kinematics(model, data)
     mujoco.mj_camlight(model, data)
     return data.cam_xpos[model.camera(HEAD_CAMERA).id].copy()
+
+
+@lru_cache(maxsize=64)
+def _gaze(robot: RobotName, target_m: tuple[float, float, float]) -> dict[str, float]:
+    from robot.scene_world import gaze_posture
+
+    return gaze_posture(robot, {}, np.asarray(target_m))
 
 
 @lru_cache(maxsize=4)

@@ -329,3 +329,23 @@ def test_several_sets_pool_and_the_ordering_gets_bootstrap_intervals(
     assert main([*args, "--data", str(tiny), "--quiet"]) == 0
     out = capsys.readouterr().out
     assert "paired bootstrap" in out and "edges SPA adds: a10n+spa" in out
+
+
+def test_two_views_look_again_only_where_support_is_in_doubt(
+        tiny: Path, capsys: pytest.CaptureFixture) -> None:
+    args = ["eval", "support", "--data", str(tiny), "--perceive", "--strategies", "a10n",
+            "prob", "--samples", "20", "--json"]
+    assert main(args) == 0
+    one = json.loads(capsys.readouterr().out)
+    assert main([*args, "--views", "2"]) == 0
+    two = json.loads(capsys.readouterr().out)
+    assert one["views"] == 1 and one["second_looks"] == 0
+    assert two["views"] == 2 and 0 <= two["second_looks"] <= two["scenes"]
+    if two["second_looks"] == 0:  # no second look anywhere: the same perception
+        assert two["parts"] == one["parts"]
+    assert main(["eval", "support", "--data", str(tiny), "--views", "2"]) == 2  # no --perceive
+    with pytest.raises(SystemExit) as refused:
+        main(["eval", "support", "--data", str(tiny), "--perceive", "--views", "3"])
+    assert refused.value.code == 2
+    with pytest.raises(InputError, match="--views"):
+        EvalOptions(views=3)

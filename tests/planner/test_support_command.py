@@ -49,3 +49,20 @@ def test_bad_samples_exit_2(capsys: pytest.CaptureFixture) -> None:
     assert stopped.value.code == 2
     assert "argument --samples: expected an integer >= 1, found 0" in capsys.readouterr().err
 
+
+
+def test_a_second_view_is_taken_where_support_is_in_doubt(
+        tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from tests.planner.test_second_look import HIDDEN_SCENARIO
+
+    scenario = tmp_path / "hidden.yaml"
+    scenario.write_text(HIDDEN_SCENARIO)
+    one = support_json(capsys, str(scenario), "--perceive")
+    assert main(["support", str(scenario), "--perceive", "--views", "2", "--json"]) == 0
+    captured = capsys.readouterr()
+    two, notes = json.loads(captured.out), captured.err
+    assert not {"hidden", "pillar"} & set(one["objects"])
+    assert {"hidden", "pillar"} & set(two["objects"])
+    assert "in doubt: plank" in notes and "second look (" in notes and "edge " in notes
+    assert main(["support", str(scenario), "--views", "2"]) == 2  # needs --perceive
+    assert "--views 2 needs --perceive" in capsys.readouterr().err
