@@ -1,9 +1,9 @@
 """One object's points seen from several viewpoints, fused into one cloud with normals.
 
 Each view's points are already in the world frame (the camera poses are known from the
-robot's kinematics). Normals are estimated per view, from that view's own points and
-oriented toward its own camera: a face seen only from the second camera may face away from
-the first, so one viewpoint cannot orient a fused cloud.
+robot's kinematics). Each point keeps the position of the camera that saw it, so the fit
+orients every normal toward its own camera: a face seen only from the second camera may
+face away from the first, so one viewpoint cannot orient a fused cloud.
 
 The clouds are concatenated, not thinned on a voxel grid: the fit subsamples every segment
 to `FitParameters.max_points` anyway, and on 20 benchmark scenes (multi-support and
@@ -16,9 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.fitting.normals import pca_normals_at
-from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS, FitParameters
-
 
 @dataclass(frozen=True)
 class ViewPoints:
@@ -29,24 +26,14 @@ class ViewPoints:
     viewpoint_m: np.ndarray
 
 
-def view_normals(view: ViewPoints, parameters: FitParameters = DEFAULT_FIT_PARAMETERS
-                 ) -> np.ndarray:
-    """Unit normals (K, 3) of one view's points, toward its camera (as the fit estimates
-    them for a single view)."""
-    points = np.asarray(view.points_m, dtype=float)
-    normals, _ = pca_normals_at(points, points, parameters.normal_neighbours,
-                                parameters.normal_radius_m, view.viewpoint_m)
-    return normals
-
-
-def fuse_views(views: Sequence[ViewPoints], parameters: FitParameters = DEFAULT_FIT_PARAMETERS,
-               min_points: int = 3) -> tuple[np.ndarray, np.ndarray]:
-    """The fused points (N, 3) and their normals (N, 3): every view's points, with normals
-    toward its own camera. Views with fewer than `min_points` points contribute none (no
-    normals from them)."""
-    kept = [view for view in views if len(view.points_m) >= min_points]
-    if not kept:
+def fuse_views(views: Sequence[ViewPoints]) -> tuple[np.ndarray, np.ndarray]:
+    """The fused points (N, 3) and the camera position that saw each (N, 3), for
+    `fit_primitive(points, viewpoint_m=viewpoints)`: normals are then estimated over the
+    whole fused cloud and each oriented toward its own camera."""
+    if not views:
         return np.zeros((0, 3)), np.zeros((0, 3))
-    points = np.concatenate([np.asarray(view.points_m, dtype=float) for view in kept])
-    normals = np.concatenate([view_normals(view, parameters) for view in kept])
-    return points, normals
+    points = np.concatenate([np.asarray(view.points_m, dtype=float).reshape(-1, 3)
+                             for view in views])
+    viewpoints = np.concatenate([np.broadcast_to(np.asarray(view.viewpoint_m, dtype=float),
+                                                 (len(view.points_m), 3)) for view in views])
+    return points, viewpoints

@@ -94,7 +94,8 @@ def prepare_cloud(
 ) -> Cloud:
     """Validates a segment, drops non-finite rows (with a `FittingWarning`), subsamples
     to `parameters.max_points` and estimates normals of the subsample (from the whole
-    segment, `pca_normals_at`) when none are given."""
+    segment, `pca_normals_at`) when none are given, oriented toward `viewpoint_m`: one
+    camera position (3,), or one per point (N, 3) for a cloud fused from several views."""
     points = np.asarray(points_m, dtype=float)
     if points.ndim != 2 or points.shape[1] != 3:
         raise InputError(f"points must have shape (N, 3), got {points.shape}")
@@ -116,6 +117,8 @@ def prepare_cloud(
         )
     points = points[finite]
     full = points
+    if viewpoint_m is not None and np.ndim(viewpoint_m) == 2:  # one viewpoint per point
+        viewpoint_m = np.asarray(viewpoint_m, dtype=float)[finite]
     if len(points) < parameters.min_points:
         raise InputError(
             f"segment has {len(points)} usable points; at least {parameters.min_points} needed"
@@ -123,6 +126,8 @@ def prepare_cloud(
     if len(points) > parameters.max_points:
         keep = np.sort(rng.choice(len(points), size=parameters.max_points, replace=False))
         points = points[keep]
+        if viewpoint_m is not None and np.ndim(viewpoint_m) == 2:
+            viewpoint_m = viewpoint_m[keep]
         normals = None if normals is None else normals[finite][keep]
     elif normals is not None:
         normals = normals[finite]

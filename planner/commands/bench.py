@@ -196,6 +196,7 @@ def run_predict(args: argparse.Namespace) -> int:
 
 # Each entry registers one benchmark under `stacktamp bench`; add yours to this tuple.
 def _register_run(benches) -> None:
+    from planner.commands.bench_look import register_look_bench
     from planner.commands.bench_plan import register_plan_bench
     from planner.commands.bench_reach import register_reach_bench
     from planner.commands.bench_run import register_refine_bench, register_run_bench
@@ -204,6 +205,7 @@ def _register_run(benches) -> None:
     register_refine_bench(benches)
     register_reach_bench(benches)
     register_plan_bench(benches)
+    register_look_bench(benches)
 
 
 BENCHMARKS = (_register_ik, _register_support, _register_fitting, _register_predict,

@@ -159,17 +159,18 @@ def _robot_objects(views: Sequence[_RobotView], table: Table,
     from planner.execution.perception_pipeline import completions_m, fit_segment_results, rest_fits
 
     first = views[0]
-    normals = None
+    viewpoints = None
     points = dict(first.points)
     if len(views) > 1:
-        normals = {}
+        viewpoints = {}
         names = [*(d.name for d in descriptions if any(d.name in v.points for v in views)),
                  *first.unknown_rgb]
         for name in names:
             seen = [ViewPoints(v.points[name], v.image.position_m) for v in views
                     if name in v.points and (v is first or name not in first.unknown_rgb)]
-            points[name], normals[name] = fuse_views(seen)
-    results, skipped = fit_segment_results(points, first.image.position_m, rng, normals=normals)
+            points[name], viewpoints[name] = fuse_views(seen)
+    results, skipped = fit_segment_results(points, first.image.position_m, rng,
+                                           viewpoints=viewpoints)
     raw = {name: r.object for name, r in results.items()}
     fits = rest_fits(raw, table, [v.image for v in views])
     described = {d.name: d for d in descriptions}

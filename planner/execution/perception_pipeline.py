@@ -146,13 +146,14 @@ def fit_segment_results(
     rng: np.random.Generator,
     parameters: FitParameters = DEFAULT_FIT_PARAMETERS,
     min_points: int = MIN_POINTS,
-    normals: dict[str, np.ndarray] | None = None,
+    viewpoints: dict[str, np.ndarray] | None = None,
 ) -> tuple[dict[str, FitResult], tuple[str, ...]]:
     """The RANSAC fit (every hypothesis kept) of every segment (name → points (K, 3)) with
     at least `min_points` points, and the names skipped (each with a `PerceptionWarning`).
-    Normals are the segment's `normals` where given (fused views), else `fit_primitive`'s
-    (full-resolution neighbourhoods of the scored points)."""
-    normals = normals or {}
+    Normals come from `fit_primitive` (full-resolution neighbourhoods of the scored points),
+    toward `viewpoint_m`, or where given toward each point's own camera (`viewpoints`:
+    name → (K, 3), a cloud fused from several views)."""
+    viewpoints = viewpoints or {}
     results: dict[str, FitResult] = {}
     skipped: list[str] = []
     for name, points in segments.items():
@@ -164,8 +165,8 @@ def fit_segment_results(
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", FittingWarning)
             try:
-                result = fit_primitive(points, normals.get(name), rng=rng,
-                                       parameters=parameters, viewpoint_m=viewpoint_m)
+                result = fit_primitive(points, rng=rng, parameters=parameters,
+                                       viewpoint_m=viewpoints.get(name, viewpoint_m))
             except InputError as error:
                 warnings.warn(f"{name}: fitting failed ({error}); not perceived",
                               PerceptionWarning, stacklevel=3)
@@ -304,18 +305,17 @@ def perceive(
                       MappingProxyType(completions_m(raw, objects)), MappingProxyType(raw))
 
 
-def fused_oracle_segments(images: Sequence[DepthImage], parameters: FitParameters
+def fused_oracle_segments(images: Sequence[DepthImage]
                           ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Every labelled object's points fused over the registered `images` (world frame, one
-    point per voxel) and their normals, each toward the camera that saw the point."""
+    """Every labelled object's points fused over the registered `images` (world frame) and
+    the camera position that saw each point."""
     clouds = [image.point_cloud(keep_table=False) for image in images]
     names = [name for name in images[0].label_names if name != TABLE]
-    points, normals = {}, {}
+    points, viewpoints = {}, {}
     for name in names:
-        points[name], normals[name] = fuse_views(
-            [ViewPoints(cloud.of(name), cloud.viewpoint_m) for cloud in clouds],
-            parameters=parameters)
-    return points, normals
+        points[name], viewpoints[name] = fuse_views(
+            [ViewPoints(cloud.of(name), cloud.viewpoint_m) for cloud in clouds])
+    return points, viewpoints
 
 
 def perceive_again(
@@ -337,9 +337,9 @@ def perceive_again(
     height_px, width_px = first.image.depth_m.shape
     image = render_depth(world, data, view, width_px, height_px, noise_model(noise), rng)
     images = (*first.images, image)
-    points, normals = fused_oracle_segments(images, parameters)
+    points, viewpoints = fused_oracle_segments(images)
     results, skipped = fit_segment_results(points, first.image.position_m, rng, parameters,
-                                           normals=normals)
+                                           viewpoints=viewpoints)
     raw = {name: r.object for name, r in results.items()}
     objects = rest_fits(raw, world.scene.table, images, resting)
     max_inlier = None

@@ -20,6 +20,10 @@ DIRECT = {
     "experiments/coffee-filters-hidden-mass": {
         ("table", "base_box"), ("base_box", "container"), ("container", "coffee_filters"),
     },
+    "experiments/hidden-supporters": {
+        ("table", "wall"), ("table", "hidden"), ("table", "pillar"), ("hidden", "plank"),
+        ("pillar", "plank"),
+    },
     "cereal-push-top-down": {
         ("table", "cereal_box"), ("cereal_box", "tray"), ("tray", "small_box"),
         ("small_box", "tray"),

@@ -2,11 +2,13 @@
 a supporter hidden from the first view fitted after the second."""
 
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
+from perception.fitting.ransac import prepare_cloud
 from perception.parameters import SUPPORT
 from perception.pose import Pose
 from perception.primitives import Box
@@ -21,6 +23,7 @@ from planner.execution.perception_pipeline import (
     perceive_again,
 )
 from planner.execution.second_look import look_again_if_in_doubt
+from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 from robot.depth_camera import FreeCamera, head_camera
 from robot.settle import build_and_settle
 from robot.viewpoints import candidate_views, choose_view, visible_share
@@ -78,10 +81,13 @@ def test_views_are_registered_in_one_frame(hidden_world) -> None:
             for name in ("wall", "plank"):
                 distance = _surface_distance_m(cloud.of(name), truth[name])
                 assert np.quantile(distance, quantile) <= 0.005, (noise, name)
-        fused, normals = fused_oracle_segments(again.images, DEFAULT_FIT_PARAMETERS)
-        both = sum(len(image.point_cloud(keep_table=False).of("plank")) for image in again.images)
-        assert len(fused["plank"]) == both
-        assert np.allclose(np.linalg.norm(normals["plank"], axis=1), 1.0)
+        fused, viewpoints = fused_oracle_segments(again.images)
+        counts = [len(image.point_cloud(keep_table=False).of("plank"))
+                  for image in again.images]
+        assert len(fused["plank"]) == sum(counts)
+        np.testing.assert_array_equal(
+            viewpoints["plank"], np.repeat([image.position_m for image in again.images],
+                                           counts, axis=0))
 
 
 def test_normals_point_toward_the_camera_that_saw_them(hidden_world) -> None:
@@ -90,11 +96,16 @@ def test_normals_point_toward_the_camera_that_saw_them(hidden_world) -> None:
     side = FreeCamera((0.6, 0.9, 1.3), (0.58, 0.0, 0.9))
     perception = perceive(world, data, np.random.default_rng(0), "none", first)
     again = perceive_again(world, data, np.random.default_rng(1), perception, side, "none")
-    points, normals = fused_oracle_segments(again.images, DEFAULT_FIT_PARAMETERS)
-    counts = [len(image.point_cloud(keep_table=False).of("wall")) for image in again.images]
-    viewpoints = np.repeat([image.position_m for image in again.images], counts, axis=0)
-    facing = np.einsum("ij,ij->i", normals["wall"], viewpoints - points["wall"])
+    points, viewpoints = fused_oracle_segments(again.images)
+    every_point = replace(DEFAULT_FIT_PARAMETERS, max_points=10**6)  # no subsample
+    cloud = prepare_cloud(points["wall"], None, np.random.default_rng(0), every_point,
+                          viewpoints["wall"])
+    facing = np.einsum("ij,ij->i", cloud.normals, viewpoints["wall"] - cloud.points_m)
     assert np.all(facing > 0.0)
+    one_camera = prepare_cloud(points["wall"], None, np.random.default_rng(0), every_point,
+                               again.images[0].position_m)
+    assert np.any(np.einsum("ij,ij->i", one_camera.normals,
+                            viewpoints["wall"] - one_camera.points_m) < 0.0)
 
 
 def test_a_supporter_hidden_from_the_first_view_is_fitted_after_the_second(hidden_world):
@@ -165,37 +176,17 @@ def head_camera_over_table() -> FreeCamera:
     return head_camera_over(TABLE)
 
 
-HIDDEN_SCENARIO = """
-name: hidden-supporter
-robot: armar3
-seed: 0
-table: {size: [1.2, 1.6, 0.04], top_z: 0.85, pos: [0.75, 0.0]}
-objects:
-  - {name: wall, shape: box, size: [0.05, 0.4, 0.2], pos: [0.42, 0.0], mass: 1.0,
-     color: [0.2, 0.6, 0.3, 1]}
-  - {name: hidden, shape: box, size: [0.08, 0.08, 0.08], pos: [0.58, 0.1], mass: 0.3,
-     color: [0.9, 0.2, 0.2, 1]}
-  - {name: pillar, shape: box, size: [0.08, 0.08, 0.08], pos: [0.58, -0.1], mass: 0.3,
-     color: [0.15, 0.4, 0.75, 1]}
-  - {name: plank, shape: box, size: [0.12, 0.36, 0.02], pos: [0.58, 0.0, 0.94], mass: 0.2,
-     color: [0.95, 0.8, 0.15, 1]}
-task:
-  domain: robot-actions
-  goal: "(lifted plank)"
-"""
+HIDDEN_SCENARIO = SCENARIOS_DIR / "experiments" / "hidden-supporters.yaml"
 
 
 @pytest.mark.parametrize("views", [1, 2])
-def test_the_robot_looks_again_in_the_run_where_support_is_in_doubt(tmp_path, views) -> None:
+def test_the_robot_looks_again_in_the_run_where_support_is_in_doubt(views) -> None:
     from planner.execution.perceiving import perceive_world
     from planner.execution.robot_body import RobotBody
     from planner.execution.sim_world import SimWorld
-    from planner.scenario.loading import load_scenario
     from planner.scenario.object_descriptions import describe_objects
 
-    path = tmp_path / "hidden.yaml"
-    path.write_text(HIDDEN_SCENARIO)
-    scenario = load_scenario(path)
+    scenario = load_scenario(HIDDEN_SCENARIO)
     body = RobotBody(SimWorld(scenario, "robot"))
     record = perceive_world(body, None, scenario, scenario.scene.table,
                             describe_objects(scenario), np.random.default_rng(0), 0, None,
@@ -209,3 +200,15 @@ def test_the_robot_looks_again_in_the_run_where_support_is_in_doubt(tmp_path, vi
     assert look["looked_again"], look
     assert {"hidden", "pillar"} & seen
     assert look["view"] and any("looked again" in w for w in record.warnings)
+
+
+def test_bench_look_times_one_view_against_the_second_look(capsys, tmp_path) -> None:
+    import json
+
+    from planner.cli import main
+
+    assert main(["bench", "look", str(HIDDEN_SCENARIO), "--repeats", "1", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["looked_again"] == 1 and result["second_look_median_s"] > 0.0
+    assert result["two_views_median_s"] > result["one_view_median_s"] > 0.0
+    assert main(["bench", "look", str(tmp_path / "missing.yaml")]) == 2

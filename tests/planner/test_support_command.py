@@ -51,12 +51,8 @@ def test_bad_samples_exit_2(capsys: pytest.CaptureFixture) -> None:
 
 
 
-def test_a_second_view_is_taken_where_support_is_in_doubt(
-        tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    from tests.planner.test_second_look import HIDDEN_SCENARIO
-
-    scenario = tmp_path / "hidden.yaml"
-    scenario.write_text(HIDDEN_SCENARIO)
+def test_a_second_view_is_taken_where_support_is_in_doubt(capsys: pytest.CaptureFixture) -> None:
+    scenario = SCENARIOS_DIR / "experiments" / "hidden-supporters.yaml"
     one = support_json(capsys, str(scenario), "--perceive")
     assert main(["support", str(scenario), "--perceive", "--views", "2", "--json"]) == 0
     captured = capsys.readouterr()
