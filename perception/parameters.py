@@ -78,7 +78,7 @@ class LookAgainParameters:
     min_doubt: float = 0.5
     """The robot looks again when an object's doubt (0-1, `perception.support.doubt`) is at
     least this large."""
-    min_gain: float = 0.02
+    min_gain: float = 0.1
     """A second viewpoint is taken only when it sees this much more of the doubtful region
     (share of its sample points) than the first."""
 
