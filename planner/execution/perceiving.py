@@ -232,6 +232,8 @@ class _SecondLook:
     estimate: object | None = None
     """None: the robot did not look again."""
     note: str = ""
+    views: tuple = ()
+    """The colour image of each view (the first look's, the second's)."""
 
 
 def _look_again(body: RobotBody, scenario: Scenario, table: Table,
@@ -284,7 +286,8 @@ def _look_again(body: RobotBody, scenario: Scenario, table: Table,
             f"{', '.join(d.name for d in worth)}: doubtful space seen "
             f"{choice.first_share:.0%} -> {choice.best_share:.0%}; "
             f"{len(changes)} support edges changed")
-    return _SecondLook(record, scene2, distributions, estimate, note)
+    return _SecondLook(record, scene2, distributions, estimate, note,
+                       (view.image.colour, second.image.colour))
 
 
 def _look(body, oracle, scenario, table, descriptions, last_seen, rng):
@@ -361,4 +364,5 @@ def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scena
         notes += unsupported_notes(graph)
     return PerceptionRecord(step, mode, scene, graph, tuple(skipped), tuple(notes),
                             time.perf_counter() - t0, distributions, tuple(identity),
-                            None if second is None else second.record)
+                            None if second is None else second.record,
+                            () if second is None else second.views)

@@ -133,6 +133,8 @@ class PerceptionRecord:
     """Where support was in doubt: the doubts, and the second view with the support edges it
     changed (`planner.execution.perceiving._look_again`); None without a second look's
     check (one view, the oracle)."""
+    second_look_views: tuple = field(default=(), repr=False)
+    """With a second look: the colour image (H, W, 3) of each view, first view first."""
 
 
 @dataclass(frozen=True)

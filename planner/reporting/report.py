@@ -99,7 +99,7 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
                          + "".join(f"<td>{v:.3f}</td>" for v in obj["pos"])
                          + f"<td>{obj['yaw_deg']:.1f}</td></tr>")
         parts.append("</table><p>Perceived at the start.</p>")
-    parts += _second_looks_html(data["perceptions"])
+    parts += _second_looks_html(data["perceptions"], pictures.get("second_looks", {}))
     parts.append("<h2>Actions</h2>")
     for record, entry in zip(result.executions, data["executions"], strict=True):
         chosen = entry["executed"]
@@ -178,12 +178,12 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
     return "\n".join(parts)
 
 
-def _second_looks_html(perceptions: list[dict]) -> list[str]:
-    """The looks that found support in doubt: what, from where the robot looked again, and
-    the support edges the second view changed."""
+def _second_looks_html(perceptions: list[dict], pictures: dict[int, str]) -> list[str]:
+    """The looks that found support in doubt: what, from where the robot looked again, the
+    support edges the second view changed, and both views' pictures."""
     e = html.escape
     items = []
-    for p in perceptions:
+    for k, p in enumerate(perceptions):
         look = p.get("second_look")
         if not look or not look["doubts"]:
             continue
@@ -196,8 +196,10 @@ def _second_looks_html(perceptions: list[dict]) -> list[str]:
                     f"{look['doubtful_region_seen_best']:.0%}; edges changed: {e(changes)}")
         else:
             what = "no reachable view sees more of it; one view kept"
+        picture = (f"<br><img src='{e(pictures[k])}' alt='both views'>" if k in pictures
+                   else "")
         items.append(f"<li>after {p['step']} actions, in doubt: {e(doubts)}. {what} "
-                     f"({look['seconds']:.2f} s).</li>")
+                     f"({look['seconds']:.2f} s).{picture}</li>")
     return ["<h2>Second looks</h2><ul>", *items, "</ul>"] if items else []
 
 
@@ -251,6 +253,7 @@ def write_report(result: RunResult, out_dir: Path,
         "failed": {f"{r}_{e}": v for (r, e), v in pictures["failed"].items()},
         "support": pictures["support"],
         "yaw_profile": pictures["yaw_profile"] and pictures["yaw_profile"]["file"],
+        "second_looks": {str(k): v for k, v in pictures.get("second_looks", {}).items()},
     }
     data["yaw_profile"] = pictures["yaw_profile"]
     data["notes"] = notes

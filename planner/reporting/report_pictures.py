@@ -196,6 +196,12 @@ def render_pictures(result: RunResult, out_dir: Path,
             written.append(path)
     names["yaw_profile"] = _yaw_profile(result, out_dir, written, yaw_samples) \
         if yaw_samples else None
+    for k, perception in enumerate(result.perceptions):
+        if perception.second_look_views:
+            path = out_dir / f"second_look_{k}.png"
+            _draw_views(perception, path)
+            names.setdefault("second_looks", {})[k] = path.name
+            written.append(path)
     if result.perceptions:
         from planner.reporting.support_plot import draw_support_graph
 
@@ -206,6 +212,26 @@ def render_pictures(result: RunResult, out_dir: Path,
         names["support"] = path.name
         written.append(path)
     return names, written, notes
+
+
+def _draw_views(perception, path: Path) -> None:
+    """The colour images of a look's two views side by side."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    first, second = perception.second_look_views
+    figure, axes = plt.subplots(1, 2, figsize=(10, 3.9))
+    titles = ("first view: the head camera",
+              f"second view: {perception.second_look.get('view', '')}")
+    for ax, image, title in zip(axes, (first, second), titles, strict=True):
+        ax.imshow(image)
+        ax.set_title(title, fontsize=9)
+        ax.axis("off")
+    figure.suptitle(f"second look after {perception.step} actions", fontsize=10)
+    figure.savefig(path, bbox_inches="tight")
+    plt.close(figure)
 
 
 def _yaw_profile(result: RunResult, out_dir: Path, written: list[Path],

@@ -1,6 +1,7 @@
 # Issue 21: a wall near the robot hides two boxes that carry a plank. From the head camera
 # the plank seems to rest on the table (the resting prior fills the space under it); a
 # second look from a leaning ARMAR-III sees under the plank. `stacktamp bench look` times it.
+# The file is for the perception commands: no lift of the plank is found, with one view or two.
 name: hidden-supporters
 robot: armar3
 seed: 0

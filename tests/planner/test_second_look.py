@@ -180,7 +180,7 @@ HIDDEN_SCENARIO = SCENARIOS_DIR / "experiments" / "hidden-supporters.yaml"
 
 
 @pytest.mark.parametrize("views", [1, 2])
-def test_the_robot_looks_again_in_the_run_where_support_is_in_doubt(views) -> None:
+def test_the_robot_looks_again_in_the_run_where_support_is_in_doubt(views, tmp_path) -> None:
     from planner.execution.perceiving import perceive_world
     from planner.execution.robot_body import RobotBody
     from planner.execution.sim_world import SimWorld
@@ -200,6 +200,16 @@ def test_the_robot_looks_again_in_the_run_where_support_is_in_doubt(views) -> No
     assert look["looked_again"], look
     assert {"hidden", "pillar"} & seen
     assert look["view"] and any("looked again" in w for w in record.warnings)
+    # the report shows both views and the edges that changed
+    from planner.reporting.report import _second_looks_html
+    from planner.reporting.report_pictures import _draw_views
+
+    assert [image.shape[2] for image in record.second_look_views] == [3, 3]
+    _draw_views(record, tmp_path / "views.png")
+    assert (tmp_path / "views.png").stat().st_size > 10_000
+    html = "".join(_second_looks_html([{"step": 0, "second_look": dict(look)}],
+                                      {0: "views.png"}))
+    assert "looked again" in html and "views.png" in html and "edges changed" in html
 
 
 def test_bench_look_times_one_view_against_the_second_look(capsys, tmp_path) -> None:
