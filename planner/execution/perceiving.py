@@ -242,30 +242,16 @@ def _look_again(body: RobotBody, scenario: Scenario, table: Table,
     """A second look (`planner.execution.second_look`) where the first look's support is in
     doubt: the reachable view that sees the doubtful space best, the two views' named points
     fused per object and fitted again."""
-    from perception.parameters import LOOK_AGAIN
-    from perception.support.doubt import doubtful_region_points, in_doubt, support_doubts
-    from planner.execution.perception_pipeline import seen_scene
-    from planner.execution.second_look import changed_edges
-    from robot.viewpoints import choose_view
+    from perception.support.doubt import in_doubt
+    from planner.execution.second_look import changed_edges, plan_second_view
 
     t0 = time.perf_counter()
     view, raw, completed = seen
-    doubts = support_doubts(graph, distributions, LOOK_AGAIN, SUPPORT, completed)
-    record: dict = {"doubts": [{"object": d.name, "score": round(d.score, 3),
-                                "reasons": list(d.reasons)} for d in doubts],
-                    "looked_again": False}
-    worth = in_doubt(doubts, LOOK_AGAIN)
-    if not worth:
-        return _SecondLook(record | {"seconds": round(time.perf_counter() - t0, 3)})
-    belief = seen_scene(raw, distributions, table)
-    choice = choose_view(belief, scenario.robot, robot_camera(scenario),
-                         [(doubtful_region_points(belief, d), d.score) for d in worth],
-                         LOOK_AGAIN.min_gain)
-    record |= {"candidates": choice.candidates,
-               "doubtful_region_seen_first": round(choice.first_share, 3),
-               "doubtful_region_seen_best": round(choice.best_share, 3)}
-    if choice.candidate is None:
-        return _SecondLook(record | {"seconds": round(time.perf_counter() - t0, 3)})
+    plan = plan_second_view(graph, distributions, completed, raw, table, scenario.robot,
+                            robot_camera(scenario))
+    if not plan.looked:
+        return _SecondLook(plan.to_json(time.perf_counter() - t0))
+    choice = plan.choice
     last_seen = {obj.name: obj.pose.position_m for obj in scene.objects}
     second = _robot_view(body, choice.candidate.camera, scenario.perception.noise, table,
                          descriptions, last_seen, rng)
@@ -274,20 +260,13 @@ def _look_again(body: RobotBody, scenario: Scenario, table: Table,
         table, distributions, rng, scenario.perception.support_samples,
         ExtractionStrategy.from_name(SUPPORT_STRATEGY), SUPPORT)
     changes = changed_edges(graph, estimate.graph())
-    camera = choice.candidate.camera
-    record |= {"looked_again": True, "view": choice.candidate.label,
-               "eye_m": [round(v, 4) for v in camera.eye_m],
-               "target_m": [round(v, 4) for v in camera.target_m],
-               "changed_edges": [{"supporter": a, "supported": b, "p_before": round(p0, 3),
-                                  "p_after": round(p1, 3)} for a, b, p0, p1 in changes],
-               "seconds": round(time.perf_counter() - t0, 3)}
+    worth = [d.name for d in in_doubt(plan.doubts)]
     note = (f"looked again ({choice.candidate.label}; camera placed at the pose the robot's "
-            f"kinematics give, the motion itself not simulated) for "
-            f"{', '.join(d.name for d in worth)}: doubtful space seen "
-            f"{choice.first_share:.0%} -> {choice.best_share:.0%}; "
+            f"kinematics give, the motion itself not simulated) for {', '.join(worth)}: "
+            f"doubtful space seen {choice.first_share:.0%} -> {choice.best_share:.0%}; "
             f"{len(changes)} support edges changed")
-    return _SecondLook(record, scene2, distributions, estimate, note,
-                       (view.image.colour, second.image.colour))
+    return _SecondLook(plan.to_json(time.perf_counter() - t0, changes), scene2, distributions,
+                       estimate, note, (view.image.colour, second.image.colour))
 
 
 def _look(body, oracle, scenario, table, descriptions, last_seen, rng):

@@ -293,16 +293,23 @@ def perceive(
                   for k, name in enumerate(segments.names)}
         viewpoint_m = cloud.viewpoint_m
     results, skipped = fit_segment_results(points, viewpoint_m, rng, parameters)
-    raw = {name: r.object for name, r in results.items()}
-    objects = rest_fits(raw, world.scene.table, image, resting)
-    max_inlier = None
-    if max_inlier_fits:
-        max_inlier = MappingProxyType(rest_fits(
-            {name: r.max_inlier_object() for name, r in results.items()}, world.scene.table, image,
-            resting))
+    raw, objects, max_inlier = _rested(results, world.scene.table, [image], resting,
+                                       max_inlier_fits)
     return Perception(image, MappingProxyType(objects), skipped, segmentation, segments,
                       MappingProxyType(matches), max_inlier,
                       MappingProxyType(completions_m(raw, objects)), MappingProxyType(raw))
+
+
+def _rested(results: dict[str, FitResult], table, images: Sequence[DepthImage],
+            resting: RestingParameters | None, max_inlier_fits: bool):
+    """(fits, the fits rested on what is below them, classic RANSAC's fits rested or None)."""
+    raw = {name: r.object for name, r in results.items()}
+    max_inlier = None
+    if max_inlier_fits:
+        max_inlier = MappingProxyType(rest_fits(
+            {name: r.max_inlier_object() for name, r in results.items()}, table, images,
+            resting))
+    return raw, rest_fits(raw, table, images, resting), max_inlier
 
 
 def fused_oracle_segments(images: Sequence[DepthImage]
@@ -340,13 +347,8 @@ def perceive_again(
     points, viewpoints = fused_oracle_segments(images)
     results, skipped = fit_segment_results(points, first.image.position_m, rng, parameters,
                                            viewpoints=viewpoints)
-    raw = {name: r.object for name, r in results.items()}
-    objects = rest_fits(raw, world.scene.table, images, resting)
-    max_inlier = None
-    if max_inlier_fits:
-        max_inlier = MappingProxyType(rest_fits(
-            {name: r.max_inlier_object() for name, r in results.items()}, world.scene.table,
-            images, resting))
+    raw, objects, max_inlier = _rested(results, world.scene.table, images, resting,
+                                       max_inlier_fits)
     return Perception(first.image, MappingProxyType(objects), skipped, "oracle", None,
                       MappingProxyType({}), max_inlier,
                       MappingProxyType(completions_m(raw, objects)), MappingProxyType(raw),

@@ -3,12 +3,14 @@ the first look's support estimate (`perception.support.doubt`), the reachable vi
 them best (`robot.viewpoints`), and the fused perception of both views."""
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from perception.parameters import LOOK_AGAIN, LookAgainParameters
+from perception.scene import Table
 from perception.support.doubt import Doubt, doubtful_region_points, in_doubt, support_doubts
 from perception.support.resting import RESTING, RestingParameters
 from perception.support_graph import SupportGraph
@@ -22,22 +24,22 @@ VIEW_COUNTS = (1, 2)
 
 
 @dataclass(frozen=True)
-class SecondLook:
-    """What the second look found and did; `perception` is the fused one, or the first
-    where the robot did not look again."""
+class ViewPlan:
+    """What a look left in doubt and the view chosen to see it (the part of a second look
+    that the evaluation's and the run's share)."""
 
     doubts: tuple[Doubt, ...]
     choice: ViewChoice | None
     """None: nothing was in doubt enough to look for a view."""
-    perception: Perception
-    seconds: float
 
     @property
     def looked(self) -> bool:
         return self.choice is not None and self.choice.candidate is not None
 
-    def to_json(self) -> dict:
-        entry: dict = {"looked_again": self.looked, "seconds": round(self.seconds, 3),
+    def to_json(self, seconds: float,
+                changes: list[tuple[str, str, float, float]] | None = None) -> dict:
+        """The report's entry; `changes`: the support edges the second look changed."""
+        entry: dict = {"looked_again": self.looked, "seconds": round(seconds, 3),
                        "doubts": [{"object": d.name, "score": round(d.score, 3),
                                    "reasons": list(d.reasons)} for d in self.doubts]}
         if self.choice is not None:
@@ -49,7 +51,52 @@ class SecondLook:
             entry |= {"view": candidate.label,
                       "eye_m": [round(v, 4) for v in candidate.camera.eye_m],
                       "target_m": [round(v, 4) for v in candidate.camera.target_m]}
+        if changes is not None:
+            entry["changed_edges"] = [{"supporter": a, "supported": b, "p_before": round(p0, 3),
+                                       "p_after": round(p1, 3)} for a, b, p0, p1 in changes]
         return entry
+
+
+def plan_second_view(graph: SupportGraph, distributions: Mapping, completed_m: Mapping,
+                     unrested: Mapping, table: Table, robot: str, first_camera: FreeCamera,
+                     parameters: LookAgainParameters = LOOK_AGAIN) -> ViewPlan:
+    """The doubts of a look (its support `graph`, fits `distributions`, resting completions
+    `completed_m`) and, where one is worth a second look, the reachable view that sees the
+    doubtful space best, judged on the fits as seen before the resting prior (`unrested`,
+    `seen_scene`)."""
+    doubts = support_doubts(graph, distributions, parameters, completed_m=completed_m)
+    worth = in_doubt(doubts, parameters)
+    if not worth:
+        return ViewPlan(doubts, None)
+    belief = seen_scene(unrested, distributions, table)
+    regions = [(doubtful_region_points(belief, d), d.score) for d in worth]
+    return ViewPlan(doubts, choose_view(belief, robot, first_camera, regions,
+                                        parameters.min_gain))
+
+
+@dataclass(frozen=True)
+class SecondLook:
+    """What the second look found and did; `perception` is the fused one, or the first
+    where the robot did not look again."""
+
+    plan: ViewPlan
+    perception: Perception
+    seconds: float
+
+    @property
+    def doubts(self) -> tuple[Doubt, ...]:
+        return self.plan.doubts
+
+    @property
+    def choice(self) -> ViewChoice | None:
+        return self.plan.choice
+
+    @property
+    def looked(self) -> bool:
+        return self.plan.looked
+
+    def to_json(self) -> dict:
+        return self.plan.to_json(self.seconds)
 
 
 def look_again_if_in_doubt(
@@ -59,26 +106,18 @@ def look_again_if_in_doubt(
     resting: RestingParameters | None = RESTING,
     parameters: LookAgainParameters = LOOK_AGAIN,
 ) -> SecondLook:
-    """The second look of a perception whose support `graph` has objects in doubt, from the
-    reachable view that sees their regions best (judged on the fits as seen, before the
-    resting prior, `seen_scene`); the first perception unchanged where nothing is in doubt
-    or no view sees enough more."""
+    """The second look of a perception (oracle segmentation) whose support `graph` has
+    objects in doubt, from the view `plan_second_view` chooses; the first perception
+    unchanged where nothing is in doubt or no view sees enough more."""
     t0 = time.perf_counter()
-    doubts = support_doubts(graph, dict(first.objects), parameters,
-                            completed_m=dict(first.completed_m))
-    worth = in_doubt(doubts, parameters)
-    if not worth:
-        return SecondLook(doubts, None, first, time.perf_counter() - t0)
-    belief = seen_scene(first.unrested_objects or first.objects, first.objects,
-                        world.scene.table)
-    regions = [(doubtful_region_points(belief, d), d.score) for d in worth]
-    choice = choose_view(belief, robot, first_camera, regions, parameters.min_gain)
+    plan = plan_second_view(graph, dict(first.objects), dict(first.completed_m),
+                            first.unrested_objects or first.objects, world.scene.table, robot,
+                            first_camera, parameters)
     perception = first
-    if choice.candidate is not None:
-        perception = perceive_again(world, data, rng, first, choice.candidate.camera, noise,
-                                    resting=resting,
-                                    max_inlier_fits=max_inlier_fits)
-    return SecondLook(doubts, choice, perception, time.perf_counter() - t0)
+    if plan.looked:
+        perception = perceive_again(world, data, rng, first, plan.choice.candidate.camera,
+                                    noise, resting=resting, max_inlier_fits=max_inlier_fits)
+    return SecondLook(plan, perception, time.perf_counter() - t0)
 
 
 def changed_edges(before: SupportGraph, after: SupportGraph, threshold: float = 0.5

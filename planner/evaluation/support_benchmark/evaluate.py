@@ -21,7 +21,7 @@ import numpy as np
 
 from perception.errors import InputError
 from perception.fitting.parameters import DEFAULT_FIT_PARAMETERS
-from perception.parameters import LOOK_AGAIN, SUPPORT, SupportParameters
+from perception.parameters import SUPPORT, SupportParameters
 from perception.scene import Scene, SceneObject, Table
 from perception.support import (
     RESTING,
@@ -227,10 +227,8 @@ def _second_look(world, data, scene: Scene, seed, scenario, first, samples: int,
         warnings.simplefilter("ignore", PerceptionWarning)
         return look_again_if_in_doubt(
             world, data, np.random.default_rng([*np.atleast_1d(seed).tolist(), SECOND_LOOK_SEED]),
-            first, graph,
-            scenario.robot, head_camera(world),
-            options.noise or scenario.perception.noise, options.max_inlier, resting,
-            LOOK_AGAIN)
+            first, graph, scenario.robot, head_camera(world),
+            options.noise or scenario.perception.noise, options.max_inlier, resting)
 
 
 def _perceived(world, data, seed: int | list[int], noise: str, options: EvalOptions):
