@@ -63,6 +63,11 @@ class IdentityParameters:
     """Cost per unit of |ln(seen / nominal)| of height and width in the assignment."""
     permanence_scale_m: float = 0.05
     """Cost 1 per this distance from where the object was last believed to be."""
+    same_object_size_ratio: float = 1.25
+    """A colour group split off a segment that no description took (the lit top of an
+    orange box votes yellow) stays with the object named in that segment when both
+    together are at most this times the object's nominal height and width: it is a part of
+    the object. An undescribed object touching it makes them larger together."""
 
 
 IDENTITY = IdentityParameters()
@@ -177,12 +182,19 @@ def _footprint_size(points: np.ndarray, table_top_z_m: float) -> tuple[float, fl
     return max(height, 1e-3), max(width, 1e-3)
 
 
-def _join_fragments(groups: list[_Group], wanted: int, points: np.ndarray,
-                    parameters: IdentityParameters, notes: list[str]) -> list[_Group]:
+def _join_fragments(groups: list[_Group], named: Sequence[ObjectDescription],
+                    points: np.ndarray, table_top_z_m: float, parameters: IdentityParameters,
+                    notes: list[str]) -> list[_Group]:
     """Joins the smallest group into its nearest neighbour (closer than
-    `fragment_distance_m`) while there are more groups than `wanted`."""
+    `fragment_distance_m`) while there are more groups than descriptions `named` of their
+    colour, and the two together are no larger than the largest of them
+    (`same_object_size_ratio`): the lit top of an orange box that votes yellow is no
+    fragment of a yellow cylinder 20 cm away."""
     groups = sorted(groups, key=lambda g: -len(g.indices))
-    while len(groups) > max(wanted, 1):
+    ratio = parameters.same_object_size_ratio
+    max_height = ratio * max((d.height_m for d in named), default=0.0)
+    max_width = ratio * max((d.width_m for d in named), default=0.0)
+    while len(groups) > max(len(named), 1):
         smallest = groups[-1]
         centre = points[smallest.indices].mean(axis=0)
         distances = [np.linalg.norm(points[g.indices].mean(axis=0)[:2] - centre[:2])
@@ -191,11 +203,42 @@ def _join_fragments(groups: list[_Group], wanted: int, points: np.ndarray,
         if distances[nearest] > parameters.fragment_distance_m:
             break
         target = groups[nearest]
-        groups[nearest] = _Group(target.colour, np.sort(np.concatenate(
-            [target.indices, smallest.indices])), target.segment)
+        joined = np.sort(np.concatenate([target.indices, smallest.indices]))
+        height, width = _footprint_size(points[joined], table_top_z_m)
+        if height > max_height or width > max_width:
+            break
+        groups[nearest] = _Group(target.colour, joined, target.segment)
         groups.pop()
         notes.append("joined")
     return groups
+
+
+def _rejoin_split_parts(leftovers: list[_Group], objects: dict[str, np.ndarray],
+                        segment_of: Mapping[str, int], points: np.ndarray,
+                        descriptions: Sequence[ObjectDescription], table_top_z_m: float,
+                        parameters: IdentityParameters, notes: list[str]) -> list[_Group]:
+    """The leftover groups that are no part of an identified object; the others joined to
+    it (`IdentityParameters.same_object_size_ratio`)."""
+    described = {d.name: d for d in descriptions}
+    kept = []
+    for group in leftovers:
+        owner = None
+        for name, segment in segment_of.items():
+            if segment != group.segment:
+                continue
+            joined = np.concatenate([objects[name], group.indices])
+            height, width = _footprint_size(points[joined], table_top_z_m)
+            ratio = parameters.same_object_size_ratio
+            if height <= ratio * described[name].height_m and \
+                    width <= ratio * described[name].width_m:
+                owner = name
+                break
+        if owner is None:
+            kept.append(group)
+            continue
+        objects[owner] = np.sort(np.concatenate([objects[owner], group.indices]))
+        notes.append("rejoined")
+    return kept
 
 
 def identify(points_m: np.ndarray, colours: np.ndarray, segments: np.ndarray,
@@ -213,11 +256,12 @@ def identify(points_m: np.ndarray, colours: np.ndarray, segments: np.ndarray,
     votes = _point_votes(np.asarray(colours, dtype=float), classes, parameters)
     groups = _groups(np.asarray(segments), votes, parameters, notes)
     objects: dict[str, np.ndarray] = {}
+    segment_of: dict[str, int] = {}
     leftovers: list[_Group] = [g for g in groups if g.colour < 0]
     for colour in range(len(classes)):
         named = [d for d, c in zip(descriptions, class_of, strict=True) if c == colour]
-        mine = _join_fragments([g for g in groups if g.colour == colour], len(named),
-                               points_m, parameters, notes)
+        mine = _join_fragments([g for g in groups if g.colour == colour], named,
+                               points_m, table_top_z_m, parameters, notes)
         cost = np.zeros((len(mine), len(named)))
         for i, group in enumerate(mine):
             seen = points_m[group.indices]
@@ -237,7 +281,10 @@ def identify(points_m: np.ndarray, colours: np.ndarray, segments: np.ndarray,
                          "and where they were last seen")
         for row, col in zip(rows, cols, strict=True):
             objects[named[col].name] = mine[row].indices
+            segment_of[named[col].name] = mine[row].segment
         leftovers += [mine[i] for i in range(len(mine)) if i not in set(rows)]
+    leftovers = _rejoin_split_parts(leftovers, objects, segment_of, points_m, descriptions,
+                                    table_top_z_m, parameters, notes)
     unknown, unknown_rgb = {}, {}
     for group in sorted(leftovers, key=lambda g: -len(g.indices)):
         if len(group.indices) < parameters.min_unknown_points:
@@ -248,10 +295,13 @@ def identify(points_m: np.ndarray, colours: np.ndarray, segments: np.ndarray,
         notes.append(f"{name}: {len(group.indices)} points match no described object; "
                      "planned around as an obstacle")
     splits, joins = notes.count("split"), notes.count("joined")
-    notes = [note for note in notes if note not in ("split", "joined")]
+    rejoined = notes.count("rejoined")
+    notes = [note for note in notes if note not in ("split", "joined", "rejoined")]
     if splits or joins:
         notes.insert(0, f"colour split {splits} segments holding several objects and joined "
-                     f"{joins} fragments to the object of their colour beside them")
+                     f"{joins} fragments to the object of their colour beside them"
+                     + (f"; {rejoined} parts of no described object's colour lie on the "
+                        "object named in their segment and stay with it" if rejoined else ""))
     missing = [d.name for d in descriptions if d.name not in objects]
     if missing:
         notes.append(f"not seen: {', '.join(missing)}")

@@ -92,3 +92,44 @@ def test_an_object_not_seen_is_noted(missing):
     points, colours, segments = _cloud(_box_points((0.6, 0.1), (0.1, 0.1, 0.1), BLUE, rng))
     named = identify(points, colours, segments, [red, blue], TABLE_Z)
     assert missing not in named.objects and any(missing in note for note in named.notes)
+
+
+ORANGE, YELLOW = (0.95, 0.55, 0.15), (0.95, 0.8, 0.15)
+
+
+@pytest.mark.parametrize("cylinder_xy", [(0.52, 0.27), (0.62, 0.14)])
+def test_a_lit_face_of_another_colour_stays_with_its_object(cylinder_xy):
+    """tasks-2612: the lit top of an orange box votes yellow (the cylinder's colour). With
+    the cylinder 36 cm away (task-011) it was a second, overlapping unknown box; with the
+    cylinder 19 cm away (task-006) a fragment of the cylinder, fitted 25 cm wide."""
+    rng = np.random.default_rng(4)
+    orange = ObjectDescription("orange_box", "box", ORANGE, (0.13, 0.065, 0.083))
+    yellow = ObjectDescription("yellow_cylinder", "cylinder", YELLOW, (0.076, 0.076, 0.13))
+    box, box_colours = _box_points((0.69, -0.05), (0.13, 0.065, 0.083), ORANGE, rng)
+    box_colours[:400] = np.clip(np.array(YELLOW) + rng.normal(0, 0.01, (400, 3)), 0, 1)
+    cylinder = _box_points(cylinder_xy, (0.076, 0.076, 0.13), YELLOW, rng)
+    points, colours, segments = _cloud((box, box_colours), cylinder)
+    named = identify(points, colours, segments, [orange, yellow], TABLE_Z)
+    assert not named.unknown
+    assert set(named.objects["orange_box"]) == set(range(len(box)))
+    assert set(np.unique(segments[named.objects["yellow_cylinder"]])) == {1}
+
+
+def test_an_undescribed_object_touching_a_described_one_stays_unknown():
+    """The green points of the red box's segment vote for the green box seen elsewhere;
+    together with the red box they are twice its size: another object."""
+    rng = np.random.default_rng(5)
+    green_rgb = (0.25, 0.6, 0.3)
+    red = ObjectDescription("red", "box", RED, (0.1, 0.1, 0.1))
+    green = ObjectDescription("green", "box", green_rgb, (0.1, 0.1, 0.1))
+    pr, cr = _box_points((0.6, 0.0), (0.1, 0.1, 0.1), RED, rng)
+    pt, ct = _box_points((0.6, 0.1), (0.1, 0.1, 0.1), green_rgb, rng)
+    pg, cg = _box_points((0.8, -0.3), (0.1, 0.1, 0.1), green_rgb, rng)
+    points, colours = np.vstack([pr, pt, pg]), np.vstack([cr, ct, cg])
+    segments = np.concatenate([np.zeros(len(pr) + len(pt), int), np.ones(len(pg), int)])
+    last_seen = {"green": np.array([0.8, -0.3, 0.9])}
+    named = identify(points, colours, segments, [red, green], TABLE_Z, last_seen)
+    assert set(np.unique(segments[named.objects["green"]])) == {1}
+    assert list(named.unknown) == ["unknown_0"]
+    touching = set(range(len(pr), len(pr) + len(pt)))
+    assert len(touching & set(named.unknown["unknown_0"])) >= 0.95 * len(pt)
