@@ -49,6 +49,9 @@ class IdentityParameters:
     """A point further than this (in (r, g) chromaticity) from every description's colour
     votes for none. Shaded and lit faces of one colour stay within about 0.04 in the
     renderer; the nearest distinct shipped colours (brown and yellow) are 0.10 apart."""
+    saturated_channel: float = 0.985
+    """A channel this bright is clipped by the sensor: its point's chromaticity is compared
+    with each colour as the sensor would clip it (`_chromaticity_distances`)."""
     min_brightness: float = 0.06
     """Darker points (R + G + B) have no reliable chromaticity and vote for none."""
     min_group_points: int = 40
@@ -120,27 +123,55 @@ class _Group:
     segment: int
 
 
-def _colour_classes(descriptions: Sequence[ObjectDescription]) -> tuple[np.ndarray, np.ndarray]:
-    """(distinct chromaticities (C, 2), class of each description (D,))."""
-    chroma = chromaticity(np.array([d.rgb for d in descriptions], dtype=float).reshape(-1, 3))
+def _colour_classes(descriptions: Sequence[ObjectDescription]
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(distinct chromaticities (C, 2), an RGB of each (C, 3), class of each description
+    (D,))."""
+    rgbs = np.array([d.rgb for d in descriptions], dtype=float).reshape(-1, 3)
     classes: list[np.ndarray] = []
+    class_rgb: list[np.ndarray] = []
     of = np.zeros(len(descriptions), dtype=int)
-    for k, c in enumerate(chroma):
+    for k, c in enumerate(chromaticity(rgbs)):
         match = next((i for i, known in enumerate(classes)
                       if np.linalg.norm(known - c) < 1e-3), None)
         if match is None:
             classes.append(c)
+            class_rgb.append(rgbs[k])
             match = len(classes) - 1
         of[k] = match
-    return np.array(classes).reshape(-1, 2), of
+    return np.array(classes).reshape(-1, 2), np.array(class_rgb).reshape(-1, 3), of
 
 
-def _point_votes(colours: np.ndarray, classes: np.ndarray,
+def _chromaticity_distances(colours: np.ndarray, classes: np.ndarray, class_rgb: np.ndarray,
+                            parameters: IdentityParameters) -> np.ndarray:
+    """(N, C) chromaticity distance of each point to each colour class. A point with a
+    saturated channel is compared with the class's colour scaled as its other channels say
+    and clipped as the sensor clips it: a brightly lit orange face reads (1.0, 0.73, 0.2),
+    whose chromaticity is that of yellow, not orange."""
+    distance = np.linalg.norm(chromaticity(colours)[:, None, :] - classes[None], axis=-1)
+    saturated = colours >= parameters.saturated_channel
+    rows = np.flatnonzero(saturated.any(axis=1))
+    if len(rows) == 0:
+        return distance
+    seen, open_channels = colours[rows], ~saturated[rows]
+    for k, rgb in enumerate(class_rgb):
+        numerator = (open_channels * seen * rgb).sum(axis=1)
+        denominator = (open_channels * rgb ** 2).sum(axis=1)
+        # every channel saturated: white, as any colour bright enough reads
+        scale = np.where(denominator > 1e-9, numerator / np.maximum(denominator, 1e-9),
+                         1.0 / max(float(rgb.min()), 1e-3))
+        expected = np.minimum(scale[:, None] * rgb, 1.0)
+        distance[rows, k] = np.linalg.norm(chromaticity(expected) - chromaticity(seen),
+                                           axis=1)
+    return distance
+
+
+def _point_votes(colours: np.ndarray, classes: np.ndarray, class_rgb: np.ndarray,
                  parameters: IdentityParameters) -> np.ndarray:
     """(N,) the colour class each point votes for, −1 for none."""
     if len(classes) == 0:
         return np.full(len(colours), -1)
-    distance = np.linalg.norm(chromaticity(colours)[:, None, :] - classes[None], axis=-1)
+    distance = _chromaticity_distances(colours, classes, class_rgb, parameters)
     vote = np.argmin(distance, axis=1)
     unreliable = (distance[np.arange(len(vote)), vote] > parameters.max_chromaticity_distance) \
         | (colours.sum(axis=1) < parameters.min_brightness)
@@ -252,8 +283,8 @@ def identify(points_m: np.ndarray, colours: np.ndarray, segments: np.ndarray,
     believed the object to be (its horizontal position decides between look-alikes)."""
     last_seen_m = last_seen_m or {}
     notes: list[str] = []
-    classes, class_of = _colour_classes(descriptions)
-    votes = _point_votes(np.asarray(colours, dtype=float), classes, parameters)
+    classes, class_rgb, class_of = _colour_classes(descriptions)
+    votes = _point_votes(np.asarray(colours, dtype=float), classes, class_rgb, parameters)
     groups = _groups(np.asarray(segments), votes, parameters, notes)
     objects: dict[str, np.ndarray] = {}
     segment_of: dict[str, int] = {}

@@ -51,7 +51,7 @@ from planner.execution.action_execution import execute_action
 from planner.execution.action_outcomes import ActionOutcomes
 from planner.execution.clear_table_loop import ClearingTable
 from planner.execution.oracle import OracleSensor
-from planner.execution.perceiving import perceive_world
+from planner.execution.perceiving import perceive_world, robot_camera
 from planner.execution.robot_body import RobotBody
 from planner.execution.run_records import (
     DEFAULT_OPTIONS,
@@ -131,9 +131,12 @@ class _Run(ClearingTable, ActionOutcomes):
         # where the hands reach (shipped for the standard table, else built once and cached):
         # refinement rejects the pushes no arm can follow before predicting them
         reach = load_reach_map(body.robot, self.table) if body.robot else None
+        # what the camera sees: a push must leave every object it saw in its view
+        view = None if scenario.perception.mode == GROUND_TRUTH_MODE else \
+            robot_camera(scenario)
         self.config = RefinementConfig(samples_per_action=samples,
                                        max_replans=scenario.planner.max_replans, reach=reach,
-                                       check_top_k=options.check_top_k)
+                                       check_top_k=options.check_top_k, view=view)
         self.effects = self.checker = None
         self.effects_reason = "not chosen: the run stopped before its first look"
         self.context: RefinementContext | None = None
@@ -305,6 +308,15 @@ class _Run(ClearingTable, ActionOutcomes):
                                 f"{why}, and the {self.config.max_replans} replans allowed "
                                 "are used up")
                 last = self.executions[-1]
+                round_ = self.rounds[-1]
+                if round_.step == len(self.executions) and round_.kind != "plan" \
+                        and round_.task.status is not RefinementStatus.SOLVED:
+                    # the rest could not be refined again after the last action: say why
+                    raise _Stop(RunStatus.EXECUTION_DIVERGED,
+                                f"after {last.action}, refining "
+                                f"{_REFINED_AGAIN.get(round_.kind, round_.kind)} failed: "
+                                f"{round_.task.reason}; and the {self.config.max_replans} "
+                                "replans allowed are used up", last.plan_index)
                 raise _Stop(RunStatus.EXECUTION_DIVERGED,
                             f"execution diverged: after {last.action} {last.verdict}, and "
                             f"the {self.config.max_replans} replans allowed are used up",
@@ -379,6 +391,9 @@ class _Run(ClearingTable, ActionOutcomes):
             failed_at, time.monotonic() - self.t0, tuple(self.refusals),
             identity_notes=self.identity_notes,
         )
+
+
+_REFINED_AGAIN = {"next stroke": "the action's next stroke", "re-refine": "the rest of the plan"}
 
 
 def run_scenario(scenario: Scenario, options: RunOptions = DEFAULT_OPTIONS) -> RunResult:

@@ -34,7 +34,16 @@ from planner.refinement.refinement_types import (
 from robot.reach_map import push_arms
 from robot.skills.push import PUSH, push_tcp_height_m
 
-__all__ = ["judge_candidate"]
+__all__ = ["in_view", "judge_candidate"]
+
+
+def in_view(camera, obj, margin: float) -> bool:
+    """Whether the camera sees the corners of `obj`'s footprint, at its bottom and at its
+    top, within the central `margin` of its image (occlusion aside)."""
+    corners = np.asarray(obj.footprint().exterior.coords)[:-1]
+    points = np.vstack([np.column_stack([corners, np.full(len(corners), z)])
+                        for z in (obj.bottom_z_m, obj.top_z_m)])
+    return bool(camera.sees(points, margin=margin).all())
 
 
 def _tilt_rad(rotation: np.ndarray) -> float:
@@ -171,6 +180,14 @@ def judge_candidate(
     fallen = [obj.name for obj in predicted.objects if obj.name not in already and down(obj)]
     if fallen:
         return verdict(Rejection.FELL, f"{', '.join(fallen)} toppled or left the table", fallen)
+    if config.view is not None:
+        seen = {obj.name for obj in start.objects if in_view(config.view, obj,
+                                                             config.view_margin)}
+        lost = [obj.name for obj in predicted.objects
+                if obj.name in seen and not in_view(config.view, obj, config.view_margin)]
+        if lost:
+            return verdict(Rejection.OUT_OF_VIEW, f"{', '.join(lost)} would leave the "
+                           "camera's view")
     if blamed_motion:
         detail = "; ".join(f"{name} moved {100 * m:.1f} cm, turned {np.degrees(t):.0f}°"
                            for name, m, t in blamed_motion)

@@ -22,6 +22,7 @@ from planner.refinement.push_sampling import SAMPLING, PushCandidate, SamplingCo
 
 if TYPE_CHECKING:
     from planner.refinement.obstruction import Obstruction
+    from robot.depth_camera import FreeCamera
     from robot.reach_map import ReachMap
 
 __all__ = ["ActionAttempt", "CandidateEvaluation", "PlanRefinement", "PlanningEpisode",
@@ -49,6 +50,9 @@ class Rejection(Enum):
 
     REACH = "reach"
     FELL = "fell"
+    OUT_OF_VIEW = "out of view"
+    """An object would end where the robot's camera does not see it whole
+    (`RefinementConfig.view`): the robot could not check the push, nor find the object."""
     DISTURBS = "disturbs"
     EFFECTS = "effects"
     PLAN = "plan"
@@ -87,6 +91,11 @@ class RefinementConfig:
     """Where the executing robot's hands reach (`robot.reach_map`): a candidate no arm can
     follow is rejected before its effects are predicted; None: anywhere (the floating
     hand of `--executor hand`)."""
+    view: "FreeCamera | None" = None
+    """The robot's camera (`robot.depth_camera.FreeCamera`): a candidate that would leave
+    an object it saw whole outside the central `view_margin` of its image is rejected;
+    None: no such check."""
+    view_margin: float = 0.95
     diversity_m: float = 0.03
     second_round: bool = True
     """When no candidate is valid, sample as many again around the best near misses."""

@@ -4,8 +4,9 @@ A draft is what `stacktamp datagen tasks` proposes before checking it
 (`planner.scenario.task_generator`): 3-5 upright boxes and cylinders of distinct colours at random,
 non-overlapping poses in the part of the table a robot sees and reaches, and a goal
 ``(on-side A B S)`` of the push-planning domain whose region lies within that reach and
-which A is clearly not in yet. Everything is drawn from the `rng` it is given and rounded
-to what the file holds (mm, mrad, g), so the file says exactly what was checked.
+the head camera's view (A, there, would be seen whole) and which A is clearly not in yet.
+Everything is drawn from the `rng` it is given and rounded to what the file holds (mm,
+mrad, g), so the file says exactly what was checked.
 """
 
 from dataclasses import dataclass
@@ -159,8 +160,14 @@ def _placed(rng: np.random.Generator, colours: list[str], workspace: Workspace
 
 def goal_choices(scene: Scene, workspace: Workspace) -> list[tuple[str, str, str]]:
     """Every (target, reference, side) whose region(reference, side) lies on the table with
-    its centre in the workspace's reach, and whose target's centre is at least
-    `MIN_GOAL_DISTANCE_M` outside it."""
+    its centre in the workspace's reach, whose target's centre is at least
+    `MIN_GOAL_DISTANCE_M` outside it, and whose target, centred in it, the head camera
+    would see whole (a goal the robot could not see hold is no task for it)."""
+    from planner.refinement.candidate_judging import in_view
+    from planner.refinement.refinement_types import RefinementConfig
+    from robot.depth_camera import head_camera_over
+
+    camera = head_camera_over(scene.table)
     top = scene.table.top_polygon()
     choices = []
     for reference in scene.objects:
@@ -173,7 +180,12 @@ def goal_choices(scene: Scene, workspace: Workspace) -> list[tuple[str, str, str
                 continue
             for target in scene.objects:
                 where = Point(*target.pose.position_m[:2])
-                if target is not reference and region.distance(where) >= MIN_GOAL_DISTANCE_M:
+                if target is reference or region.distance(where) < MIN_GOAL_DISTANCE_M:
+                    continue
+                there = target.with_pose(Pose(np.array([centre.x, centre.y,
+                                                        target.pose.position_m[2]]),
+                                              target.pose.quat_wxyz))
+                if in_view(camera, there, RefinementConfig.view_margin):
                     choices.append((target.name, reference.name, side))
     return choices
 

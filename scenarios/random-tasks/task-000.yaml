@@ -41,5 +41,5 @@ objects:
   friction: 0.59
   color: [0.95, 0.8, 0.15, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side brown_box purple_cylinder right)}
+task: {domain: push-planning, goal: (on-side yellow_box purple_cylinder right)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -49,5 +49,5 @@ objects:
   friction: 0.74
   color: [0.25, 0.6, 0.3, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side purple_cylinder blue_box front)}
+task: {domain: push-planning, goal: (on-side brown_box blue_box front)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -34,5 +34,5 @@ objects:
   friction: 0.7
   color: [0.8, 0.15, 0.12, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side yellow_box red_box left)}
+task: {domain: push-planning, goal: (on-side yellow_box red_box behind)}
 planner: {samples_per_action: 256, max_replans: 3}

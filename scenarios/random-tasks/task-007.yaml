@@ -33,5 +33,5 @@ objects:
   friction: 0.7
   color: [0.55, 0.3, 0.6, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side purple_cylinder brown_box left)}
+task: {domain: push-planning, goal: (on-side yellow_box brown_box left)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -33,5 +33,5 @@ objects:
   friction: 0.53
   color: [0.95, 0.8, 0.15, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side yellow_box orange_box right)}
+task: {domain: push-planning, goal: (on-side orange_box red_cylinder left)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -39,5 +39,5 @@ objects:
   friction: 0.46
   color: [0.55, 0.3, 0.6, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side purple_cylinder brown_box left)}
+task: {domain: push-planning, goal: (on-side yellow_cylinder purple_cylinder left)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -33,5 +33,5 @@ objects:
   friction: 0.62
   color: [0.15, 0.4, 0.75, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side blue_cylinder red_box right)}
+task: {domain: push-planning, goal: (on-side red_box blue_cylinder front)}
 planner: {samples_per_action: 256, max_replans: 3}

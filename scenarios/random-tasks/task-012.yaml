@@ -50,5 +50,5 @@ objects:
   friction: 0.4
   color: [0.55, 0.35, 0.2, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side green_box orange_box behind)}
+task: {domain: push-planning, goal: (on-side purple_box orange_box right)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -41,5 +41,5 @@ objects:
   friction: 0.64
   color: [0.8, 0.15, 0.12, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side blue_box yellow_box right)}
+task: {domain: push-planning, goal: (on-side red_cylinder yellow_box right)}
 planner: {samples_per_action: 256, max_replans: 3}

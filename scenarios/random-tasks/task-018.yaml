@@ -40,5 +40,5 @@ objects:
   friction: 0.6
   color: [0.8, 0.15, 0.12, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side red_cylinder orange_box right)}
+task: {domain: push-planning, goal: (on-side yellow_box green_cylinder front)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -32,5 +32,5 @@ objects:
   friction: 0.69
   color: [0.95, 0.8, 0.15, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side red_box yellow_cylinder behind)}
+task: {domain: push-planning, goal: (on-side orange_cylinder yellow_cylinder behind)}
 planner: {samples_per_action: 256, max_replans: 3}

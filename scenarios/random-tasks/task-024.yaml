@@ -34,5 +34,5 @@ objects:
   friction: 0.68
   color: [0.55, 0.3, 0.6, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side purple_box blue_box right)}
+task: {domain: push-planning, goal: (on-side red_box purple_box behind)}
 planner: {samples_per_action: 256, max_replans: 3}

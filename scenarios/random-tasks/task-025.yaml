@@ -31,5 +31,5 @@ objects:
   friction: 0.7
   color: [0.55, 0.35, 0.2, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side orange_cylinder brown_cylinder behind)}
+task: {domain: push-planning, goal: (on-side orange_cylinder brown_cylinder left)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -41,5 +41,5 @@ objects:
   friction: 0.48
   color: [0.55, 0.3, 0.6, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side purple_cylinder green_box right)}
+task: {domain: push-planning, goal: (on-side brown_box green_box right)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -41,5 +41,5 @@ objects:
   friction: 0.51
   color: [0.55, 0.35, 0.2, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side purple_box yellow_box front)}
+task: {domain: push-planning, goal: (on-side brown_box red_cylinder right)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -40,5 +40,5 @@ objects:
   friction: 0.66
   color: [0.15, 0.4, 0.75, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side blue_box green_cylinder right)}
+task: {domain: push-planning, goal: (on-side green_cylinder blue_box front)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -49,5 +49,5 @@ objects:
   friction: 0.45
   color: [0.95, 0.8, 0.15, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side yellow_box green_box left)}
+task: {domain: push-planning, goal: (on-side red_cylinder green_box right)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -32,5 +32,5 @@ objects:
   friction: 0.4
   color: [0.25, 0.6, 0.3, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side green_box brown_cylinder right)}
+task: {domain: push-planning, goal: (on-side brown_cylinder orange_cylinder left)}
 planner: {samples_per_action: 256, max_replans: 3}

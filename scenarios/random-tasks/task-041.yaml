@@ -34,5 +34,5 @@ objects:
   friction: 0.44
   color: [0.55, 0.35, 0.2, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side red_box blue_box left)}
+task: {domain: push-planning, goal: (on-side brown_box blue_box right)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -33,5 +33,5 @@ objects:
   friction: 0.55
   color: [0.55, 0.35, 0.2, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side brown_box green_cylinder behind)}
+task: {domain: push-planning, goal: (on-side brown_box green_cylinder left)}
 planner: {samples_per_action: 256, max_replans: 3}

@@ -32,5 +32,5 @@ objects:
   friction: 0.67
   color: [0.55, 0.35, 0.2, 1.0]
 perception: {mode: camera, noise: kinect, support_samples: 100}
-task: {domain: push-planning, goal: (on-side green_box blue_cylinder front)}
+task: {domain: push-planning, goal: (on-side brown_cylinder green_box right)}
 planner: {samples_per_action: 256, max_replans: 3}

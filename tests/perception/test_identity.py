@@ -133,3 +133,21 @@ def test_an_undescribed_object_touching_a_described_one_stays_unknown():
     assert list(named.unknown) == ["unknown_0"]
     touching = set(range(len(pr), len(pr) + len(pt)))
     assert len(touching & set(named.unknown["unknown_0"])) >= 0.95 * len(pt)
+
+
+def test_a_saturated_orange_face_is_orange_not_yellow():
+    """Lit brightly, the orange face reads (1.0, 0.73, 0.2): its red channel clipped, its
+    chromaticity that of yellow (tasks-2612 020: the orange box was not seen in 3 looks)."""
+    rng = np.random.default_rng(6)
+    orange = ObjectDescription("orange_box", "box", ORANGE, (0.094, 0.128, 0.04))
+    yellow = ObjectDescription("yellow_box", "box", YELLOW, (0.052, 0.154, 0.096))
+    box, _ = _box_points((0.51, 0.16), (0.094, 0.128, 0.04), ORANGE, rng)
+    lit = np.clip(1.33 * np.array(ORANGE) + rng.normal(0, 0.005, (len(box), 3)), 0, 1)
+    assert np.linalg.norm(chromaticity(lit[0]) - chromaticity(np.array(YELLOW))) < \
+        np.linalg.norm(chromaticity(lit[0]) - chromaticity(np.array(ORANGE)))
+    other = _box_points((0.62, 0.0), (0.052, 0.154, 0.096), YELLOW, rng)
+    points, colours, segments = _cloud((box, lit), other)
+    named = identify(points, colours, segments, [orange, yellow], TABLE_Z)
+    assert set(named.objects["orange_box"]) == set(range(len(box)))
+    assert set(np.unique(segments[named.objects["yellow_box"]])) == {1}
+    assert not named.unknown

@@ -129,3 +129,23 @@ def test_a_task_whose_goal_already_holds_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "done.yaml"
     path.write_text(TaskDraft("armar6", entries, "(on-side blue red right)").yaml_text("d", "-"))
     assert refusal(load_scenario(path)) == "the goal holds at the start"
+
+
+def test_no_goal_asks_for_a_place_the_head_camera_does_not_see() -> None:
+    """In front of a box at x = 0.42 m (toward the robot) the region lies where the head
+    camera sees no table (nearer than about 0.36 m): no goal there; behind it, there is."""
+    from perception.pose import Pose
+    from perception.primitives import Box
+    from perception.rotations import quat_from_yaw
+    from perception.scene import Scene, SceneObject
+    from planner.scenario.task_drafts import TABLE, goal_choices
+
+    def box(name: str, x: float, y: float) -> SceneObject:
+        return SceneObject(name, Box((0.08, 0.08, 0.06)),
+                           Pose([x, y, TABLE.top_z_m + 0.03], quat_from_yaw(0.0)), 0.2)
+
+    scene = Scene(TABLE, (box("near", 0.45, 0.0), box("far", 0.70, 0.25)))
+    wide = ROBOTS["armar6"].__class__((0.3, 0.9), (-0.4, 0.4), (0.2, 0.9), (-0.4, 0.4))
+    choices = goal_choices(scene, wide)
+    assert ("far", "near", "behind") in choices
+    assert ("far", "near", "front") not in choices
