@@ -11,6 +11,7 @@ from planner.commands.common import (
     load,
     output_folder,
 )
+from planner.execution.run_records import STROKES_INSTEAD
 from planner.refinement.effect_models import EFFECT_MODELS
 from planner.scenario.loading import task_text
 
@@ -123,7 +124,9 @@ def _summary(result) -> list[str]:
     def refused_until(step: int) -> None:  # in the order they happened
         while refusals and refusals[0][0] < step:
             done, why = refusals.pop(0)
-            lines.append(f"after {done} actions, refused: {why}; replanning without it")
+            lines.append(f"after {done} actions, refused: {why}"
+                         + ("" if why.endswith(STROKES_INSTEAD) else
+                            "; replanning without it"))
 
     told = 0
 

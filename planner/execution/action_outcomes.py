@@ -1,10 +1,13 @@
 """After an action: what the robot learned that the camera cannot show, the verdict on
-what it sees, a refusal noted for the next planning round, and the look that follows.
+what it sees, a refusal noted for the next planning round (or, for a push the robot could
+not make straight, the action refined in strokes instead), and the look that follows.
 
 `ActionOutcomes` is a part of the executive's run (`planner.execution.executive`), as
 `planner.execution.clear_table_loop.ClearingTable` is: it uses the run's body, context, hidden
 state, perceptions and records.
 """
+
+import dataclasses
 
 import numpy as np
 
@@ -12,9 +15,11 @@ from perception.scene import Scene
 from planner.abstraction.grounding import check_effects, ground_scene
 from planner.action_bindings import Refinement, bind
 from planner.execution.run_records import (
+    STROKES_INSTEAD,
     ActionRefused,
     ExecutionRecord,
     PerceptionRecord,
+    PlanningRound,
     PushExecution,
     RunOptions,
     RunStatus,
@@ -27,7 +32,13 @@ from planner.refinement.drawn_scenes import scenes_close
 from planner.refinement.forbid import action_context
 from planner.refinement.lift_refinement import same_attempt
 from planner.refinement.obstruction import sweep_obstruction
-from planner.refinement.plan_refinement import RefinedAction
+from planner.refinement.plan_refinement import (
+    RefinedAction,
+    RefinementStatus,
+    TaskRefinement,
+    refine_plan,
+)
+from planner.refinement.push_strokes import STROKE_ACTIONS
 
 __all__ = ["ActionOutcomes"]
 
@@ -76,6 +87,34 @@ class ActionOutcomes:
                              self.config.grounding, hidden=self.hidden)
         self.refused += [action_context(self.context.domain, state, banned, refused.reason)
                          for banned in same_attempt(action.action, state.objects, state.facts)]
+
+    def in_strokes_instead(self, task: TaskRefinement, action: RefinedAction,
+                           refused: ActionRefused, perception: PerceptionRecord,
+                           todo: list[GroundAction], carried: int) -> TaskRefinement | None:
+        """When the robot refused a push it was to make in one straight stroke (no arm
+        could do the best ones, or its dry runs broke them) and its arm swept no one
+        object in most of them (`refuse` learns that obstruction instead): the action and
+        the rest of the plan refined again with the action in strokes only
+        (`RefinementContext.first_straight_refused`), as the round "strokes after
+        refusal". None when that does not apply or finds no sequence."""
+        if action.stroke_count != 1 or carried or action.action.name not in STROKE_ACTIONS \
+                or sweep_obstruction(action.action, refused.swept,
+                                     self.context.domain) is not None:
+            return None
+        context = dataclasses.replace(self.refining_from(perception),
+                                      first_straight_refused=True)
+        again = refine_plan(todo, perception.scene, context, self.planning_rng,
+                            perception.support, hidden=self.hidden)
+        task = dataclasses.replace(task, status=again.status, plan=tuple(todo),
+                                   refinement=again, episodes=(), reason=again.reason,
+                                   failed_at=again.failed_at, time_s=again.time_s)
+        self.rounds.append(PlanningRound("strokes after refusal", len(self.executions), task))
+        if again.status is RefinementStatus.TIME_LIMIT:
+            raise _Stop(RunStatus.TIME_LIMIT, again.reason)
+        if again.status is not RefinementStatus.SOLVED:
+            return None
+        self.refusals.append((len(self.executions), f"{refused.reason}; {STROKES_INSTEAD}"))
+        return task
 
     def look_after(self, action: RefinedAction, index: int, execution: PushExecution
                    ) -> PerceptionRecord:

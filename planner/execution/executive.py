@@ -335,9 +335,15 @@ class _Run(ClearingTable, ActionOutcomes):
             stroke, planned = carried + 1, carried + action.stroke_count
             try:
                 execution = self.execute(action, perception, tuple(plan[index + 1:]))
-            except ActionRefused as refused:  # nothing moved: plan without it from here
-                self.refuse(action, refused, perception)
-                return None
+            except ActionRefused as refused:  # nothing moved
+                again = self.in_strokes_instead(task, action, refused, perception,
+                                                plan[index:], carried)
+                if again is None:  # plan without it from here
+                    self.refuse(action, refused, perception)
+                    return None
+                task = again
+                plan, refined, position = list(task.plan), list(again.refinement.actions), 0
+                continue
             perception = self.look_after(action, index, execution)
             self.remember(action, execution, perceived, perception.scene)
             perceived = perception.scene

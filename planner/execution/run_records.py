@@ -17,7 +17,8 @@ from planner.pddl.symbolic import GroundAction
 from planner.refinement.plan_refinement import CandidateEvaluation, RefinedAction, TaskRefinement
 from planner.scenario.loading import Scenario
 
-__all__ = ["EXECUTORS", "ExecutionRecord", "PerceptionRecord", "PlanningRound", "PushExecution",
+__all__ = ["EXECUTORS", "STROKES_INSTEAD", "ExecutionRecord", "PerceptionRecord", "PlanningRound",
+           "PushExecution",
            "ActionRefused", "RunOptions", "RunResult", "RunScore", "RunStatus", "RunStopped"]
 
 EXECUTORS = ("robot", "hand")
@@ -137,6 +138,10 @@ class PerceptionRecord:
     """With a second look: the colour image (H, W, 3) of each view, first view first."""
 
 
+STROKES_INSTEAD = "so the action is done in strokes instead"
+"""How a refusal that led to strokes ends (`RunResult.refusals`)."""
+
+
 @dataclass(frozen=True)
 class PlanningRound:
     """One round of planning and refinement, or of refining the rest of a plan again."""
@@ -145,7 +150,9 @@ class PlanningRound:
     """"plan": symbolic planning and refinement (with its own replans); "re-refine": the
     rest of the plan refined again from the perceived scene after a push; "next stroke":
     the same action and the rest refined again after a stroke that was not the action's
-    last (`planner.execution.stroke_following`)."""
+    last (`planner.execution.stroke_following`); "strokes after refusal": the robot refused
+    every straight push of the action it tried, so the action (in strokes only) and the
+    rest were refined again."""
     step: int
     """Number of actions executed before."""
     task: TaskRefinement

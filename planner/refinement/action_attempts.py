@@ -75,6 +75,11 @@ def evaluate_action(
             evaluations, check_s = judged(context.checker)
             ranked, checked, predict_s = _ranked(evaluations), len(evaluations), \
                 predict_s + check_s
+    if first_index + index == 0 and context.first_straight_refused:
+        evaluations = tuple(dataclasses.replace(
+            e, rejection=Rejection.REFUSED, detail="the robot refused this action's best "
+            "straight pushes; it is done in strokes") if e.valid else e for e in evaluations)
+        ranked = ()
     attempt = ActionAttempt(first_index + index, action, candidates[0].moved, start,
                             evaluations, ranked, predict_s, time.perf_counter() - t0, checked)
     return search_strokes(attempt, rest, context, rng, support, hidden)

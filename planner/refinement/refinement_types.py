@@ -56,6 +56,9 @@ class Rejection(Enum):
     DISTURBS = "disturbs"
     EFFECTS = "effects"
     PLAN = "plan"
+    REFUSED = "refused by the robot"
+    """A straight push of an action the robot refused every straight push of it tried
+    (`RefinementContext.first_straight_refused`): it is refined in strokes."""
     UNCHECKED = "unchecked"
     """Valid by the learned model but not simulated: the checked better ones sufficed."""
 
@@ -152,6 +155,10 @@ class RefinementContext:
     """Scenes drawn from the perception's uncertainty that rest on their own
     (`planner.refinement.drawn_scenes`): an action refined from `drawn_from` keeps only the
     candidates that topple nothing in any of them."""
+    first_straight_refused: bool = False
+    """The robot refused the plan's first action as a straight push (no arm could do the
+    best candidates, or its dry runs broke them): that action is refined in strokes only,
+    its straight candidates rejected (`Rejection.REFUSED`)."""
     first_max_strokes: int | None = None
     """The plan's first action takes at most this many strokes (the executive's limit per
     action, after strokes it already made; `planner.execution.stroke_following`); None: as

@@ -271,6 +271,13 @@ def decisions(result: RunResult) -> list[str]:
             lines += [f"Forbidden: {b.describe()}." for b in task.bans if id(b) not in earlier]
             lines += [f"Learned: {o.describe()}; so the plan moves {o.obstacle} out of the "
                       "way first (clear-path)." for o in task.obstructions]
+        elif planning_round.kind == "strokes after refusal":
+            lines.append(f"After {planning_round.step} actions, the robot refused every "
+                         "straight push of the next action it tried, so that action (in "
+                         "strokes only) and the rest of the plan were refined again: "
+                         f"{task.reason}.")
+            if task.refinement is not None:
+                lines += [f"Refinement: {e}." for e in task.refinement.events]
         elif planning_round.kind == "next stroke":
             lines.append(f"After push {planning_round.step}, a stroke that was not its "
                          "action's last, the action and the rest of the plan were refined "

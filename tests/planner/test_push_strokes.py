@@ -98,6 +98,26 @@ def test_strokes_are_searched_only_when_no_single_push_is_valid() -> None:
     assert refined.stroke_count == 1 and refined.predicted is refined.chosen.predicted
 
 
+def test_an_action_the_robot_refused_straight_is_refined_in_strokes() -> None:
+    """Where single straight pushes are valid but the robot refused the best of them, the
+    action is refined again in strokes only: its straight candidates are REFUSED, and a
+    sequence of strokes realises it."""
+    beside = Scene(TABLE, (box("wide_box", 0.55, 0.0, (0.08, 0.16, 0.06)),
+                           box("crate", 0.55, 0.45, (0.12, 0.12, 0.06))))
+    action = GroundAction("push-to-side", ("crate", "wide_box", "left"))
+    ctx = context(KinematicEffects(), "(on-side crate wide_box left)", samples_per_action=64,
+                  max_strokes=2)
+    straight = refine_plan([action], beside, ctx, np.random.default_rng(0))
+    assert straight.status is RefinementStatus.SOLVED and straight.actions[0].stroke_count == 1
+    refused = dataclasses.replace(ctx, first_straight_refused=True)
+    result = refine_plan([action], beside, refused, np.random.default_rng(0))
+    assert result.status is RefinementStatus.SOLVED, result.events
+    (refined,) = result.actions
+    assert refined.stroke_count == 2
+    singles = [e for e in refined.attempt.evaluations if e.rejection is Rejection.REFUSED]
+    assert len(singles) == straight.actions[0].attempt.valid_count
+
+
 def test_the_executive_refines_the_next_stroke_only_after_a_stroke_that_went_as_predicted() -> None:
     result, ctx = _refined(max_strokes=2)
     (refined,) = result.actions
