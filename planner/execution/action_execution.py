@@ -67,11 +67,14 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
         if plan is None:
             misses.append(f"{number}: no arm can do it ({'; '.join(why_not)})")
             continue
+        touching = f"its arm touches {', '.join(sorted(sweeps))} in its model" if sweeps else ""
         _, _, dry_scene = body.dry_run(plan, perceived)
         dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
                               refined.action, rest, context, support, final=final)
         if not dry.valid:
-            misses.append(f"{number}: in a dry run of the robot's push, {dry.detail}")
+            misses.append(f"{number}: " + (f"{touching} ({'; '.join(why_not)}), and " if
+                                             touching else "")
+                          + f"in a dry run of the robot's push, {dry.detail}")
             continue
         tried = sampled_dry_runs(body, plan, evaluation.candidate, drawn, refined.action,
                                  rest, context, support)
@@ -90,6 +93,8 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
                   f"{which}; {real.status.value}")
         if not real.success:
             detail += f" ({real.reason})"
+        if touching:
+            detail += f"; {touching}, and the dry run showed the push valid all the same"
         if tried.scenes:
             detail += f"; before it, {tried.describe()}"
         return PushExecution("robot", detail, evaluation, real.success,

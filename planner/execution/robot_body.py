@@ -144,15 +144,17 @@ class RobotBody:
         """The push skill's arm motion for `candidate` (§5.2.3), planned in the model of
         `perceived`: of the motions over every arm, hand yaw and IK solution whose whole
         sweep keeps off the other perceived objects (the move to the start, the push and
-        retreat, the move back to the posture), the one with the largest Δq_min. None when
-        none reaches the whole trajectory, or every one would sweep another object: a push
-        the arm cannot do without shoving something else is not the robot's to do."""
+        retreat, the move back to the posture), the one with the largest Δq_min; when every
+        one would touch another object, the best of them (the dry run simulates the touch
+        and judges whether it shoves the object). None when none reaches the whole
+        trajectory."""
         return self.plan_push_why(candidate, perceived)[0]
 
     def plan_push_why(self, candidate: PushCandidate, perceived: Scene):
         """`plan_push`; for each arm it did not use, why: its IK found no path along the
         push at any hand yaw (and where the hand would have gone), or its motions would
-        sweep another object (the first named); and the objects so swept."""
+        sweep another object (the first named); and the objects so swept (not empty with a
+        plan: every plan touches one of them)."""
         from planner.execution.robot_push_plan import candidate_plans, clear_plan_and_reasons
 
         model, data = self.model_of(perceived)

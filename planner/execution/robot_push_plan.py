@@ -6,7 +6,8 @@ of `prediction.push.PushAction`). The robot's push skill wants the TCP instead:
 `push_end_m` puts it `PUSH.hand_half_width_m` behind e and at the height that keeps the
 closed fingers `fingertip_clearance_m` over the object's bottom. Of every arm, hand yaw and
 IK solution (`robot.skills.push.push_plans`) the robot takes the largest Δq_min among the
-plans whose whole motion keeps off every other object of the model (`first_clear_plan`).
+plans whose whole motion keeps off every other object of the model (`first_clear_plan`);
+where every plan touches one, the best of them, for the dry run to judge what the touch does.
 """
 
 import mujoco
@@ -59,7 +60,9 @@ def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
                            ) -> tuple[PushPlan | None, tuple[str, ...], frozenset[str]]:
     """`first_clear_plan` for the push `candidate` (a `PushCandidate`, TCP endpoint `end_m`);
     for each arm it did not use, why: no plan at any hand yaw (with where the hand would
-    have gone), or the first object its motions would sweep; and those swept objects."""
+    have gone), or the first object its motions would sweep; and those swept objects. When
+    every plan sweeps an object, the best of them (largest Δq_min) with those objects: a
+    touching plan, for the dry run to judge; None only when no arm has a plan."""
     from robot.models.robot_data import SIDES
     from robot.scene_world import RobotHandles
 
@@ -76,7 +79,9 @@ def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
             return plan, tuple(reasons), frozenset()
         swept_by.setdefault(plan.arm, swept)
     reasons += [f"{arm} arm: its motion would sweep {swept}" for arm, swept in swept_by.items()]
-    return None, tuple(reasons), frozenset(swept_by.values())
+    # no plan keeps off every object: the best one touches one, and the dry run, which
+    # simulates that touch, judges whether it moves it too much
+    return (plans[0] if plans else None), tuple(reasons), frozenset(swept_by.values())
 
 
 def sweeps_nothing(model: World, data: mujoco.MjData, handles, plan: PushPlan,

@@ -52,9 +52,12 @@ def test_a_dry_run_leaves_the_world_as_it_was_and_predicts_the_push(world: SimWo
                                after.object("sponge").pose.position_m, atol=0.01)
 
 
-def test_a_push_whose_arm_would_sweep_another_object_is_not_planned(world: SimWorld) -> None:
-    """The sweep check sees an object in the arm's way: the same push is planned in the
-    scene as it is and refused once a box stands where the hand passes."""
+def test_a_push_whose_arm_would_sweep_another_object_is_left_to_the_dry_run(
+        world: SimWorld) -> None:
+    """The sweep check sees an object in the arm's way: the same push is planned clear in
+    the scene as it is; once a box stands where the hand passes, every plan touches it, and
+    the best of them comes back with the box named, for the dry run to judge (which sees
+    the box shoved)."""
     import dataclasses
 
     from perception.pose import Pose
@@ -71,12 +74,18 @@ def test_a_push_whose_arm_would_sweep_another_object_is_not_planned(world: SimWo
                         Pose(np.array([where[0], where[1], where[2]]), np.array([1, 0, 0, 0.0])),
                         0.1)
     blocked = Scene(perceived.table, (*perceived.objects, block))
-    plan, why_not, swept = body.plan_push_why(candidate, dataclasses.replace(blocked))
-    assert plan is None
+    clear, _, nothing = body.plan_push_why(candidate, perceived)
+    assert nothing == frozenset()
+    touching, why_not, swept = body.plan_push_why(candidate, dataclasses.replace(blocked))
+    assert clear is not None and touching is not None
     # each arm says why: the one that reaches would sweep the block
     assert any(reason.endswith("would sweep block") for reason in why_not), why_not
     assert swept == {"block"}
     assert {reason.split(" arm:")[0] for reason in why_not} == {"left", "right"}
+    before, _, after = body.dry_run(touching, blocked)
+    moved = np.linalg.norm(after.object("block").pose.position_m[:2]
+                           - before.object("block").pose.position_m[:2])
+    assert moved > 0.03  # the dry run shows the touch: the block is shoved
 
 
 def test_a_push_out_of_reach_says_for_each_arm_where_the_hand_would_go(world: SimWorld) -> None:
