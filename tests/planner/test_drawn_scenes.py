@@ -112,3 +112,10 @@ def test_refusals_are_printed_where_they_happened():
     lines = _summary(result)
     assert [line.split(":")[0] for line in lines[:4]] == [
         "action 1", "after 1 actions, refused", "action 2", "after 2 actions, refused"]
+    assert lines[1].endswith("; replanning without it")
+    # a refusal after which the action was done in strokes is no replan
+    from planner.execution.run_records import STROKES_INSTEAD
+
+    result.refusals = ((1, f"no arm can do it; {STROKES_INSTEAD}"),)
+    lines = _summary(result)
+    assert lines[1] == f"after 1 actions, refused: no arm can do it; {STROKES_INSTEAD}"

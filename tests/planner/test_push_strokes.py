@@ -11,7 +11,7 @@ import pytest
 from perception.pose import Pose
 from perception.rotations import quat_from_yaw
 from perception.scene import Scene
-from planner.abstraction.grounding import ground_scene
+from planner.abstraction.grounding import NOTHING_HIDDEN, ground_scene
 from planner.execution.stroke_following import (
     MAX_STROKES_PER_ACTION,
     after_stroke,
@@ -116,6 +116,39 @@ def test_an_action_the_robot_refused_straight_is_refined_in_strokes() -> None:
     assert refined.stroke_count == 2
     singles = [e for e in refined.attempt.evaluations if e.rejection is Rejection.REFUSED]
     assert len(singles) == straight.actions[0].attempt.valid_count
+
+
+def test_the_executive_does_a_refused_straight_push_in_strokes_instead() -> None:
+    """`ActionOutcomes.in_strokes_instead`: a refused single-stroke push is refined again in
+    strokes (a round "strokes after refusal", the refusal noted); a refused stroke is
+    not."""
+    from types import SimpleNamespace
+
+    from planner.execution.action_outcomes import ActionOutcomes
+    from planner.execution.run_records import STROKES_INSTEAD, ActionRefused
+    from planner.refinement.plan_refinement import plan_and_refine
+
+    beside = Scene(TABLE, (box("wide_box", 0.55, 0.0, (0.08, 0.16, 0.06)),
+                           box("crate", 0.55, 0.45, (0.12, 0.12, 0.06))))
+    ctx = context(KinematicEffects(), "(on-side crate wide_box left)", samples_per_action=64,
+                  max_strokes=2)
+    task = plan_and_refine(ctx, beside, np.random.default_rng(0))
+    (straight,) = task.refinement.actions
+    assert straight.stroke_count == 1
+    perception = SimpleNamespace(scene=beside, support=None)
+    run = SimpleNamespace(context=ctx, refining_from=lambda _: ctx, hidden=NOTHING_HIDDEN,
+                          planning_rng=np.random.default_rng(1), rounds=[], refusals=[],
+                          executions=[])
+    refused = ActionRefused("no arm can do it", (frozenset(), frozenset()))
+    again = ActionOutcomes.in_strokes_instead(run, task, straight, refused, perception,
+                                              list(task.plan), 0)
+    assert again is not None and again.refinement.actions[0].stroke_count == 2
+    assert [r.kind for r in run.rounds] == ["strokes after refusal"]
+    assert run.refusals == [(0, f"no arm can do it; {STROKES_INSTEAD}")]
+    # once strokes are planned, a refusal of the stroke is not turned into strokes again
+    (first,) = again.refinement.actions[:1]
+    assert ActionOutcomes.in_strokes_instead(run, again, first, refused, perception,
+                                             list(again.plan), 0) is None
 
 
 def test_the_executive_refines_the_next_stroke_only_after_a_stroke_that_went_as_predicted() -> None:
