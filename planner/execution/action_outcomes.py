@@ -42,6 +42,8 @@ from planner.refinement.push_strokes import STROKE_ACTIONS
 
 __all__ = ["ActionOutcomes"]
 
+_REFINED_AGAIN = {"next stroke": "the action's next stroke", "re-refine": "the rest of the plan"}
+
 
 def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
     """Whether every observed object is where the prediction put it."""
@@ -115,6 +117,29 @@ class ActionOutcomes:
             return None
         self.refusals.append((len(self.executions), f"{refused.reason}; {STROKES_INSTEAD}"))
         return task
+
+    def replans_used_up(self) -> _Stop:
+        """Why the run stops once the replans allowed are used up: the last refusal, a
+        failed refinement after the last action, or the last action's verdict."""
+        allowed = self.config.max_replans
+        if self.refused or not self.executions:
+            # refusals the run learned from (an obstruction) are no ban: none may be
+            # pending, and nothing may have been executed
+            why = self.refusals[-1][1] if self.refusals else "no action was done"
+            return _Stop(RunStatus.EXECUTION_DIVERGED,
+                         f"{why}, and the {allowed} replans allowed are used up")
+        last, round_ = self.executions[-1], self.rounds[-1]
+        if round_.step == len(self.executions) and round_.kind != "plan" \
+                and round_.task.status is not RefinementStatus.SOLVED:
+            # the rest could not be refined again after the last action: say why
+            return _Stop(RunStatus.EXECUTION_DIVERGED,
+                         f"after {last.action}, refining "
+                         f"{_REFINED_AGAIN.get(round_.kind, round_.kind)} failed: "
+                         f"{round_.task.reason}; and the {allowed} replans allowed are used "
+                         "up", last.plan_index)
+        return _Stop(RunStatus.EXECUTION_DIVERGED,
+                     f"execution diverged: after {last.action} {last.verdict}, and the "
+                     f"{allowed} replans allowed are used up", last.plan_index)
 
     def look_after(self, action: RefinedAction, index: int, execution: PushExecution
                    ) -> PerceptionRecord:

@@ -300,27 +300,7 @@ class _Run(ClearingTable, ActionOutcomes):
                 return outcome
             self.replans += 1
             if self.replans > self.config.max_replans:
-                if self.refused or not self.executions:
-                    # refusals the run learned from (an obstruction) are no ban: none may
-                    # be pending, and nothing may have been executed
-                    why = self.refusals[-1][1] if self.refusals else "no action was done"
-                    raise _Stop(RunStatus.EXECUTION_DIVERGED,
-                                f"{why}, and the {self.config.max_replans} replans allowed "
-                                "are used up")
-                last = self.executions[-1]
-                round_ = self.rounds[-1]
-                if round_.step == len(self.executions) and round_.kind != "plan" \
-                        and round_.task.status is not RefinementStatus.SOLVED:
-                    # the rest could not be refined again after the last action: say why
-                    raise _Stop(RunStatus.EXECUTION_DIVERGED,
-                                f"after {last.action}, refining "
-                                f"{_REFINED_AGAIN.get(round_.kind, round_.kind)} failed: "
-                                f"{round_.task.reason}; and the {self.config.max_replans} "
-                                "replans allowed are used up", last.plan_index)
-                raise _Stop(RunStatus.EXECUTION_DIVERGED,
-                            f"execution diverged: after {last.action} {last.verdict}, and "
-                            f"the {self.config.max_replans} replans allowed are used up",
-                            last.plan_index)
+                raise self.replans_used_up()
             perception = self.perceptions[-1]
 
     def follow(self, task: TaskRefinement, perception: PerceptionRecord) -> str | None:
@@ -397,9 +377,6 @@ class _Run(ClearingTable, ActionOutcomes):
             failed_at, time.monotonic() - self.t0, tuple(self.refusals),
             identity_notes=self.identity_notes,
         )
-
-
-_REFINED_AGAIN = {"next stroke": "the action's next stroke", "re-refine": "the rest of the plan"}
 
 
 def run_scenario(scenario: Scenario, options: RunOptions = DEFAULT_OPTIONS) -> RunResult:
