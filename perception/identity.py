@@ -69,8 +69,9 @@ class IdentityParameters:
     same_object_size_ratio: float = 1.25
     """A colour group split off a segment that no description took (the lit top of an
     orange box votes yellow) stays with the object named in that segment when both
-    together are at most this times the object's nominal height and width: it is a part of
-    the object. An undescribed object touching it makes them larger together."""
+    together are at most this times the object's nominal width: it is a part of the
+    object. An undescribed object touching it makes them wider together. (Widths only:
+    the height seen is taken above the table, which a stacked object's parts exceed.)"""
 
 
 IDENTITY = IdentityParameters()
@@ -218,13 +219,12 @@ def _join_fragments(groups: list[_Group], named: Sequence[ObjectDescription],
                     notes: list[str]) -> list[_Group]:
     """Joins the smallest group into its nearest neighbour (closer than
     `fragment_distance_m`) while there are more groups than descriptions `named` of their
-    colour, and the two together are no larger than the largest of them
+    colour, and the two together are no wider than the widest of them
     (`same_object_size_ratio`): the lit top of an orange box that votes yellow is no
     fragment of a yellow cylinder 20 cm away."""
     groups = sorted(groups, key=lambda g: -len(g.indices))
-    ratio = parameters.same_object_size_ratio
-    max_height = ratio * max((d.height_m for d in named), default=0.0)
-    max_width = ratio * max((d.width_m for d in named), default=0.0)
+    max_width = parameters.same_object_size_ratio * max((d.width_m for d in named),
+                                                        default=0.0)
     while len(groups) > max(len(named), 1):
         smallest = groups[-1]
         centre = points[smallest.indices].mean(axis=0)
@@ -235,8 +235,8 @@ def _join_fragments(groups: list[_Group], named: Sequence[ObjectDescription],
             break
         target = groups[nearest]
         joined = np.sort(np.concatenate([target.indices, smallest.indices]))
-        height, width = _footprint_size(points[joined], table_top_z_m)
-        if height > max_height or width > max_width:
+        _, width = _footprint_size(points[joined], table_top_z_m)
+        if width > max_width:
             break
         groups[nearest] = _Group(target.colour, joined, target.segment)
         groups.pop()
@@ -258,10 +258,8 @@ def _rejoin_split_parts(leftovers: list[_Group], objects: dict[str, np.ndarray],
             if segment != group.segment:
                 continue
             joined = np.concatenate([objects[name], group.indices])
-            height, width = _footprint_size(points[joined], table_top_z_m)
-            ratio = parameters.same_object_size_ratio
-            if height <= ratio * described[name].height_m and \
-                    width <= ratio * described[name].width_m:
+            _, width = _footprint_size(points[joined], table_top_z_m)
+            if width <= parameters.same_object_size_ratio * described[name].width_m:
                 owner = name
                 break
         if owner is None:
