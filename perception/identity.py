@@ -70,8 +70,9 @@ class IdentityParameters:
     """A colour group split off a segment that no description took (the lit top of an
     orange box votes yellow) stays with the object named in that segment when both
     together are at most this times the object's nominal width: it is a part of the
-    object. An undescribed object touching it makes them wider together. (Widths only:
-    the height seen is taken above the table, which a stacked object's parts exceed.)"""
+    object. An undescribed object touching it makes them wider together. Widths only, and
+    robust ones (2nd to 98th percentile): the height seen is taken above the table, which
+    a stacked object's parts exceed, and flying pixels at depth edges widen a cloud."""
 
 
 IDENTITY = IdentityParameters()
@@ -214,8 +215,19 @@ def _footprint_size(points: np.ndarray, table_top_z_m: float) -> tuple[float, fl
     return max(height, 1e-3), max(width, 1e-3)
 
 
+def _robust_width_m(points: np.ndarray) -> float:
+    """The larger horizontal extent of `points` between their 2nd and 98th percentiles
+    along the principal axes: the sensor's flying pixels at depth edges left out."""
+    xy = points[:, :2] - points[:, :2].mean(axis=0)
+    if len(xy) < 3:
+        return 1e-3
+    _, _, axes = np.linalg.svd(xy, full_matrices=False)
+    spread = xy @ axes.T
+    return float(np.max(np.percentile(spread, 98, axis=0) - np.percentile(spread, 2, axis=0)))
+
+
 def _join_fragments(groups: list[_Group], named: Sequence[ObjectDescription],
-                    points: np.ndarray, table_top_z_m: float, parameters: IdentityParameters,
+                    points: np.ndarray, parameters: IdentityParameters,
                     notes: list[str]) -> list[_Group]:
     """Joins the smallest group into its nearest neighbour (closer than
     `fragment_distance_m`) while there are more groups than descriptions `named` of their
@@ -235,8 +247,7 @@ def _join_fragments(groups: list[_Group], named: Sequence[ObjectDescription],
             break
         target = groups[nearest]
         joined = np.sort(np.concatenate([target.indices, smallest.indices]))
-        _, width = _footprint_size(points[joined], table_top_z_m)
-        if width > max_width:
+        if _robust_width_m(points[joined]) > max_width:
             break
         groups[nearest] = _Group(target.colour, joined, target.segment)
         groups.pop()
@@ -246,7 +257,7 @@ def _join_fragments(groups: list[_Group], named: Sequence[ObjectDescription],
 
 def _rejoin_split_parts(leftovers: list[_Group], objects: dict[str, np.ndarray],
                         segment_of: Mapping[str, int], points: np.ndarray,
-                        descriptions: Sequence[ObjectDescription], table_top_z_m: float,
+                        descriptions: Sequence[ObjectDescription],
                         parameters: IdentityParameters, notes: list[str]) -> list[_Group]:
     """The leftover groups that are no part of an identified object; the others joined to
     it (`IdentityParameters.same_object_size_ratio`)."""
@@ -258,8 +269,8 @@ def _rejoin_split_parts(leftovers: list[_Group], objects: dict[str, np.ndarray],
             if segment != group.segment:
                 continue
             joined = np.concatenate([objects[name], group.indices])
-            _, width = _footprint_size(points[joined], table_top_z_m)
-            if width <= parameters.same_object_size_ratio * described[name].width_m:
+            if _robust_width_m(points[joined]) <= \
+                    parameters.same_object_size_ratio * described[name].width_m:
                 owner = name
                 break
         if owner is None:
@@ -290,7 +301,7 @@ def identify(points_m: np.ndarray, colours: np.ndarray, segments: np.ndarray,
     for colour in range(len(classes)):
         named = [d for d, c in zip(descriptions, class_of, strict=True) if c == colour]
         mine = _join_fragments([g for g in groups if g.colour == colour], named,
-                               points_m, table_top_z_m, parameters, notes)
+                               points_m, parameters, notes)
         cost = np.zeros((len(mine), len(named)))
         for i, group in enumerate(mine):
             seen = points_m[group.indices]
@@ -313,7 +324,7 @@ def identify(points_m: np.ndarray, colours: np.ndarray, segments: np.ndarray,
             segment_of[named[col].name] = mine[row].segment
         leftovers += [mine[i] for i in range(len(mine)) if i not in set(rows)]
     leftovers = _rejoin_split_parts(leftovers, objects, segment_of, points_m, descriptions,
-                                    table_top_z_m, parameters, notes)
+                                    parameters, notes)
     unknown, unknown_rgb = {}, {}
     for group in sorted(leftovers, key=lambda g: -len(g.indices)):
         if len(group.indices) < parameters.min_unknown_points:
