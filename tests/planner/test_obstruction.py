@@ -143,17 +143,43 @@ def test_the_plan_moves_the_obstacle_first_and_reaches_the_goal() -> None:
 
 
 @pytest.mark.slow
-def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Path) -> None:
+def test_a_run_goes_around_the_obstacle_in_strokes() -> None:
     """The robot's own arms, MuJoCo effects, the oracle's geometry (the fixture's
-    perception.mode): the real planning, refinement and replanning; the scorer judges.
-    The pushes refinement finds for red_box are ones the robot's arm cannot do without
-    sweeping green_box (or at all): that refusal is the evidence learned here; the plan
-    then goes around it, and red_box's last push reaches the goal."""
+    perception.mode): no single straight push of red_box is valid (they shove green_box);
+    two strokes go around it, each arm plan dry-run (one may touch green_box in the
+    robot's model without moving it), and the second reaches the goal."""
+    from planner.execution.executive import RunOptions, run_scenario
+    from planner.scenario.loading import load_scenario
+
+    result = run_scenario(load_scenario(FIXTURE),
+                          RunOptions(seed=0, effects="simulated", drawn_scenes=0))
+    assert result.succeeded and result.score.goal_holds, result.reason
+    assert [x.action for x in result.executions] == [PUSH, PUSH]
+    assert [(x.stroke, x.strokes_planned) for x in result.executions] == [(1, 2), (2, 2)]
+    assert {x.execution.executor for x in result.executions} == {"robot"}
+
+
+@pytest.mark.slow
+def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Path,
+                                                                   monkeypatch) -> None:
+    """As above, with an arm that may not touch another object at all (every touching
+    plan refused, as a dry run that shoves it would): the pushes refinement finds for
+    red_box are ones the robot's arm cannot do without sweeping green_box (or at all):
+    that refusal is the evidence learned here; the plan then goes around it, and red_box's
+    last push reaches the goal."""
+    import planner.execution.robot_push_plan as robot_push_plan
     from planner.commands.run import _summary
     from planner.execution.executive import RunOptions, run_scenario
     from planner.reporting.report import write_report
     from planner.scenario.loading import load_scenario
 
+    touching_allowed = robot_push_plan.clear_plan_and_reasons
+
+    def clear_only(*args):
+        plan, reasons, swept = touching_allowed(*args)
+        return (None if swept else plan), reasons, swept
+
+    monkeypatch.setattr(robot_push_plan, "clear_plan_and_reasons", clear_only)
     result = run_scenario(load_scenario(FIXTURE),
                           RunOptions(seed=0, effects="simulated", drawn_scenes=0))
     assert result.succeeded and result.score.goal_holds, result.reason
