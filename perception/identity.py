@@ -203,14 +203,22 @@ def _groups(segments: np.ndarray, votes: np.ndarray, parameters: IdentityParamet
     return groups
 
 
+def _principal_spread(points: np.ndarray) -> np.ndarray | None:
+    """(N, 2) the points' horizontal offsets from their mean along their principal axes;
+    None for fewer than 3 points."""
+    xy = points[:, :2] - points[:, :2].mean(axis=0)
+    if len(xy) < 3:
+        return None
+    _, _, axes = np.linalg.svd(xy, full_matrices=False)
+    return xy @ axes.T
+
+
 def _footprint_size(points: np.ndarray, table_top_z_m: float) -> tuple[float, float]:
     """(height above the table, larger horizontal extent) of the visible points."""
     height = float(points[:, 2].max() - table_top_z_m)
-    xy = points[:, :2] - points[:, :2].mean(axis=0)
-    if len(xy) < 3:
+    spread = _principal_spread(points)
+    if spread is None:
         return max(height, 1e-3), 1e-3
-    _, _, axes = np.linalg.svd(xy, full_matrices=False)
-    spread = xy @ axes.T
     width = float(np.max(np.ptp(spread, axis=0)))
     return max(height, 1e-3), max(width, 1e-3)
 
@@ -218,11 +226,9 @@ def _footprint_size(points: np.ndarray, table_top_z_m: float) -> tuple[float, fl
 def _robust_width_m(points: np.ndarray) -> float:
     """The larger horizontal extent of `points` between their 2nd and 98th percentiles
     along the principal axes: the sensor's flying pixels at depth edges left out."""
-    xy = points[:, :2] - points[:, :2].mean(axis=0)
-    if len(xy) < 3:
+    spread = _principal_spread(points)
+    if spread is None:
         return 1e-3
-    _, _, axes = np.linalg.svd(xy, full_matrices=False)
-    spread = xy @ axes.T
     return float(np.max(np.percentile(spread, 98, axis=0) - np.percentile(spread, 2, axis=0)))
 
 

@@ -6,15 +6,18 @@ or a free pose (`FreeCamera(eye_m, target_m)`), which needs no camera in the mod
 renderer's OpenGL camera is set to it directly.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import mujoco
 import numpy as np
+import shapely
 
 from perception.depth_noise import CameraIntrinsics, DepthNoiseModel, apply_depth_noise
 from perception.errors import InputError
 from perception.rotations import rotation_from_quat
-from perception.scene import TABLE
+from perception.scene import TABLE, SceneObject
 from robot.renderers import shared_renderer
 from robot.world import World, look_at_quat
 
@@ -50,12 +53,12 @@ class FreeCamera:
             raise InputError(f"FreeCamera: eye and target must differ and not be vertically "
                              f"aligned; got {self}")
 
-    @property
+    @cached_property
     def rotation(self) -> np.ndarray:
-        """Camera-to-world rotation (3, 3): columns are the camera's x (right), y (up), z
-        (backward) axes."""
-        return rotation_from_quat(look_at_quat(np.asarray(self.eye_m, float),
-                                               np.asarray(self.target_m, float)))
+        """Camera-to-world rotation (3, 3), read-only: columns are the camera's x (right),
+        y (up), z (backward) axes. Computed once: refinement asks for it per candidate."""
+        return _frozen(rotation_from_quat(look_at_quat(np.asarray(self.eye_m, float),
+                                                       np.asarray(self.target_m, float))))
 
 
     def sees(self, points_m: np.ndarray, aspect: float = 4 / 3,
@@ -69,6 +72,24 @@ class FreeCamera:
             inside = (np.abs(local[:, 0] / depth) <= half_y * aspect) & \
                 (np.abs(local[:, 1] / depth) <= half_y)
         return (depth > 0) & inside
+
+    def sees_whole(self, obj: SceneObject, margin: float) -> bool:
+        """Whether the corners of `obj`'s footprint, at its bottom and at its top, project
+        inside the central `margin` of the image (occlusion aside)."""
+        return bool(self.sees_each_whole([obj], margin)[0])
+
+    def sees_each_whole(self, objects: Sequence[SceneObject], margin: float) -> np.ndarray:
+        """`sees_whole` of each of `objects` (bool, shape (K,)), projected in one batch."""
+        if not objects:
+            return np.zeros(0, dtype=bool)
+        # each footprint's ring (its first corner repeated at the end, which changes nothing)
+        xy, owner = shapely.get_coordinates([obj.footprint() for obj in objects],
+                                            return_index=True)
+        bottom = np.array([obj.bottom_z_m for obj in objects])[owner]
+        top = np.array([obj.top_z_m for obj in objects])[owner]
+        points = np.vstack([np.column_stack([xy, bottom]), np.column_stack([xy, top])])
+        hidden = ~self.sees(points, margin=margin)
+        return np.bincount(np.r_[owner, owner], weights=hidden, minlength=len(objects)) == 0
 
 
 View = NamedCamera | FreeCamera

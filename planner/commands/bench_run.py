@@ -252,8 +252,10 @@ def run_refine_bench(args: argparse.Namespace) -> int:
     from robot.reach_map import load_reach_map
 
     reach = None if args.executor == "hand" else load_reach_map(scenario.robot, scene.table)
+    from planner.execution.perceiving import view_kept
+
     config = RefinementConfig(samples_per_action=args.samples, second_round=False,
-                              check_top_k=args.check, reach=reach)
+                              check_top_k=args.check, reach=reach, view=view_kept(scenario))
     checker = checker_for(args.effects, args.check)
     context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
                                        effect_model(args.effects), config, checker=checker)

@@ -51,7 +51,7 @@ from planner.execution.action_execution import execute_action
 from planner.execution.action_outcomes import ActionOutcomes
 from planner.execution.clear_table_loop import ClearingTable
 from planner.execution.oracle import OracleSensor
-from planner.execution.perceiving import perceive_world, robot_camera
+from planner.execution.perceiving import perceive_world, view_kept
 from planner.execution.robot_body import RobotBody
 from planner.execution.run_records import (
     DEFAULT_OPTIONS,
@@ -131,12 +131,11 @@ class _Run(ClearingTable, ActionOutcomes):
         # where the hands reach (shipped for the standard table, else built once and cached):
         # refinement rejects the pushes no arm can follow before predicting them
         reach = load_reach_map(body.robot, self.table) if body.robot else None
-        # what the camera sees: a push must leave every object it saw in its view
-        view = None if scenario.perception.mode == GROUND_TRUTH_MODE else \
-            robot_camera(scenario)
+        # a push must leave every object the camera saw in its view
         self.config = RefinementConfig(samples_per_action=samples,
                                        max_replans=scenario.planner.max_replans, reach=reach,
-                                       check_top_k=options.check_top_k, view=view)
+                                       check_top_k=options.check_top_k,
+                                       view=view_kept(scenario))
         self.effects = self.checker = None
         self.effects_reason = "not chosen: the run stopped before its first look"
         self.context: RefinementContext | None = None

@@ -31,7 +31,7 @@ from planner.execution.robot_body import RobotBody
 from planner.execution.run_records import GROUND_TRUTH_MODE, PerceptionRecord, RunStatus, RunStopped
 from planner.scenario.loading import Scenario
 
-__all__ = ["SUPPORT_STRATEGY", "perceive_world", "robot_camera"]
+__all__ = ["SUPPORT_STRATEGY", "perceive_world", "robot_camera", "view_kept"]
 
 SUPPORT_STRATEGY = "a10n+spa"
 
@@ -197,6 +197,12 @@ def _robot_look(body: RobotBody, scenario: Scenario, table: Table,
     scene, distributions, skipped, raw, completed = _robot_objects([view], table, descriptions,
                                                                    rng)
     return scene, distributions, skipped, view.notes, (view, raw, completed)
+
+
+def view_kept(scenario: Scenario):
+    """The camera a run's refinement keeps objects in view of (`RefinementConfig.view`):
+    the robot's, or None where the scenario gives the true geometry (no camera looks)."""
+    return None if scenario.perception.mode == GROUND_TRUTH_MODE else robot_camera(scenario)
 
 
 def _scenario_camera(scenario: Scenario):

@@ -34,16 +34,23 @@ from planner.refinement.refinement_types import (
 from robot.reach_map import push_arms
 from robot.skills.push import PUSH, push_tcp_height_m
 
-__all__ = ["in_view", "judge_candidate"]
+__all__ = ["judge_candidate"]
 
 
-def in_view(camera, obj, margin: float) -> bool:
-    """Whether the camera sees the corners of `obj`'s footprint, at its bottom and at its
-    top, within the central `margin` of its image (occlusion aside)."""
-    corners = np.asarray(obj.footprint().exterior.coords)[:-1]
-    points = np.vstack([np.column_stack([corners, np.full(len(corners), z)])
-                        for z in (obj.bottom_z_m, obj.top_z_m)])
-    return bool(camera.sees(points, margin=margin).all())
+def _lost_from_view(camera, margin: float, start: Scene, predicted: Scene) -> list[str]:
+    """The objects the camera saw whole in `start` (`FreeCamera.sees_whole`) that it
+    would not in `predicted`; only moved objects are looked at (an unmoved one is seen as
+    it was), each scene's in one batch."""
+    moved = [(before, after) for before, after in zip(start.objects, predicted.objects,
+                                                      strict=True)
+             if not (np.array_equal(before.pose.position_m, after.pose.position_m)
+                     and np.array_equal(before.pose.quat_wxyz, after.pose.quat_wxyz))]
+    if not moved:
+        return []
+    seen_before = camera.sees_each_whole([before for before, _ in moved], margin)
+    seen_after = camera.sees_each_whole([after for _, after in moved], margin)
+    return [after.name for (_, after), was, now in zip(moved, seen_before, seen_after,
+                                                       strict=True) if was and not now]
 
 
 def _tilt_rad(rotation: np.ndarray) -> float:
@@ -180,14 +187,11 @@ def judge_candidate(
     fallen = [obj.name for obj in predicted.objects if obj.name not in already and down(obj)]
     if fallen:
         return verdict(Rejection.FELL, f"{', '.join(fallen)} toppled or left the table", fallen)
-    if config.view is not None:
-        seen = {obj.name for obj in start.objects if in_view(config.view, obj,
-                                                             config.view_margin)}
-        lost = [obj.name for obj in predicted.objects
-                if obj.name in seen and not in_view(config.view, obj, config.view_margin)]
-        if lost:
-            return verdict(Rejection.OUT_OF_VIEW, f"{', '.join(lost)} would leave the "
-                           "camera's view")
+    lost = [] if config.view is None else \
+        _lost_from_view(config.view, config.view_margin, start, predicted)
+    if lost:
+        return verdict(Rejection.OUT_OF_VIEW, f"{', '.join(lost)} would leave the camera's "
+                       "view")
     if blamed_motion:
         detail = "; ".join(f"{name} moved {100 * m:.1f} cm, turned {np.degrees(t):.0f}°"
                            for name, m, t in blamed_motion)

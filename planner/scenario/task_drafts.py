@@ -163,7 +163,6 @@ def goal_choices(scene: Scene, workspace: Workspace) -> list[tuple[str, str, str
     its centre in the workspace's reach, whose target's centre is at least
     `MIN_GOAL_DISTANCE_M` outside it, and whose target, centred in it, the head camera
     would see whole (a goal the robot could not see hold is no task for it)."""
-    from planner.refinement.candidate_judging import in_view
     from planner.refinement.refinement_types import RefinementConfig
     from robot.depth_camera import head_camera_over
 
@@ -185,7 +184,7 @@ def goal_choices(scene: Scene, workspace: Workspace) -> list[tuple[str, str, str
                 there = target.with_pose(Pose(np.array([centre.x, centre.y,
                                                         target.pose.position_m[2]]),
                                               target.pose.quat_wxyz))
-                if in_view(camera, there, RefinementConfig.view_margin):
+                if camera.sees_whole(there, RefinementConfig.view_margin):
                     choices.append((target.name, reference.name, side))
     return choices
 

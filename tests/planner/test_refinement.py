@@ -327,20 +327,20 @@ def test_a_push_that_would_leave_an_object_out_of_the_cameras_view_is_rejected()
     """The head camera does not see the table nearer than about x = 0.36 m; a push that
     ends the large box there leaves the robot blind to it, one that keeps it in view does
     not (tasks-2612 011: the cylinder pushed to x = 0.26 m vanished)."""
-    from planner.refinement.candidate_judging import in_view, judge_candidate
+    from planner.refinement.candidate_judging import judge_candidate
     from robot.depth_camera import head_camera_over
 
     camera = head_camera_over(TABLE)
     ctx = context(KinematicEffects(), view=camera)
     start = THESIS_SCENE
     large = start.object("large_box")
-    assert in_view(camera, large, 0.95)
+    assert camera.sees_whole(large, 0.95)
     (candidate,) = sample_candidates(PTS_RIGHT, start, {o.name: o.name for o in start.objects},
                                      np.random.default_rng(0), 1)
     for x_m, lost in ((0.30, True), (0.55, False)):
         moved = Pose([x_m, *large.pose.position_m[1:]], large.pose.quat_wxyz)
         predicted = start.with_poses({"large_box": moved})
-        assert in_view(camera, predicted.object("large_box"), 0.95) is not lost
+        assert camera.sees_whole(predicted.object("large_box"), 0.95) is not lost
         verdict = judge_candidate(candidate, predicted, start, PTS_RIGHT, (), ctx)
         assert (verdict.rejection is Rejection.OUT_OF_VIEW) is lost
         if lost:

@@ -134,3 +134,24 @@ def test_none_returns_the_clean_image_and_kinect_drops_grazing_pixels() -> None:
         apply_depth_noise(depth, intrinsics, np.random.default_rng(0), KINECT).depth_m).mean()
     with pytest.raises(InputError, match="kinect"):
         noise_model("xtion")
+
+
+def test_seeing_objects_whole_in_one_batch_is_seeing_each() -> None:
+    """`sees_each_whole` gives each object's `sees_whole`; the head camera sees a box on
+    the table's middle whole, and none nearer the robot than its view's near edge."""
+    from robot.depth_camera import head_camera_over
+
+    table = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
+    camera = head_camera_over(table)
+    rng = np.random.default_rng(0)
+    boxes = [SceneObject(f"box_{k}", Box((0.08, 0.06, 0.06)),
+                         Pose([rng.uniform(0.1, 1.4), rng.uniform(-0.7, 0.7), table.top_z_m + 0.03],
+                              quat_from_yaw(rng.uniform(-np.pi, np.pi))), 0.2)
+             for k in range(40)]
+    batch = camera.sees_each_whole(boxes, 0.95)
+    assert batch.tolist() == [camera.sees_whole(box, 0.95) for box in boxes]
+    assert 0 < batch.sum() < len(boxes)
+    middle, near = (SceneObject(name, Box((0.08, 0.06, 0.06)),
+                                Pose([x, 0.0, table.top_z_m + 0.03], quat_from_yaw(0.0)), 0.2)
+                    for name, x in (("middle", 0.7), ("near", 0.3)))
+    assert camera.sees_whole(middle, 0.95) and not camera.sees_whole(near, 0.95)
