@@ -127,7 +127,7 @@ class ActionOutcomes:
             # pending, and nothing may have been executed
             why = self.refusals[-1][1] if self.refusals else "no action was done"
             return _Stop(RunStatus.EXECUTION_DIVERGED,
-                         f"{why}, and the {allowed} replans allowed are used up")
+                         f"{why}, and the {allowed} replans allowed in a row are used up")
         last, round_ = self.executions[-1], self.rounds[-1]
         if round_.step == len(self.executions) and round_.kind != "plan" \
                 and round_.task.status is not RefinementStatus.SOLVED:
@@ -135,11 +135,11 @@ class ActionOutcomes:
             return _Stop(RunStatus.EXECUTION_DIVERGED,
                          f"after {last.action}, refining "
                          f"{_REFINED_AGAIN.get(round_.kind, round_.kind)} failed: "
-                         f"{round_.task.reason}; and the {allowed} replans allowed are used "
-                         "up", last.plan_index)
+                         f"{round_.task.reason}; and the {allowed} replans allowed in a row "
+                         "are used up", last.plan_index)
         return _Stop(RunStatus.EXECUTION_DIVERGED,
                      f"execution diverged: after {last.action} {last.verdict}, and the "
-                     f"{allowed} replans allowed are used up", last.plan_index)
+                     f"{allowed} replans allowed in a row are used up", last.plan_index)
 
     def look_after(self, action: RefinedAction, index: int, execution: PushExecution
                    ) -> PerceptionRecord:

@@ -22,7 +22,8 @@
    action's effects hold in the perceived scene and the rest of the plan still applies,
    go on (with the pushes already refined if the scene is where the prediction put it,
    else refined again from the perceived scene); otherwise replan from what was seen, up
-   to `planner.max_replans` times ("execution diverged" after that). After a stroke of a
+   to `planner.max_replans` times in a row, counted from the last action whose effects
+   held ("execution diverged" after that). After a stroke of a
    push planned in several that is not its last, the same action is refined again from
    what was seen, without a replan, while the stroke went as predicted
    (`planner.execution.stroke_following`).
@@ -144,6 +145,8 @@ class _Run(ClearingTable, ActionOutcomes):
         self.rounds: list[PlanningRound] = []
         self.executions: list[ExecutionRecord] = []
         self.replans = 0
+        self.replans_in_a_row = 0
+        """Replans since the last executed action whose effects held (`max_replans`)."""
         self.hidden: HiddenState = NOTHING_HIDDEN
         """What executed actions did that the camera cannot see (pushed, lifted, hands)."""
         self._drawn: tuple[PerceptionRecord | None, tuple[Scene, ...]] = (None, ())
@@ -294,11 +297,15 @@ class _Run(ClearingTable, ActionOutcomes):
             task = self.plan(perception)
             if not task.plan:
                 return "the goal holds in the perceived scene"
+            executed = len(self.executions)
             outcome = self.follow(task, perception)
             if outcome is not None:
                 return outcome
+            if any(record.check.achieved for record in self.executions[executed:]):
+                self.replans_in_a_row = 0  # the budget guards against being stuck
             self.replans += 1
-            if self.replans > self.config.max_replans:
+            self.replans_in_a_row += 1
+            if self.replans_in_a_row > self.config.max_replans:
                 raise self.replans_used_up()
             perception = self.perceptions[-1]
 

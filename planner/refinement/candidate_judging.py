@@ -37,20 +37,24 @@ from robot.skills.push import PUSH, push_tcp_height_m
 __all__ = ["judge_candidate"]
 
 
-def _lost_from_view(camera, margin: float, start: Scene, predicted: Scene) -> list[str]:
-    """The objects the camera saw whole in `start` (`FreeCamera.sees_whole`) that it
-    would not in `predicted`; only moved objects are looked at (an unmoved one is seen as
-    it was), each scene's in one batch."""
+def _lost_from_view(camera, margin: float, share: float, start: Scene, predicted: Scene
+                    ) -> list[str]:
+    """The moved objects of which the camera saw at least `share` of the top face in
+    `start` (`FreeCamera.top_share_seen`) and would see less in `predicted`; an unmoved
+    object is seen as it was. Each scene's in one batch."""
     moved = [(before, after) for before, after in zip(start.objects, predicted.objects,
                                                       strict=True)
              if not (np.array_equal(before.pose.position_m, after.pose.position_m)
                      and np.array_equal(before.pose.quat_wxyz, after.pose.quat_wxyz))]
     if not moved:
         return []
-    seen_before = camera.sees_each_whole([before for before, _ in moved], margin)
-    seen_after = camera.sees_each_whole([after for _, after in moved], margin)
-    return [after.name for (_, after), was, now in zip(moved, seen_before, seen_after,
-                                                       strict=True) if was and not now]
+    # most pushes keep what they move in view: the start is looked at only when not
+    leaving = [pair for pair, seen in zip(moved, camera.top_share_seen(
+        [after for _, after in moved], margin) >= share, strict=True) if not seen]
+    if not leaving:
+        return []
+    seen_before = camera.top_share_seen([before for before, _ in leaving], margin) >= share
+    return [after.name for (_, after), was in zip(leaving, seen_before, strict=True) if was]
 
 
 def _tilt_rad(rotation: np.ndarray) -> float:
@@ -188,7 +192,8 @@ def judge_candidate(
     if fallen:
         return verdict(Rejection.FELL, f"{', '.join(fallen)} toppled or left the table", fallen)
     lost = [] if config.view is None else \
-        _lost_from_view(config.view, config.view_margin, start, predicted)
+        _lost_from_view(config.view, config.view_margin, config.view_top_share, start,
+                        predicted)
     if lost:
         return verdict(Rejection.OUT_OF_VIEW, f"{', '.join(lost)} would leave the camera's "
                        "view")

@@ -96,9 +96,15 @@ class RefinementConfig:
     hand of `--executor hand`)."""
     view: "FreeCamera | None" = None
     """The robot's camera (`robot.depth_camera.FreeCamera`): a candidate that would leave
-    an object it saw whole outside the central `view_margin` of its image is rejected;
-    None: no such check."""
+    less than `view_top_share` of a moved object's top face inside the central
+    `view_margin` of its image, where the start had at least that much, is rejected; None:
+    no such check."""
     view_margin: float = 0.95
+    view_top_share: float = 0.95
+    """Measured on the robot's own perception (docs/DESIGN.md §6): a box fitted within
+    0.4 cm and its footprint's area within 5 % while 0.97 of its top face is seen, a
+    cylinder within 0.9 cm at 1.0; a cylinder at 0.93 was fitted 1.4 cm off and 8 cm too
+    tall, a box at 0.77 with 14 % of its area missing."""
     diversity_m: float = 0.03
     second_round: bool = True
     """When no candidate is valid, sample as many again around the best near misses."""
