@@ -358,7 +358,8 @@ class _Run(ClearingTable, ActionOutcomes):
                 return None
             context = self.refining_from(perception)
             again = refine_plan(todo, perceived,
-                                next_stroke_context(context, stroke) if going_on else context,
+                                next_stroke_context(context, stroke, action, perceived) if going_on
+                               else context,
                                 self.planning_rng, perception.support, hidden=self.hidden)
             task = dataclasses.replace(task, status=again.status, plan=tuple(todo),
                                        refinement=again, episodes=(), reason=again.reason,

@@ -74,11 +74,25 @@ def after_stroke(refined: RefinedAction, success: bool, expected: Scene, perceiv
                          "refined from what was seen")
 
 
-def next_stroke_context(context: RefinementContext, strokes_done: int) -> RefinementContext:
+def next_stroke_context(context: RefinementContext, strokes_done: int,
+                        refined: RefinedAction | None = None,
+                        perceived: Scene | None = None) -> RefinementContext:
     """`context` for refining an action again after `strokes_done` of its strokes: its
-    first action takes at most the strokes left to it."""
+    first action takes at most the strokes left to it, and with `refined` (the action as
+    planned, its stroke just made) and `perceived`, its planned next stroke is among the
+    candidates, moved as far as its object lies from the prediction."""
+    planned = None
+    if refined is not None and perceived is not None and len(refined.strokes) > 1:
+        planned = refined.strokes[1].candidate
+        moved = planned.moved
+        offset = np.zeros(3)
+        offset[:2] = (perceived.object(moved).pose.position_m[:2]
+                      - refined.chosen.predicted.object(moved).pose.position_m[:2])
+        push = dataclasses.replace(planned.push, end_m=planned.push.end_m + offset)
+        planned = dataclasses.replace(planned, push=push)
     return dataclasses.replace(context,
-                               first_max_strokes=MAX_STROKES_PER_ACTION - strokes_done)
+                               first_max_strokes=MAX_STROKES_PER_ACTION - strokes_done,
+                               first_planned=planned)
 
 
 def horizontal_offsets_m(expected: Scene, perceived: Scene) -> dict[str, float]:

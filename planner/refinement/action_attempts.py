@@ -50,6 +50,8 @@ def evaluate_action(
     n = context.config.samples_per_action
     candidates = sample_candidates(action, start, scene_names, rng, n,
                                    context.config.grounding, context.config.sampling)
+    if first_index + index == 0 and context.first_planned is not None:
+        candidates.append(dataclasses.replace(context.first_planned, index=len(candidates)))
 
     def judged(effects: EffectModel):
         evaluations, predict_s = _predict_and_judge(candidates, start, action, rest, context,

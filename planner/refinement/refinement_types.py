@@ -169,6 +169,10 @@ class RefinementContext:
     """The plan's first action takes at most this many strokes (the executive's limit per
     action, after strokes it already made; `planner.execution.stroke_following`); None: as
     `config.max_strokes`."""
+    first_planned: "PushCandidate | None" = None
+    """The stroke planned next for the plan's first action, moved with its object to
+    where the camera saw it (`planner.execution.stroke_following`): judged with the
+    freshly sampled candidates, so that the plan it belongs to stays open."""
 
     @classmethod
     def create(cls, domain_path: Path, goal: str, effects: EffectModel,

@@ -182,6 +182,37 @@ def test_the_executive_refines_the_next_stroke_only_after_a_stroke_that_went_as_
     assert again.failing_attempt.stroke_search is None
 
 
+def test_the_planned_next_stroke_is_judged_from_where_the_first_left_its_object() -> None:
+    """After stroke 1 the planned stroke 2, moved with the crate to where it was seen, is
+    among the candidates of the action's next refinement: with one fresh sample each, 20
+    refinements all find a push that reaches the region; without the plan's own
+    continuation some find none."""
+    result, ctx = _refined(max_strokes=2)
+    (refined,) = result.actions
+    first, second = refined.strokes
+    crate = first.predicted.object("crate").pose
+    shift = np.array([0.01, -0.01, 0.0])
+    seen = first.predicted.with_poses({"crate": Pose(crate.position_m + shift, crate.quat_wxyz)})
+    one = dataclasses.replace(ctx, config=dataclasses.replace(
+        ctx.config, samples_per_action=1, second_round=False, max_strokes=1))
+    following = next_stroke_context(one, 1, refined, seen)
+    planned = following.first_planned
+    assert np.allclose(planned.push.end_m, second.candidate.push.end_m + shift)
+    assert np.allclose(planned.push.direction, second.candidate.push.direction)
+    assert next_stroke_context(one, 1).first_planned is None
+
+    def solved(context) -> int:
+        return sum(refine_plan([PUSH], seen, context, np.random.default_rng(seed)).status
+                   is RefinementStatus.SOLVED for seed in range(20))
+
+    assert solved(following) == 20 > solved(next_stroke_context(one, 1))
+    again = refine_plan([PUSH], seen, following, np.random.default_rng(0))
+    (evaluation,) = [e for e in again.actions[0].attempt.evaluations
+                     if np.array_equal(e.candidate.push.end_m, planned.push.end_m)]
+    assert evaluation.valid and ("on-side", "crate", "wide_box", "right") in ground_scene(
+        evaluation.predicted, DOMAIN).facts
+
+
 def test_the_learned_model_predicts_pushes_from_several_scenes_in_one_batch() -> None:
     from planner.refinement.effect_models import LearnedEffects, predict_each
     from planner.refinement.push_sampling import sample_candidates
