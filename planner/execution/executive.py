@@ -301,7 +301,7 @@ class _Run(ClearingTable, ActionOutcomes):
             outcome = self.follow(task, perception)
             if outcome is not None:
                 return outcome
-            if any(record.check.achieved for record in self.executions[executed:]):
+            if any(record.effects.achieved for record in self.executions[executed:]):
                 self.replans_in_a_row = 0  # the budget guards against being stuck
             self.replans += 1
             self.replans_in_a_row += 1

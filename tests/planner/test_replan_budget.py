@@ -1,17 +1,20 @@
 """The executive's replan budget: `planner.max_replans` replans in a row, the count started
 again by an executed action whose effects held."""
 
+import dataclasses
 from types import SimpleNamespace
 
 import pytest
 
 from planner.execution.executive import _Run, _Stop
-from planner.execution.run_records import RunStatus
+from planner.execution.run_records import ExecutionRecord, RunStatus
 
 
 def _run_following(progress: list[bool], max_replans: int) -> tuple[SimpleNamespace, int]:
     """`_Run.pursue` over rounds whose one executed action's effects held or not, each
     round ending in a replan; the run and the rounds followed before it stopped."""
+    # the executed actions stand in for `ExecutionRecord`s: their effects, as it has them
+    assert "effects" in {field.name for field in dataclasses.fields(ExecutionRecord)}
     run = _Run.__new__(_Run)
     run.config = SimpleNamespace(max_replans=max_replans)
     run.replans = run.replans_in_a_row = 0
@@ -22,7 +25,7 @@ def _run_following(progress: list[bool], max_replans: int) -> tuple[SimpleNamesp
     def follow(task, perception):
         followed.append(task)
         achieved = next(rounds)
-        run.executions.append(SimpleNamespace(check=SimpleNamespace(achieved=achieved)))
+        run.executions.append(SimpleNamespace(effects=SimpleNamespace(achieved=achieved)))
         return None  # replan
 
     run.believed_done = lambda perception: False
