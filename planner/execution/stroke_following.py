@@ -8,7 +8,8 @@ object within `STROKE_TOLERANCE_M` (execution never lands exactly where a predic
 does; the next stroke is refined from what is seen, so only a stroke that went elsewhere
 counts). Then the same action (and the rest of the plan) is refined again from the
 perceived scene, without counting a replan: that may be one stroke now, or again several,
-up to `MAX_STROKES_PER_ACTION` strokes for the action in all. Otherwise the executive's
+up to `MAX_STROKES_PER_ACTION` strokes for the action in all; the stroke planned next is
+among the candidates, moved with its object (`next_stroke_context`). Otherwise the executive's
 usual rules apply (it replans from what was seen).
 """
 
