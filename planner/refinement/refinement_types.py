@@ -101,10 +101,10 @@ class RefinementConfig:
     no such check."""
     view_margin: float = 0.95
     view_top_share: float = 0.95
-    """Measured on the robot's own perception (docs/DESIGN.md §6): a box fitted within
-    0.4 cm and its footprint's area within 5 % while 0.97 of its top face is seen, a
-    cylinder within 0.9 cm at 1.0; a cylinder at 0.93 was fitted 1.4 cm off and 8 cm too
-    tall, a box at 0.77 with 14 % of its area missing."""
+    """Measured on the robot's own perception (docs/DESIGN.md §6): a box was fitted within
+    0.1 cm and 2 % of its footprint's area with 0.97 of its top face seen (0.4 cm and 5 %
+    at 0.90, 0.8 cm and 15 % at 0.77); a cylinder within 0.9 cm at 1.0, but 1.4 cm off and
+    up to 8 cm too tall at 0.93."""
     diversity_m: float = 0.03
     second_round: bool = True
     """When no candidate is valid, sample as many again around the best near misses."""
