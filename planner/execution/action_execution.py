@@ -5,7 +5,8 @@ perceived scene, dry-runs that plan there and in scenes drawn from the perceptio
 uncertainty (`planner.refinement.drawn_scenes`), and follows it in the world when the dry runs reach
 the whole trajectory, keep the candidate valid and topple nothing; else the next-best
 candidates. Of a push planned in several strokes (`planner.refinement.push_strokes`) the first
-stroke is done, its dry run judged as a stroke that leads on (nothing disturbed or toppled); else
+stroke is done, its dry run judged as a stroke that leads on (nothing disturbed or toppled,
+its object within `STROKE_TOLERANCE_M` of where the stroke's prediction put it); else
 the first strokes of the next-best sequences. When it can do none, nothing is done
 (`ActionRefused`): the executive forbids the action there and replans. The floating hand
 pushes only under `--executor hand` (an ablation), never as a fallback. Lifts go to the
@@ -16,6 +17,7 @@ object away. A secured push none of whose candidates the skill can start stops t
 (`RunStopped`) with the skill's reason.
 """
 
+import dataclasses
 import time
 
 import numpy as np
@@ -32,12 +34,27 @@ from planner.execution.run_records import (
     RunStatus,
 )
 from planner.execution.run_records import RunStopped as _Stop
+from planner.execution.stroke_following import STROKE_TOLERANCE_M, horizontal_offsets_m
 from planner.pddl.symbolic import GroundAction
 from planner.refinement.candidate_judging import judge_candidate
 from planner.refinement.drawn_scenes import sampled_dry_runs
 from planner.refinement.lift_refinement import SECURED_ACTIONS, UNSAMPLED_ACTIONS
 from planner.refinement.plan_refinement import RefinedAction, RefinementContext
-from planner.refinement.refinement_types import CandidateEvaluation
+from planner.refinement.refinement_types import CandidateEvaluation, Rejection
+
+
+def _stroke_strayed(planned: CandidateEvaluation, dry_scene: Scene
+                    ) -> CandidateEvaluation | None:
+    """The dry run's verdict when it leaves the stroke's object farther than
+    `STROKE_TOLERANCE_M` from where the stroke's prediction put it (the rule the executive
+    applies after the real stroke), else None."""
+    moved = planned.candidate.moved
+    off = horizontal_offsets_m(planned.predicted, dry_scene).get(moved, np.inf)
+    if off <= STROKE_TOLERANCE_M:
+        return None
+    return dataclasses.replace(
+        planned, predicted=dry_scene, rejection=Rejection.EFFECTS,
+        detail=f"{moved} ends {100 * off:.1f} cm from where the stroke should leave it")
 
 
 def execute_action(body: RobotBody, refined: RefinedAction, perception: PerceptionRecord,
@@ -71,6 +88,8 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
         _, _, dry_scene = body.dry_run(plan, perceived)
         dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
                               refined.action, rest, context, support, final=final)
+        if dry.valid and not final:  # a stroke that leads on must lead where it was planned
+            dry = _stroke_strayed(evaluation, dry_scene) or dry
         if not dry.valid:
             misses.append(f"{number}: " + (f"{touching} ({'; '.join(why_not)}), and " if
                                              touching else "")

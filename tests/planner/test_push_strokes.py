@@ -14,6 +14,7 @@ from perception.scene import Scene
 from planner.abstraction.grounding import NOTHING_HIDDEN, ground_scene
 from planner.execution.stroke_following import (
     MAX_STROKES_PER_ACTION,
+    STROKE_TOLERANCE_M,
     after_stroke,
     next_stroke_context,
 )
@@ -211,6 +212,31 @@ def test_the_planned_next_stroke_is_judged_from_where_the_first_left_its_object(
                      if np.array_equal(e.candidate.push.end_m, planned.push.end_m)]
     assert evaluation.valid and ("on-side", "crate", "wide_box", "right") in ground_scene(
         evaluation.predicted, DOMAIN).facts
+
+
+def test_a_dry_run_of_a_first_stroke_must_leave_its_object_where_the_stroke_leads() -> None:
+    """A stroke that leads on is judged by nothing falling or being disturbed; its dry run
+    must also leave the pushed object within `STROKE_TOLERANCE_M` of the stroke's
+    prediction (random task 009: an arm that stopped 35 cm short left the box where it
+    was, and the stroke was made)."""
+    from planner.execution.action_execution import _stroke_strayed
+
+    result, _ = _refined(max_strokes=2)
+    first = result.actions[0].strokes[0]
+    crate = first.predicted.object("crate").pose
+
+    def dry(dx: float) -> Scene:
+        return first.predicted.with_poses({"crate": Pose(crate.position_m + [dx, 0, 0],
+                                                         crate.quat_wxyz)})
+
+    assert _stroke_strayed(first, dry(0.03)) is None
+    assert _stroke_strayed(first, dry(-0.9 * STROKE_TOLERANCE_M)) is None
+    strayed = _stroke_strayed(first, dry(0.10))
+    assert not strayed.valid and strayed.rejection is Rejection.EFFECTS
+    assert strayed.detail == "crate ends 10.0 cm from where the stroke should leave it"
+    assert strayed.candidate is first.candidate
+    still = behind_the_wide_box()  # the arm did nothing: the crate stands where it stood
+    assert _stroke_strayed(first, still) is not None
 
 
 def test_the_learned_model_predicts_pushes_from_several_scenes_in_one_batch() -> None:
