@@ -26,7 +26,8 @@ BACKGROUND = -1
 
 
 TOP_FACE_GRID = 9
-"""Lattice points per side sampling an object's top face (`FreeCamera.top_share_seen`)."""
+"""Lattice points per side sampling an object's footprint
+(`FreeCamera.footprint_share_seen`)."""
 _TOP_FACE_LATTICE = np.stack(np.meshgrid(*[(np.arange(TOP_FACE_GRID) + 0.5) / TOP_FACE_GRID] * 2,
                                          indexing="ij"), axis=-1).reshape(-1, 2)
 """The lattice in a footprint's bounds, as fractions of its extent (G, 2)."""
@@ -98,21 +99,25 @@ class FreeCamera:
         hidden = ~self.sees(points, margin=margin)
         return np.bincount(np.r_[owner, owner], weights=hidden, minlength=len(objects)) == 0
 
-    def top_share_seen(self, objects: Sequence[SceneObject], margin: float) -> np.ndarray:
-        """The share of each object's top face (its footprint at its top height) that
-        projects inside the central `margin` of the image (float in [0, 1], shape (K,));
-        a `TOP_FACE_GRID` x `TOP_FACE_GRID` lattice over each footprint's bounds samples
-        the face."""
+    def footprint_share_seen(self, objects: Sequence[SceneObject], margin: float
+                             ) -> np.ndarray:
+        """The share of each object's footprint that projects inside the central `margin`
+        of the image at its bottom height and at its top height, the smaller of the two
+        (float in [0, 1], shape (K,)); a `TOP_FACE_GRID` x `TOP_FACE_GRID` lattice over
+        each footprint's bounds samples it."""
         if not objects:
             return np.zeros(0)
         footprints = np.array([obj.footprint() for obj in objects], dtype=object)
         low, high = np.split(shapely.bounds(footprints), 2, axis=1)  # (K, 2) each
         xy = low[:, None, :] + _TOP_FACE_LATTICE * (high - low)[:, None, :]  # (K, G, 2)
         on_face = shapely.contains_xy(footprints[:, None], xy[..., 0], xy[..., 1])
-        z = np.repeat([obj.top_z_m for obj in objects], len(_TOP_FACE_LATTICE))
-        seen = self.sees(np.column_stack([xy.reshape(-1, 2), z]),
-                         margin=margin).reshape(on_face.shape)
-        return (seen & on_face).sum(axis=1) / np.maximum(on_face.sum(axis=1), 1)
+        shares = []
+        for heights in ([obj.bottom_z_m for obj in objects], [obj.top_z_m for obj in objects]):
+            z = np.repeat(heights, len(_TOP_FACE_LATTICE))
+            seen = self.sees(np.column_stack([xy.reshape(-1, 2), z]),
+                             margin=margin).reshape(on_face.shape)
+            shares.append((seen & on_face).sum(axis=1) / np.maximum(on_face.sum(axis=1), 1))
+        return np.minimum(*shares)
 
 
 View = NamedCamera | FreeCamera

@@ -39,9 +39,9 @@ __all__ = ["judge_candidate"]
 
 def _lost_from_view(camera, margin: float, share: float, start: Scene, predicted: Scene
                     ) -> list[str]:
-    """The moved objects of which the camera saw at least `share` of the top face in
-    `start` (`FreeCamera.top_share_seen`) and would see less in `predicted`; an unmoved
-    object is seen as it was. Each scene's in one batch."""
+    """The moved objects of which the camera saw at least `share` of the footprint, at
+    the bottom and the top, in `start` (`FreeCamera.footprint_share_seen`) and would see
+    less in `predicted`; an unmoved object is seen as it was. Each scene's in one batch."""
     moved = [(before, after) for before, after in zip(start.objects, predicted.objects,
                                                       strict=True)
              if not (np.array_equal(before.pose.position_m, after.pose.position_m)
@@ -49,11 +49,12 @@ def _lost_from_view(camera, margin: float, share: float, start: Scene, predicted
     if not moved:
         return []
     # most pushes keep what they move in view: the start is looked at only when not
-    leaving = [pair for pair, seen in zip(moved, camera.top_share_seen(
+    leaving = [pair for pair, seen in zip(moved, camera.footprint_share_seen(
         [after for _, after in moved], margin) >= share, strict=True) if not seen]
     if not leaving:
         return []
-    seen_before = camera.top_share_seen([before for before, _ in leaving], margin) >= share
+    seen_before = camera.footprint_share_seen([before for before, _ in leaving],
+                                              margin) >= share
     return [after.name for (_, after), was in zip(leaving, seen_before, strict=True) if was]
 
 
@@ -192,7 +193,7 @@ def judge_candidate(
     if fallen:
         return verdict(Rejection.FELL, f"{', '.join(fallen)} toppled or left the table", fallen)
     lost = [] if config.view is None else \
-        _lost_from_view(config.view, config.view_margin, config.view_top_share, start,
+        _lost_from_view(config.view, config.view_margin, config.view_share, start,
                         predicted)
     if lost:
         return verdict(Rejection.OUT_OF_VIEW, f"{', '.join(lost)} would leave the camera's "

@@ -96,15 +96,15 @@ class RefinementConfig:
     hand of `--executor hand`)."""
     view: "FreeCamera | None" = None
     """The robot's camera (`robot.depth_camera.FreeCamera`): a candidate that would leave
-    less than `view_top_share` of a moved object's top face inside the central
-    `view_margin` of its image, where the start had at least that much, is rejected; None:
-    no such check."""
+    less than `view_share` of a moved object's footprint, at its bottom or at its top,
+    inside the central `view_margin` of its image, where the start had at least that much,
+    is rejected; None: no such check."""
     view_margin: float = 0.95
-    view_top_share: float = 0.95
-    """Measured on the robot's own perception (docs/DESIGN.md §6): a box was fitted within
-    0.1 cm and 2 % of its footprint's area with 0.97 of its top face seen (0.4 cm and 5 %
-    at 0.90, 0.8 cm and 15 % at 0.77); a cylinder within 0.9 cm at 1.0, but 1.4 cm off and
-    up to 8 cm too tall at 0.93."""
+    view_share: float = 0.95
+    """Measured on the robot's own perception (docs/DESIGN.md §6), moving one box toward
+    the near edge: fitted within 0.4 cm, its base on the table, while 0.96 of the footprint
+    at its bottom (and all at its top) was seen; with 0.82 and 0.77 seen at the bottom the
+    fit lost the box's lower part (its bottom 8-9 cm above the table)."""
     diversity_m: float = 0.03
     second_round: bool = True
     """When no candidate is valid, sample as many again around the best near misses."""

@@ -348,11 +348,11 @@ def test_a_push_that_would_leave_an_object_out_of_the_cameras_view_is_rejected()
         without = judge_candidate(candidate, predicted, start, PTS_RIGHT, (),
                                   context(KinematicEffects()))
         assert without.rejection is not Rejection.OUT_OF_VIEW
-    # nearer, but with its whole top face still in the image: perceived well, kept
-    near = Pose([0.45, *large.pose.position_m[1:]], large.pose.quat_wxyz)
+    # nearer, a corner out of the image but all of its footprint in: perceived well, kept
+    near = Pose([0.47, *large.pose.position_m[1:]], large.pose.quat_wxyz)
     predicted = start.with_poses({"large_box": near})
     assert not camera.sees_whole(predicted.object("large_box"), 0.95)
-    assert camera.top_share_seen([predicted.object("large_box")], 0.95)[0] >= 0.95
+    assert camera.footprint_share_seen([predicted.object("large_box")], 0.95)[0] >= 0.95
     verdict = judge_candidate(candidate, predicted, start, PTS_RIGHT, (), ctx)
     assert verdict.rejection is not Rejection.OUT_OF_VIEW
 

@@ -157,11 +157,11 @@ def test_seeing_objects_whole_in_one_batch_is_seeing_each() -> None:
     assert camera.sees_whole(middle, 0.95) and not camera.sees_whole(near, 0.95)
 
 
-def test_the_top_face_share_seen_falls_as_a_box_leaves_the_view() -> None:
-    """A box seen whole has all of its top face in view; moved toward the robot, past the
-    view's near edge, the share seen falls to 0, never rising on the way; it is 1 while
-    only the bottom front corner has left the image (a box perceived within 0.4 cm there,
-    tasks-2612 009)."""
+def test_the_footprint_share_seen_falls_as_a_box_leaves_the_view() -> None:
+    """A box seen whole has all of its footprint in view at its bottom and its top; moved
+    toward the robot, past the view's near edge, the share seen falls to 0, never rising
+    on the way; it is 1 while only a corner has left the image (the lattice between the
+    corners is all in), and the bottom leaves first."""
     from robot.depth_camera import head_camera_over
 
     table = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
@@ -171,19 +171,21 @@ def test_the_top_face_share_seen_falls_as_a_box_leaves_the_view() -> None:
                          Pose([rng.uniform(0.1, 1.4), rng.uniform(-0.7, 0.7), table.top_z_m + 0.03],
                               quat_from_yaw(rng.uniform(-np.pi, np.pi))), 0.2)
              for k in range(40)]
-    share = camera.top_share_seen(boxes, 0.95)
+    share = camera.footprint_share_seen(boxes, 0.95)
     assert share.shape == (40,) and np.all((share >= 0) & (share <= 1))
     whole = camera.sees_each_whole(boxes, 0.95)
     assert np.all(share[whole] == 1.0)  # the image's footprint on a plane is convex
 
-    def red_box(x_m: float) -> SceneObject:  # 16 x 11 x 11 cm, turned 45°
-        return SceneObject("red_box", Box((0.158, 0.113, 0.111)),
-                           Pose([x_m, 0.0, table.top_z_m + 0.0555], quat_from_yaw(np.pi / 4)),
-                           0.5)
+    def red_box(x_m: float, z_m: float = table.top_z_m + 0.0555) -> SceneObject:
+        return SceneObject("red_box", Box((0.158, 0.113, 0.111)),  # turned 45°
+                           Pose([x_m, 0.0, z_m], quat_from_yaw(np.pi / 4)), 0.5)
 
     xs = np.linspace(0.6, 0.2, 21)
-    shares = camera.top_share_seen([red_box(x) for x in xs], 0.95)
+    shares = camera.footprint_share_seen([red_box(x) for x in xs], 0.95)
     assert shares[0] == 1.0 and shares[-1] == 0.0
     assert np.all(np.diff(shares) <= 1e-12)
     assert not camera.sees_whole(red_box(0.46), 0.95)
-    assert camera.top_share_seen([red_box(0.46)], 0.95)[0] == 1.0
+    assert camera.footprint_share_seen([red_box(0.46)], 0.95)[0] == 1.0
+    # lifted by its height, the box's bottom is where its top was: the share can only grow
+    lifted = camera.footprint_share_seen([red_box(x, table.top_z_m + 0.1665) for x in xs], 0.95)
+    assert np.all(lifted >= shares) and np.any(lifted > shares)
