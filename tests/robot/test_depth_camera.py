@@ -136,6 +136,14 @@ def test_none_returns_the_clean_image_and_kinect_drops_grazing_pixels() -> None:
         noise_model("xtion")
 
 
+def _random_boxes(table: Table, rng: np.random.Generator, n: int = 40) -> list[SceneObject]:
+    """`n` 8 x 6 x 6 cm boxes on `table`'s plane at random places and yaws, many off it."""
+    return [SceneObject(f"box_{k}", Box((0.08, 0.06, 0.06)),
+                        Pose([rng.uniform(0.1, 1.4), rng.uniform(-0.7, 0.7), table.top_z_m + 0.03],
+                             quat_from_yaw(rng.uniform(-np.pi, np.pi))), 0.2)
+            for k in range(n)]
+
+
 def test_seeing_objects_whole_in_one_batch_is_seeing_each() -> None:
     """`sees_each_whole` gives each object's `sees_whole`; the head camera sees a box on
     the table's middle whole, and none nearer the robot than its view's near edge."""
@@ -143,11 +151,7 @@ def test_seeing_objects_whole_in_one_batch_is_seeing_each() -> None:
 
     table = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
     camera = head_camera_over(table)
-    rng = np.random.default_rng(0)
-    boxes = [SceneObject(f"box_{k}", Box((0.08, 0.06, 0.06)),
-                         Pose([rng.uniform(0.1, 1.4), rng.uniform(-0.7, 0.7), table.top_z_m + 0.03],
-                              quat_from_yaw(rng.uniform(-np.pi, np.pi))), 0.2)
-             for k in range(40)]
+    boxes = _random_boxes(table, np.random.default_rng(0))
     batch = camera.sees_each_whole(boxes, 0.95)
     assert batch.tolist() == [camera.sees_whole(box, 0.95) for box in boxes]
     assert 0 < batch.sum() < len(boxes)
@@ -166,11 +170,7 @@ def test_the_footprint_share_seen_falls_as_a_box_leaves_the_view() -> None:
 
     table = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
     camera = head_camera_over(table)
-    rng = np.random.default_rng(1)
-    boxes = [SceneObject(f"box_{k}", Box((0.08, 0.06, 0.06)),
-                         Pose([rng.uniform(0.1, 1.4), rng.uniform(-0.7, 0.7), table.top_z_m + 0.03],
-                              quat_from_yaw(rng.uniform(-np.pi, np.pi))), 0.2)
-             for k in range(40)]
+    boxes = _random_boxes(table, np.random.default_rng(1))
     share = camera.footprint_share_seen(boxes, 0.95)
     assert share.shape == (40,) and np.all((share >= 0) & (share <= 1))
     whole = camera.sees_each_whole(boxes, 0.95)
