@@ -22,6 +22,7 @@ import numpy as np
 
 from perception.scene import Scene
 from robot.depth_camera import FreeCamera
+from robot.gaze import yaw_pitch_rad
 from robot.models.robot_data import RobotName
 from robot.world import build_world
 
@@ -93,16 +94,11 @@ def neck_turn_rad(robot: RobotName) -> tuple[float, float]:
     return turns["yaw"], turns["pitch"]
 
 
-def _yaw_pitch(direction: np.ndarray) -> tuple[float, float]:
-    return (float(np.arctan2(direction[1], direction[0])),
-            float(np.arctan2(direction[2], np.hypot(direction[0], direction[1]))))
-
-
 def aimable(robot: RobotName, first: FreeCamera, camera: FreeCamera) -> bool:
     """Whether the neck can turn the first look's gaze to `camera`'s (the yaw and pitch
     between the two within `neck_turn_rad`)."""
-    yaw0, pitch0 = _yaw_pitch(np.subtract(first.target_m, first.eye_m))
-    yaw1, pitch1 = _yaw_pitch(np.subtract(camera.target_m, camera.eye_m))
+    yaw0, pitch0 = yaw_pitch_rad(np.subtract(first.target_m, first.eye_m))
+    yaw1, pitch1 = yaw_pitch_rad(np.subtract(camera.target_m, camera.eye_m))
     max_yaw, max_pitch = neck_turn_rad(robot)
     turn = (yaw1 - yaw0 + np.pi) % (2 * np.pi) - np.pi
     return abs(turn) <= max_yaw and abs(pitch1 - pitch0) <= max_pitch

@@ -215,9 +215,10 @@ class _Run(ClearingTable, ActionOutcomes):
         for _ in range(looks):
             self.check_time("perceiving")
             previous = self.perceptions[-1].scene if self.perceptions else None
+            believed = self.expected or previous
             record = perceive_world(self.body, self.oracle, self.scenario, self.table,
-                                    self.descriptions, self.perception_rng, step,
-                                    self.expected or previous, views=self.options.views)
+                                    self.descriptions, self.perception_rng, step, believed,
+                                    views=self.options.views, camera=self.aim(believed))
             self.perceptions.append(record)
             seen = {obj.name.lower() for obj in record.scene.objects} | gone
             missing = sorted(w for w in named if w in known and w not in seen)
@@ -225,6 +226,16 @@ class _Run(ClearingTable, ActionOutcomes):
                 return record
         raise _Stop(RunStatus.PERCEPTION_FAILED, f"the camera did not see "
                     f"{', '.join(missing)}, which the goal names, in {looks} looks")
+
+    def aim(self, believed: Scene | None):
+        """The camera of the next look, turned to follow the objects where the robot
+        believes them to be (`RefinementConfig.view`); None: the first aim."""
+        gaze = self.config.view
+        if gaze is None or believed is None:
+            return None
+        camera = gaze.camera_for(believed.objects, self.config.view_margin,
+                                 self.config.view_share)
+        return None if camera is gaze.home else camera
 
     def believed_done(self, perception: PerceptionRecord, looks: int = 3) -> bool:
         """Whether the goal holds in the perceived scene. A close decision (an object within

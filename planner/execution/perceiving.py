@@ -189,20 +189,29 @@ def _robot_objects(views: Sequence[_RobotView], table: Table,
 
 def _robot_look(body: RobotBody, scenario: Scenario, table: Table,
                 descriptions: Sequence[ObjectDescription], last_seen: Mapping[str, np.ndarray],
-                rng: np.random.Generator):
+                rng: np.random.Generator, camera=None):
     """(scene, distributions, skipped, identity notes, (view, unrested fits, completions))
-    from one RGB-D image: auto segmentation, colour identity, fits, estimated physics."""
-    view = _robot_view(body, _scenario_camera(scenario), scenario.perception.noise, table,
-                       descriptions, last_seen, rng)
+    from one RGB-D image (from `camera`, where the head turned; else the scenario's):
+    auto segmentation, colour identity, fits, estimated physics."""
+    view = _robot_view(body, camera or _scenario_camera(scenario), scenario.perception.noise,
+                       table, descriptions, last_seen, rng)
     scene, distributions, skipped, raw, completed = _robot_objects([view], table, descriptions,
                                                                    rng)
     return scene, distributions, skipped, view.notes, (view, raw, completed)
 
 
 def view_kept(scenario: Scenario):
-    """The camera a run's refinement keeps objects in view of (`RefinementConfig.view`):
-    the robot's, or None where the scenario gives the true geometry (no camera looks)."""
-    return None if scenario.perception.mode == GROUND_TRUTH_MODE else robot_camera(scenario)
+    """Where a run's looks aim, the gaze its refinement keeps objects in view of
+    (`RefinementConfig.view`): the head camera, turned as the robot's neck turns, or the
+    scenario's fixed camera; None where the scenario gives the true geometry (no camera
+    looks)."""
+    from robot.gaze import FollowingGaze
+
+    if scenario.perception.mode == GROUND_TRUTH_MODE:
+        return None
+    if scenario.perception.camera is None:
+        return FollowingGaze.of_head(scenario.robot, robot_camera(scenario))
+    return FollowingGaze(robot_camera(scenario))
 
 
 def _scenario_camera(scenario: Scenario):
@@ -244,7 +253,8 @@ class _SecondLook:
 
 def _look_again(body: RobotBody, scenario: Scenario, table: Table,
                 descriptions: Sequence[ObjectDescription], seen, scene: Scene,
-                distributions: Mapping, graph, rng: np.random.Generator) -> _SecondLook:
+                distributions: Mapping, graph, rng: np.random.Generator,
+                camera=None) -> _SecondLook:
     """A second look (`planner.execution.second_look`) where the first look's support is in
     doubt: the reachable view that sees the doubtful space best, the two views' named points
     fused per object and fitted again."""
@@ -254,7 +264,7 @@ def _look_again(body: RobotBody, scenario: Scenario, table: Table,
     t0 = time.perf_counter()
     view, raw, completed = seen
     plan = plan_second_view(graph, distributions, completed, raw, table, scenario.robot,
-                            robot_camera(scenario))
+                            camera or robot_camera(scenario))
     if not plan.looked:
         return _SecondLook(plan.to_json(time.perf_counter() - t0))
     choice = plan.choice
@@ -275,11 +285,11 @@ def _look_again(body: RobotBody, scenario: Scenario, table: Table,
                        estimate, note, (view.image.colour, second.image.colour))
 
 
-def _look(body, oracle, scenario, table, descriptions, last_seen, rng):
+def _look(body, oracle, scenario, table, descriptions, last_seen, rng, camera):
     try:
         if oracle is not None:
             return _oracle_look(oracle, scenario, rng)
-        return _robot_look(body, scenario, table, descriptions, last_seen, rng)
+        return _robot_look(body, scenario, table, descriptions, last_seen, rng, camera)
     except (InputError, StacktampError, RunStopped):
         raise
     except Exception as error:  # rendering backends fail in many ways
@@ -291,22 +301,25 @@ def _look(body, oracle, scenario, table, descriptions, last_seen, rng):
 def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scenario,
                    table: Table, descriptions: Sequence[ObjectDescription],
                    rng: np.random.Generator, step: int, previous: Scene | None,
-                   looks: int = 3, views: int = 2) -> PerceptionRecord:
+                   looks: int = 3, views: int = 2, camera=None) -> PerceptionRecord:
     """Perceives the world; looks again (up to `looks` times in all) while a fitted object
     is implausible (`_implausible`), keeping the look with the fewest such objects; an
     object still implausible keeps its previous perception (it is probably occluded).
     `previous` is where the robot last believed the objects to be (identity permanence).
     With `views` 2, the robot looks again from a second viewpoint where the look leaves
-    support in doubt (`_look_again`)."""
+    support in doubt (`_look_again`). `camera`: where the head turned to look (None: the
+    scenario's camera)."""
     t0 = time.perf_counter()
-    notes: list[str] = []
+    notes: list[str] = [] if camera is None or oracle is not None else [
+        "the head turned toward ({:.2f}, {:.2f}) m: from its first aim it would not see all of "
+        "the objects where it believed them to be".format(*camera.target_m[:2])]
     last_seen = {} if previous is None else {o.name: o.pose.position_m for o in previous.objects}
     with warnings.catch_warnings(record=True) as recorded:
         warnings.simplefilter("always")
         best = None
         for look in range(looks):
             scene, distributions, skipped, identity, seen = _look(
-                body, oracle, scenario, table, descriptions, last_seen, rng)
+                body, oracle, scenario, table, descriptions, last_seen, rng, camera)
             bad = _implausible(scene, previous)
             if best is None or len(bad) < len(best[3]):
                 best = (scene, distributions, skipped, bad, identity, seen)
@@ -335,7 +348,7 @@ def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scena
         second = None
         if views > 1 and seen is not None and not bad:
             second = _look_again(body, scenario, table, descriptions, seen, scene,
-                                 distributions, estimate.graph(), rng)
+                                 distributions, estimate.graph(), rng, camera)
             if second.estimate is not None:
                 scene, distributions, estimate = second.scene, second.distributions, \
                     second.estimate

@@ -37,25 +37,25 @@ from robot.skills.push import PUSH, push_tcp_height_m
 __all__ = ["judge_candidate"]
 
 
-def _lost_from_view(camera, margin: float, share: float, start: Scene, predicted: Scene
+def _lost_from_view(gaze, margin: float, share: float, start: Scene, predicted: Scene
                     ) -> list[str]:
-    """The moved objects of which the camera saw at least `share` of the footprint, at
-    the bottom and the top, in `start` (`FreeCamera.footprint_share_seen`) and would see
-    less in `predicted`; an unmoved object is seen as it was. Each scene's in one batch."""
-    moved = [(before, after) for before, after in zip(start.objects, predicted.objects,
-                                                      strict=True)
-             if not (np.array_equal(before.pose.position_m, after.pose.position_m)
-                     and np.array_equal(before.pose.quat_wxyz, after.pose.quat_wxyz))]
-    if not moved:
+    """The objects of which the look at `start` saw at least `share` of the footprint, at
+    the bottom and the top (`FreeCamera.footprint_share_seen`), and the look at `predicted`
+    would see less; each look's camera is `gaze.camera_for` its scene (the head turns to
+    follow the objects where the robot's neck can)."""
+    after = gaze.home.footprint_share_seen(predicted.objects, margin)
+    # most pushes keep everything in the home view: then nothing more is computed
+    if (after >= share).all():
         return []
-    # most pushes keep what they move in view: the start is looked at only when not
-    leaving = [pair for pair, seen in zip(moved, camera.footprint_share_seen(
-        [after for _, after in moved], margin) >= share, strict=True) if not seen]
-    if not leaving:
-        return []
-    seen_before = camera.footprint_share_seen([before for before, _ in leaving],
-                                              margin) >= share
-    return [after.name for (_, after), was in zip(leaving, seen_before, strict=True) if was]
+    camera = gaze.camera_for(predicted.objects, margin, share)
+    if camera is not gaze.home:
+        after = camera.footprint_share_seen(predicted.objects, margin)
+    leaving = after < share
+    before = gaze.camera_for(start.objects, margin, share).footprint_share_seen(
+        [obj for obj, out in zip(start.objects, leaving, strict=True) if out], margin)
+    return [obj.name for obj, seen in zip(
+        [o for o, out in zip(predicted.objects, leaving, strict=True) if out], before >= share,
+        strict=True) if seen]
 
 
 def _tilt_rad(rotation: np.ndarray) -> float:

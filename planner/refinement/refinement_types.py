@@ -22,7 +22,7 @@ from planner.refinement.push_sampling import SAMPLING, PushCandidate, SamplingCo
 
 if TYPE_CHECKING:
     from planner.refinement.obstruction import Obstruction
-    from robot.depth_camera import FreeCamera
+    from robot.gaze import FollowingGaze
     from robot.reach_map import ReachMap
 
 __all__ = ["ActionAttempt", "CandidateEvaluation", "PlanRefinement", "PlanningEpisode",
@@ -94,11 +94,12 @@ class RefinementConfig:
     """Where the executing robot's hands reach (`robot.reach_map`): a candidate no arm can
     follow is rejected before its effects are predicted; None: anywhere (the floating
     hand of `--executor hand`)."""
-    view: "FreeCamera | None" = None
-    """The robot's camera (`robot.depth_camera.FreeCamera`): a candidate that would leave
-    less than `view_share` of a moved object's footprint, at its bottom or at its top,
-    inside the central `view_margin` of its image, where the start had at least that much,
-    is rejected; None: no such check."""
+    view: "FollowingGaze | None" = None
+    """Where the robot's camera looks (`robot.gaze.FollowingGaze`): a candidate after which
+    the next look (the head turned to follow the objects, where the neck can) would see
+    less than `view_share` of an object's footprint, at its bottom or at its top, inside
+    the central `view_margin` of its image, where the look at the start saw at least that
+    much, is rejected; None: no such check."""
     view_margin: float = 0.95
     view_share: float = 0.95
     """Measured on the robot's own perception (docs/DESIGN.md §6), moving one box toward

@@ -329,9 +329,10 @@ def test_a_push_that_would_leave_an_object_out_of_the_cameras_view_is_rejected()
     not (tasks-2612 011: the cylinder pushed to x = 0.26 m vanished)."""
     from planner.refinement.candidate_judging import judge_candidate
     from robot.depth_camera import head_camera_over
+    from robot.gaze import FollowingGaze
 
     camera = head_camera_over(TABLE)
-    ctx = context(KinematicEffects(), view=camera)
+    ctx = context(KinematicEffects(), view=FollowingGaze(camera))
     start = THESIS_SCENE
     large = start.object("large_box")
     assert camera.sees_whole(large, 0.95)
@@ -355,6 +356,34 @@ def test_a_push_that_would_leave_an_object_out_of_the_cameras_view_is_rejected()
     assert camera.footprint_share_seen([predicted.object("large_box")], 0.95)[0] >= 0.95
     verdict = judge_candidate(candidate, predicted, start, PTS_RIGHT, (), ctx)
     assert verdict.rejection is not Rejection.OUT_OF_VIEW
+
+
+@pytest.mark.parametrize("robot", ["armar6", "armar3"])
+def test_a_push_out_of_the_first_aim_is_kept_where_the_head_can_turn_to_see_it(robot):
+    """The pushes the fixed camera loses (the large box near the robot, or far left) stay
+    seen by a head that turns with its neck; one that spreads the objects wider than one
+    image loses them for either (the sponge too, for the turned head)."""
+    from planner.refinement.candidate_judging import judge_candidate
+    from robot.depth_camera import head_camera_over
+    from robot.gaze import FollowingGaze
+
+    camera = head_camera_over(TABLE)
+    fixed, turning = (context(KinematicEffects(), view=view) for view in (
+        FollowingGaze(camera), FollowingGaze.of_head(robot, camera)))
+    start = THESIS_SCENE
+    large = start.object("large_box")
+    (candidate,) = sample_candidates(PTS_RIGHT, start, {o.name: o.name for o in start.objects},
+                                     np.random.default_rng(0), 1)
+    for (x_m, y_m), lost_turning in (((0.30, 0.22), ""), ((0.70, 0.75), ""),
+                                     ((0.35, 0.70), "large_box, sponge")):
+        moved = Pose([x_m, y_m, large.pose.position_m[2]], large.pose.quat_wxyz)
+        predicted = start.with_poses({"large_box": moved})
+        assert judge_candidate(candidate, predicted, start, PTS_RIGHT, (),
+                               fixed).detail == "large_box would leave the camera's view"
+        verdict = judge_candidate(candidate, predicted, start, PTS_RIGHT, (), turning)
+        assert (verdict.rejection is Rejection.OUT_OF_VIEW) is bool(lost_turning)
+        if lost_turning:
+            assert verdict.detail == f"{lost_turning} would leave the camera's view"
 
 
 def test_refinement_reports_the_action_that_failed():

@@ -1,0 +1,67 @@
+"""Where the head looks: the first look's aim, turned by the neck toward the objects when
+that aim would not see them all (a head follows the work; a fixed camera does not).
+
+The eye stays where it is (the neck's own small offset when it turns is left out, as in
+`robot.viewpoints`); only the direction turns, within the neck's range (`neck_turn_rad`).
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from perception.scene import SceneObject
+from robot.depth_camera import FreeCamera
+from robot.models.robot_data import RobotName
+
+
+@dataclass(frozen=True)
+class FollowingGaze:
+    """The camera of each look: `home` while it sees every object, else `home` turned
+    toward the objects' centre, at most `max_yaw_rad` and `max_pitch_rad` either way."""
+
+    home: FreeCamera
+    max_yaw_rad: float = 0.0
+    max_pitch_rad: float = 0.0
+
+    @classmethod
+    def of_head(cls, robot: RobotName, home: FreeCamera) -> "FollowingGaze":
+        """The head camera `home` of `robot`, turned as far as its neck turns."""
+        from robot.viewpoints import neck_turn_rad
+
+        return cls(home, *neck_turn_rad(robot))
+
+    @property
+    def turns(self) -> bool:
+        return self.max_yaw_rad > 0.0 or self.max_pitch_rad > 0.0
+
+    def camera_for(self, objects: Sequence[SceneObject], margin: float, share: float
+                   ) -> FreeCamera:
+        """The camera that looks at `objects`: `home` where it sees at least `share` of each
+        one's footprint inside its central `margin` (`FreeCamera.footprint_share_seen`),
+        else the neck's aim at the centre of their footprints' bounds."""
+        if not self.turns or not objects or bool(
+                (self.home.footprint_share_seen(objects, margin) >= share).all()):
+            return self.home
+        low_x, low_y, high_x, high_y = shapely.total_bounds([o.footprint() for o in objects])
+        return self.aimed_at(((low_x + high_x) / 2, (low_y + high_y) / 2, self.home.target_m[2]))
+
+    def aimed_at(self, target_m: Sequence[float]) -> FreeCamera:
+        """`home` turned toward `target_m` (3,), its yaw and pitch clipped to the neck's."""
+        eye = np.asarray(self.home.eye_m, dtype=float)
+        yaw0, pitch0 = yaw_pitch_rad(np.asarray(self.home.target_m, dtype=float) - eye)
+        direction = np.asarray(target_m, dtype=float) - eye
+        yaw, pitch = yaw_pitch_rad(direction)
+        turn = (yaw - yaw0 + np.pi) % (2 * np.pi) - np.pi
+        yaw = yaw0 + float(np.clip(turn, -self.max_yaw_rad, self.max_yaw_rad))
+        pitch = pitch0 + float(np.clip(pitch - pitch0, -self.max_pitch_rad, self.max_pitch_rad))
+        unit = np.array([np.cos(pitch) * np.cos(yaw), np.cos(pitch) * np.sin(yaw), np.sin(pitch)])
+        target = eye + unit * np.linalg.norm(direction)
+        return FreeCamera(self.home.eye_m, tuple(float(v) for v in target), self.home.fovy_deg)
+
+
+def yaw_pitch_rad(direction: np.ndarray) -> tuple[float, float]:
+    """The yaw and pitch of a direction (3,), in the world frame."""
+    return (float(np.arctan2(direction[1], direction[0])),
+            float(np.arctan2(direction[2], np.hypot(direction[0], direction[1]))))
