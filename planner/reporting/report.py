@@ -100,6 +100,7 @@ def _html(result: RunResult, data: dict, pictures: dict, notes: list[str]) -> st
                          + f"<td>{obj['yaw_deg']:.1f}</td></tr>")
         parts.append("</table><p>Perceived at the start.</p>")
     parts += _second_looks_html(data["perceptions"], pictures.get("second_looks", {}))
+    parts += _perception_notes_html(data["perceptions"])
     parts.append("<h2>Actions</h2>")
     for record, entry in zip(result.executions, data["executions"], strict=True):
         chosen = entry["executed"]
@@ -201,6 +202,14 @@ def _second_looks_html(perceptions: list[dict], pictures: dict[int, str]) -> lis
         items.append(f"<li>after {p['step']} actions, in doubt: {e(doubts)}. {what} "
                      f"({look['seconds']:.2f} s).{picture}</li>")
     return ["<h2>Second looks</h2><ul>", *items, "</ul>"] if items else []
+
+
+def _perception_notes_html(perceptions: list[dict]) -> list[str]:
+    """What each look noted: where the head turned, fits looked at again or kept, objects
+    nothing perceived holds up."""
+    items = [f"<li>after {p['step']} actions: {html.escape(note)}</li>"
+             for p in perceptions for note in p["warnings"]]
+    return ["<h2>Perception notes</h2><ul>", *items, "</ul>"] if items else []
 
 
 def _strokes_html(record, entry: dict) -> str:

@@ -38,7 +38,7 @@ def test_a_look_turned_to_the_believed_objects_sees_the_one_the_first_aim_cuts_o
     assert camera is not gaze.home
     body = RobotBody(SimWorld(scenario, "robot"))
     truth = scenario.scene.object("yellow_box").pose.position_m
-    errors = {}
+    errors, notes = {}, []
     for name, view in (("first aim", None), ("turned", camera)):
         record = perceive_world(body, None, scenario, scenario.scene.table,
                                 describe_objects(scenario), np.random.default_rng(0), 1,
@@ -47,4 +47,9 @@ def test_a_look_turned_to_the_believed_objects_sees_the_one_the_first_aim_cuts_o
         errors[name] = (np.inf if "yellow_box" not in seen else
                         float(np.linalg.norm(seen["yellow_box"].pose.position_m - truth)))
         assert any("head turned" in note for note in record.warnings) is (view is not None)
+        notes.append({"step": record.step, "warnings": list(record.warnings)})
     assert errors["turned"] < 0.02 < errors["first aim"], errors
+    # the report says where the head turned
+    from planner.reporting.report import _perception_notes_html
+
+    assert "the head turned toward" in "".join(_perception_notes_html(notes))
