@@ -40,22 +40,25 @@ class FollowingGaze:
                    ) -> FreeCamera:
         """The camera that looks at `objects`: `home` where it sees at least `share` of each
         one's footprint inside its central `margin` (`FreeCamera.footprint_share_seen`),
-        else the neck's aim at the centre of their footprints' bounds."""
+        else `turned_to` them."""
         if not self.turns or not objects or bool(
                 (self.home.footprint_share_seen(objects, margin) >= share).all()):
             return self.home
+        return self.turned_to(objects)
+
+    def turned_to(self, objects: Sequence[SceneObject]) -> FreeCamera:
+        """The neck's aim at the centre of the bounds of `objects`' footprints."""
         low_x, low_y, high_x, high_y = shapely.total_bounds([o.footprint() for o in objects])
         return self.aimed_at(((low_x + high_x) / 2, (low_y + high_y) / 2, self.home.target_m[2]))
 
     def aimed_at(self, target_m: Sequence[float]) -> FreeCamera:
         """`home` turned toward `target_m` (3,), its yaw and pitch clipped to the neck's."""
         eye = np.asarray(self.home.eye_m, dtype=float)
-        yaw0, pitch0 = yaw_pitch_rad(np.asarray(self.home.target_m, dtype=float) - eye)
         direction = np.asarray(target_m, dtype=float) - eye
-        yaw, pitch = yaw_pitch_rad(direction)
-        turn = (yaw - yaw0 + np.pi) % (2 * np.pi) - np.pi
+        (yaw0, pitch0), (turn, tilt) = (yaw_pitch_rad(np.subtract(self.home.target_m, eye)),
+                                        turn_rad(self.home, direction))
         yaw = yaw0 + float(np.clip(turn, -self.max_yaw_rad, self.max_yaw_rad))
-        pitch = pitch0 + float(np.clip(pitch - pitch0, -self.max_pitch_rad, self.max_pitch_rad))
+        pitch = pitch0 + float(np.clip(tilt, -self.max_pitch_rad, self.max_pitch_rad))
         unit = np.array([np.cos(pitch) * np.cos(yaw), np.cos(pitch) * np.sin(yaw), np.sin(pitch)])
         target = eye + unit * np.linalg.norm(direction)
         return FreeCamera(self.home.eye_m, tuple(float(v) for v in target), self.home.fovy_deg)
@@ -65,3 +68,11 @@ def yaw_pitch_rad(direction: np.ndarray) -> tuple[float, float]:
     """The yaw and pitch of a direction (3,), in the world frame."""
     return (float(np.arctan2(direction[1], direction[0])),
             float(np.arctan2(direction[2], np.hypot(direction[0], direction[1]))))
+
+
+def turn_rad(camera: FreeCamera, direction: np.ndarray) -> tuple[float, float]:
+    """The yaw (wrapped to [-pi, pi)) and pitch that turn `camera`'s gaze to `direction`
+    (3,)."""
+    yaw0, pitch0 = yaw_pitch_rad(np.subtract(camera.target_m, camera.eye_m))
+    yaw, pitch = yaw_pitch_rad(np.asarray(direction, dtype=float))
+    return (yaw - yaw0 + np.pi) % (2 * np.pi) - np.pi, pitch - pitch0

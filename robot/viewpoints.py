@@ -22,7 +22,7 @@ import numpy as np
 
 from perception.scene import Scene
 from robot.depth_camera import FreeCamera
-from robot.gaze import yaw_pitch_rad
+from robot.gaze import turn_rad
 from robot.models.robot_data import RobotName
 from robot.world import build_world
 
@@ -97,11 +97,9 @@ def neck_turn_rad(robot: RobotName) -> tuple[float, float]:
 def aimable(robot: RobotName, first: FreeCamera, camera: FreeCamera) -> bool:
     """Whether the neck can turn the first look's gaze to `camera`'s (the yaw and pitch
     between the two within `neck_turn_rad`)."""
-    yaw0, pitch0 = yaw_pitch_rad(np.subtract(first.target_m, first.eye_m))
-    yaw1, pitch1 = yaw_pitch_rad(np.subtract(camera.target_m, camera.eye_m))
+    turn, tilt = turn_rad(first, np.subtract(camera.target_m, camera.eye_m))
     max_yaw, max_pitch = neck_turn_rad(robot)
-    turn = (yaw1 - yaw0 + np.pi) % (2 * np.pi) - np.pi
-    return abs(turn) <= max_yaw and abs(pitch1 - pitch0) <= max_pitch
+    return abs(turn) <= max_yaw and abs(tilt) <= max_pitch
 
 
 def candidate_views(robot: RobotName, first: FreeCamera, target_m: np.ndarray,

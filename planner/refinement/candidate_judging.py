@@ -47,9 +47,9 @@ def _lost_from_view(gaze, margin: float, share: float, start: Scene, predicted: 
     # most pushes keep everything in the home view: then nothing more is computed
     if (after >= share).all():
         return []
-    camera = gaze.camera_for(predicted.objects, margin, share)
-    if camera is not gaze.home:
-        after = camera.footprint_share_seen(predicted.objects, margin)
+    if gaze.turns:  # the next look turns to them (the home shares are known already)
+        after = gaze.turned_to(predicted.objects).footprint_share_seen(predicted.objects,
+                                                                       margin)
     leaving = after < share
     before = gaze.camera_for(start.objects, margin, share).footprint_share_seen(
         [obj for obj, out in zip(start.objects, leaving, strict=True) if out], margin)

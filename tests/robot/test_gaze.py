@@ -8,7 +8,7 @@ from perception.pose import Pose
 from perception.primitives import Box
 from perception.scene import SceneObject, Table
 from robot.depth_camera import head_camera_over
-from robot.gaze import FollowingGaze, yaw_pitch_rad
+from robot.gaze import FollowingGaze, turn_rad
 
 TABLE = Table((1.2, 1.6, 0.04), 0.85, (0.75, 0.0))
 HOME = head_camera_over(TABLE)
@@ -20,11 +20,9 @@ def box(name: str, x: float, y: float) -> SceneObject:
     return SceneObject(name, Box(size), pose, 0.2)
 
 
-def turn_rad(camera) -> tuple[float, float]:
-    eye = np.asarray(HOME.eye_m)
-    (yaw0, pitch0), (yaw, pitch) = (yaw_pitch_rad(np.subtract(c.target_m, eye))
-                                    for c in (HOME, camera))
-    return yaw - yaw0, pitch - pitch0
+def turn_of(camera) -> tuple[float, float]:
+    """How far `camera` is turned from the home aim (yaw, pitch)."""
+    return turn_rad(HOME, np.subtract(camera.target_m, camera.eye_m))
 
 
 def test_the_first_aim_stays_while_it_sees_every_object():
@@ -43,14 +41,14 @@ def test_the_head_turns_toward_objects_its_first_aim_loses(robot):
     camera = gaze.camera_for(objects, 0.95, 0.95)
     assert camera is not HOME and camera.eye_m == HOME.eye_m
     assert (camera.footprint_share_seen(objects, 0.95) >= 0.95).all()
-    yaw, pitch = turn_rad(camera)
+    yaw, pitch = turn_of(camera)
     assert 0.0 < yaw <= gaze.max_yaw_rad + 1e-9 and abs(pitch) <= gaze.max_pitch_rad + 1e-9
 
 
 def test_the_neck_range_limits_the_turn_and_a_fixed_camera_never_turns():
     neck = FollowingGaze(HOME, np.radians(10.0), np.radians(5.0))
     far = neck.aimed_at((0.3, 1.5, TABLE.top_z_m))  # 70° or more to the left
-    yaw, pitch = turn_rad(far)
+    yaw, pitch = turn_of(far)
     assert yaw == pytest.approx(np.radians(10.0)) and abs(pitch) <= np.radians(5.0) + 1e-9
     objects = [box("left", 0.55, 0.45)]
     assert FollowingGaze(HOME).camera_for(objects, 0.95, 0.95) is HOME
