@@ -31,7 +31,7 @@ from planner.pddl.symbolic import GroundAction
 from planner.refinement.drawn_scenes import scenes_close
 from planner.refinement.forbid import action_context
 from planner.refinement.lift_refinement import same_attempt
-from planner.refinement.obstruction import sweep_obstruction
+from planner.refinement.obstruction import Obstruction, sweep_obstruction
 from planner.refinement.plan_refinement import (
     RefinedAction,
     RefinementStatus,
@@ -83,12 +83,19 @@ class ActionOutcomes:
         obstruction = sweep_obstruction(action.action, refused.swept, self.context.domain)
         if obstruction is not None and obstruction.atom not in self.swept_learned:
             self.swept_learned.add(obstruction.atom)
-            self.learned.append(obstruction)  # move it first rather than forbid
+            self.learned.append((len(self.executions), obstruction))  # move it first, not forbid
             return
         state = ground_scene(perception.scene, self.context.domain, perception.support,
                              self.config.grounding, hidden=self.hidden)
         self.refused += [action_context(self.context.domain, state, banned, refused.reason)
                          for banned in same_attempt(action.action, state.objects, state.facts)]
+
+    def known_obstructions(self) -> tuple[Obstruction, ...]:
+        """The obstructions the robot's refusals showed since the last executed action,
+        for the next planning round. Each round until the next action knows them all: a
+        round that forgot one would plan the refused push again."""
+        self.learned = [(step, o) for step, o in self.learned if step == len(self.executions)]
+        return tuple(o for _, o in self.learned)
 
     def in_strokes_instead(self, task: TaskRefinement, action: RefinedAction,
                            refused: ActionRefused, perception: PerceptionRecord,

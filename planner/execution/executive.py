@@ -156,9 +156,10 @@ class _Run(ClearingTable, ActionOutcomes):
         self.refusals: list[tuple[int, str]] = []
         self.put_down_footprints: list = []
         """Where the robot put objects down (clear-table), as its own motion says."""
-        self.learned: list[Obstruction] = []
-        """Obstructions the robot's refusals showed (`sweep_obstruction`), for the next
-        planning round."""
+        self.learned: list[tuple[int, Obstruction]] = []
+        """Obstructions the robot's refusals showed (`sweep_obstruction`), each with the
+        number of actions executed when it was learned: every planning round until the next
+        action knows them (an action changes the scene, and the robot's arm is asked again)."""
         self.swept_learned: set[tuple[str, ...]] = set()
         """Those learned once in this run: learned again, the push is forbidden instead."""
         self.expected: Scene | None = None
@@ -255,7 +256,7 @@ class _Run(ClearingTable, ActionOutcomes):
     def plan(self, perception: PerceptionRecord) -> TaskRefinement:
         self.check_time("planning")
         bans = (*(self.rounds[-1].task.bans if self.rounds else ()), *self.refused)
-        learned, self.refused, self.learned = tuple(self.learned), [], []
+        learned, self.refused = self.known_obstructions(), []
         task = plan_and_refine(self.refining_from(perception), perception.scene,
                                self.planning_rng, perception.support, bans, self.hidden,
                                learned)

@@ -3,12 +3,15 @@ the same object teaches the planner that the object is in the way, and the plan 
 
 import json
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from perception.scene import Scene
 from planner.abstraction.grounding import HiddenState, ground_scene
+from planner.execution.action_outcomes import ActionOutcomes
+from planner.execution.run_records import ActionRefused
 from planner.pddl.planning_task import PlanningTask
 from planner.pddl.symbolic import GroundAction
 from planner.refinement.obstruction import find_obstruction, sweep_obstruction
@@ -252,3 +255,28 @@ def test_a_learned_obstruction_makes_the_plan_clear_the_path_first() -> None:
     assert task.status is RefinementStatus.SOLVED, task.reason
     assert task.plan[0] == CLEAR and task.plan[-1] == PUSH
     assert task.obstructions[0] is obstruction
+
+
+class _RefusedRun(ActionOutcomes):
+    """The part of a run that notes the robot's refusals, with nothing executed yet."""
+
+    def __init__(self) -> None:
+        self.context = SimpleNamespace(domain=DOMAIN)
+        self.refusals, self.learned, self.refused, self.executions = [], [], [], []
+        self.swept_learned = set()
+
+
+def test_obstructions_the_arm_showed_stay_known_until_the_next_action() -> None:
+    """Two sides refused for the same obstacle, one round after the other: the third round
+    knows both (forgetting the first, it planned that push again), the next action neither."""
+    run = _RefusedRun()
+    behind = GroundAction("push-to-side", ("red_box", "blue_box", "behind"))
+    green = (frozenset({"green_box"}),) * 2
+    run.refuse(SimpleNamespace(action=PUSH), ActionRefused("swept", green), None)
+    assert [o.action for o in run.known_obstructions()] == [PUSH]
+    run.refuse(SimpleNamespace(action=behind), ActionRefused("swept", green), None)
+    assert [o.action for o in run.known_obstructions()] == [PUSH, behind]
+    assert [o.action for o in run.known_obstructions()] == [PUSH, behind]  # asked again
+    assert not run.refused  # learned, not forbidden
+    run.executions.append("an action")
+    assert run.known_obstructions() == ()
