@@ -57,6 +57,28 @@ def _stroke_strayed(planned: CandidateEvaluation, dry_scene: Scene
         detail=f"{moved} ends {100 * off:.1f} cm from where the stroke should leave it")
 
 
+def _dry_run_verdict(body: RobotBody, plan, evaluation: CandidateEvaluation, perceived: Scene,
+                     refined: RefinedAction, rest: tuple[GroundAction, ...],
+                     context: RefinementContext, support: SupportGraph
+                     ) -> tuple[CandidateEvaluation, bool]:
+    """The verdict on the robot's dry run of `plan` in the perceived scene, and whether a
+    first stroke of several did the whole action there. A first stroke leads on: it must
+    disturb and topple nothing, and leave its object where the stroke's prediction put it
+    (`_stroke_strayed`), unless it went on to achieve the action's effects itself."""
+    _, _, dry_scene = body.dry_run(plan, perceived)
+    final = refined.stroke_count == 1
+    dry = judge_candidate(evaluation.candidate, dry_scene, perceived, refined.action, rest,
+                          context, support, final=final)
+    if final or not dry.valid:
+        return dry, False
+    strayed = _stroke_strayed(evaluation, dry_scene)
+    if strayed is None:
+        return dry, False
+    whole = judge_candidate(evaluation.candidate, dry_scene, perceived, refined.action, rest,
+                            context, support)
+    return (whole, True) if whole.valid else (strayed, False)
+
+
 def execute_action(body: RobotBody, refined: RefinedAction, perception: PerceptionRecord,
                    drawn: tuple[Scene, ...], rest: tuple[GroundAction, ...],
                    context: RefinementContext, options: RunOptions) -> PushExecution:
@@ -72,24 +94,20 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
         return PushExecution("hand", "floating hand (--executor hand, an ablation)"
                              + (f"; {warning}" if warning else ""), refined.chosen, True,
                              time.perf_counter() - t0)
-    # a first stroke of several leads on: its dry run must disturb and topple nothing
     final = refined.stroke_count == 1
     misses, fragile, swept = [], [], []
-    for evaluation in robot_tries(refined.next_best(), 1 + options.robot_alternatives,
-                                  options.alternative_spread_rad):
+    for evaluation in _tries(refined, options):
         context.check_time()  # each try plans and dry-runs: minutes when IK struggles
         number = f"#{evaluation.candidate.index}"
+        unchecked = evaluation.rejection is Rejection.UNCHECKED
         plan, why_not, sweeps = body.plan_push_why(evaluation.candidate, perceived)
         swept.append(frozenset(name.lower() for name in sweeps))
         if plan is None:
             misses.append(f"{number}: no arm can do it ({'; '.join(why_not)})")
             continue
         touching = f"its arm touches {', '.join(sorted(sweeps))} in its model" if sweeps else ""
-        _, _, dry_scene = body.dry_run(plan, perceived)
-        dry = judge_candidate(evaluation.candidate, dry_scene, perceived,
-                              refined.action, rest, context, support, final=final)
-        if dry.valid and not final:  # a stroke that leads on must lead where it was planned
-            dry = _stroke_strayed(evaluation, dry_scene) or dry
+        dry, in_one = _dry_run_verdict(body, plan, evaluation, perceived, refined, rest,
+                                       context, support)
         if not dry.valid:
             misses.append(f"{number}: " + (f"{touching} ({'; '.join(why_not)}), and " if
                                              touching else "")
@@ -105,7 +123,15 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
         real = body.push(plan)
         which = ("the chosen candidate" if evaluation is refined.chosen else
                  f"candidate {number}, the best the robot's dry runs kept valid")
-        if not final:
+        if unchecked:  # its dry runs were its first simulation: they are what made it valid
+            which += (" (valid by the effect model, which the checker had not simulated; "
+                      "the robot's dry runs did)")
+            evaluation = dataclasses.replace(evaluation, rejection=None,
+                                             detail="valid in the robot's dry runs")
+        if in_one:
+            which = (f"stroke 1 of {refined.stroke_count}, {which}, which did the whole "
+                     "action in the robot's dry run")
+        elif not final:
             which = f"stroke 1 of {refined.stroke_count}, {which}"
         detail = (f"{body.robot} {real.arm} arm, hand yaw "
                   f"{np.degrees(real.yaw_rad or 0.0):.0f}° relative to the push, "
@@ -125,6 +151,16 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
                             f"perception's uncertainty ({'; '.join(misses)})")
     raise ActionRefused(f"{body.robot} can do none of the valid pushes for "
                         f"{refined.action}: {'; '.join(misses)}", tuple(swept))
+
+
+def _tries(refined: RefinedAction, options: RunOptions) -> list[CandidateEvaluation]:
+    """The pushes the robot tries, `1 + robot_alternatives` at most (`robot_tries`): the
+    valid ones, then those the checker left unsimulated (`RefinedAction.unchecked`). The
+    checker stops once `check_enough` stay valid; where the robot's arm can do none of
+    those, its own dry runs (physics, its arm and all) check the next ones."""
+    count, spread = 1 + options.robot_alternatives, options.alternative_spread_rad
+    valid = robot_tries(refined.next_best(), count, spread)
+    return valid + robot_tries(refined.unchecked(), count - len(valid), spread)
 
 
 def robot_tries(ranked: list[CandidateEvaluation], count: int, spread_rad: float

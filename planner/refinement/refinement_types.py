@@ -355,6 +355,15 @@ class RefinedAction:
     def stroke_count(self) -> int:
         return max(1, len(self.strokes))
 
+    def unchecked(self) -> list[CandidateEvaluation]:
+        """A single push's candidates the effect model found valid and the checker left
+        unsimulated (`RefinementConfig.check_enough` of the best stayed valid), cheapest
+        first; () for several strokes."""
+        if self.strokes or self.attempt is None:
+            return []
+        return sorted((e for e in self.attempt.evaluations
+                       if e.rejection is Rejection.UNCHECKED), key=lambda e: e.cost)
+
     def next_best(self) -> list[CandidateEvaluation]:
         """The chosen push and the valid ones ranked after it (for several strokes: the
         first strokes of the sequences ranked after it, each once)."""

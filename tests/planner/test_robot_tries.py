@@ -1,15 +1,22 @@
 """The robot's alternatives to a push it cannot do (planner.execution.action_execution.robot_tries):
-the best first, then spread over push directions, then by rank."""
+the best first, then spread over push directions, then by rank; after the valid ones, those
+the checker left unsimulated."""
 
 import dataclasses
 
 import numpy as np
 
 from perception.scene import Scene
-from planner.execution.action_execution import robot_tries
+from planner.execution.action_execution import _tries, robot_tries
+from planner.execution.run_records import RunOptions
 from planner.pddl.symbolic import GroundAction
 from planner.refinement.push_sampling import sample_candidates
-from planner.refinement.refinement_types import CandidateEvaluation
+from planner.refinement.refinement_types import (
+    ActionAttempt,
+    CandidateEvaluation,
+    RefinedAction,
+    Rejection,
+)
 from tests.planner.test_refinement import TABLE, box
 
 ACTION = GroundAction("push-to-side", ("red_box", "blue_box", "left"))
@@ -48,3 +55,23 @@ def test_tries_are_distinct_bounded_and_a_subset_of_the_ranked() -> None:
         assert len({id(e) for e in tries}) == len(tries)
         assert all(any(e is r for r in ranked) for e in tries)
     assert robot_tries(ranked, 4, 0.0) == ranked[:4]  # no spread: the rank alone
+
+
+def test_after_the_valid_pushes_the_robot_tries_those_the_checker_left_unsimulated() -> None:
+    """Two valid, three the effect model found valid (unchecked, ranked by cost), two
+    rejected: the valid first, then the unchecked cheapest first, within the count."""
+    evaluations = ranked_with_yaws([0, 90, 180, -90, 45, 135, -45])
+    verdicts = [None, None, Rejection.UNCHECKED, Rejection.EFFECTS, Rejection.UNCHECKED,
+                Rejection.DISTURBS, Rejection.UNCHECKED]
+    costs = [0.0, 1.0, 5.0, 0.5, 3.0, 0.1, 4.0]
+    evaluations = tuple(dataclasses.replace(e, rejection=r, cost=c)
+                        for e, r, c in zip(evaluations, verdicts, costs, strict=True))
+    attempt = ActionAttempt(0, ACTION, "red_box", evaluations[0].predicted, evaluations,
+                            (0, 1), 0.0, 0.0)
+    refined = RefinedAction(0, ACTION, attempt, evaluations[0], 0)
+    tries = _tries(refined, RunOptions(robot_alternatives=3))
+    assert [e.candidate.index for e in tries] == [0, 1, 4, 6]
+    assert [e.candidate.index for e in _tries(refined, RunOptions(robot_alternatives=1))] \
+        == [0, 1]
+    strokes = dataclasses.replace(refined, strokes=(evaluations[0], evaluations[1]))
+    assert strokes.unchecked() == []
