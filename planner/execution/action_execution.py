@@ -24,6 +24,7 @@ import numpy as np
 
 from perception.scene import Scene
 from perception.support_graph import SupportGraph
+from planner.abstraction.grounding import NOTHING_HIDDEN, HiddenState
 from planner.action_bindings import bind
 from planner.execution.robot_body import RobotBody
 from planner.execution.run_records import (
@@ -59,8 +60,8 @@ def _stroke_strayed(planned: CandidateEvaluation, dry_scene: Scene
 
 def _dry_run_verdict(body: RobotBody, plan, evaluation: CandidateEvaluation, perceived: Scene,
                      refined: RefinedAction, rest: tuple[GroundAction, ...],
-                     context: RefinementContext, support: SupportGraph
-                     ) -> tuple[CandidateEvaluation, bool]:
+                     context: RefinementContext, support: SupportGraph,
+                     hidden: HiddenState = NOTHING_HIDDEN) -> tuple[CandidateEvaluation, bool]:
     """The verdict on the robot's dry run of `plan` in the perceived scene, and whether a
     first stroke of several did the whole action there. A first stroke leads on: it must
     disturb and topple nothing, and leave its object where the stroke's prediction put it
@@ -68,20 +69,21 @@ def _dry_run_verdict(body: RobotBody, plan, evaluation: CandidateEvaluation, per
     _, _, dry_scene = body.dry_run(plan, perceived)
     final = refined.stroke_count == 1
     dry = judge_candidate(evaluation.candidate, dry_scene, perceived, refined.action, rest,
-                          context, support, final=final)
+                          context, support, hidden, final=final)
     if final or not dry.valid:
         return dry, False
     strayed = _stroke_strayed(evaluation, dry_scene)
     if strayed is None:
         return dry, False
     whole = judge_candidate(evaluation.candidate, dry_scene, perceived, refined.action, rest,
-                            context, support)
+                            context, support, hidden)
     return (whole, True) if whole.valid else (strayed, False)
 
 
 def execute_action(body: RobotBody, refined: RefinedAction, perception: PerceptionRecord,
                    drawn: tuple[Scene, ...], rest: tuple[GroundAction, ...],
-                   context: RefinementContext, options: RunOptions) -> PushExecution:
+                   context: RefinementContext, options: RunOptions,
+                   hidden: HiddenState = NOTHING_HIDDEN) -> PushExecution:
     """Pushes with the robot when dry runs of its planned push, in the perceived scene and
     in the `drawn` scenes (`planner.refinement.drawn_scenes`), reach and keep the candidate valid
     (the chosen one, then the next-best); with the floating hand only under `--executor hand`."""
@@ -107,7 +109,7 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
             continue
         touching = f"its arm touches {', '.join(sorted(sweeps))} in its model" if sweeps else ""
         dry, in_one = _dry_run_verdict(body, plan, evaluation, perceived, refined, rest,
-                                       context, support)
+                                       context, support, hidden)
         if not dry.valid:
             misses.append(f"{number}: " + (f"{touching} ({'; '.join(why_not)}), and " if
                                              touching else "")

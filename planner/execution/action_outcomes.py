@@ -8,6 +8,7 @@ state, perceptions and records.
 """
 
 import dataclasses
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -91,11 +92,23 @@ class ActionOutcomes:
                          for banned in same_attempt(action.action, state.objects, state.facts)]
 
     def known_obstructions(self) -> tuple[Obstruction, ...]:
-        """The obstructions the robot's refusals showed since the last executed action,
-        for the next planning round. Each round until the next action knows them all: a
-        round that forgot one would plan the refused push again."""
+        """The obstructions for the next planning round: those the robot's refusals showed
+        since the last executed action (each round until the next action knows them all:
+        a round that forgot one would plan the refused push again), and those an adopted
+        plan relied on that no executed `clear-path` has cleared (`believe`)."""
         self.learned = [(step, o) for step, o in self.learned if step == len(self.executions)]
-        return tuple(o for _, o in self.learned)
+        known = {o.atom: o for atom, o in self.believed.items() if atom in self.hidden.facts}
+        known |= {o.atom: o for _, o in self.learned}
+        return tuple(known.values())
+
+    def believe(self, obstructions: Sequence[Obstruction]) -> None:
+        """The obstructions of an adopted plan, held true (hidden facts the camera cannot
+        show) until the `clear-path` that deletes one is executed: the plan's clear-path
+        needs them, in its refinement again after a look and in the robot's dry runs."""
+        for obstruction in obstructions:
+            self.believed[obstruction.atom] = obstruction
+        atoms = frozenset(o.atom for o in obstructions)
+        self.hidden = dataclasses.replace(self.hidden, facts=self.hidden.facts | atoms)
 
     def in_strokes_instead(self, task: TaskRefinement, action: RefinedAction,
                            refused: ActionRefused, perception: PerceptionRecord,

@@ -162,6 +162,8 @@ class _Run(ClearingTable, ActionOutcomes):
         action knows them (an action changes the scene, and the robot's arm is asked again)."""
         self.swept_learned: set[tuple[str, ...]] = set()
         """Those learned once in this run: learned again, the push is forbidden instead."""
+        self.believed: dict[tuple[str, ...], Obstruction] = {}
+        """Obstructions of adopted plans by fact (`believe`), true while in `hidden`."""
         self.expected: Scene | None = None
         """Where the last action should have put the objects: the prior of the next look's
         identities (a pushed look-alike is looked for where the push sent it)."""
@@ -262,6 +264,7 @@ class _Run(ClearingTable, ActionOutcomes):
                                learned)
         self.rounds.append(PlanningRound("plan", len(self.executions), task))
         if task.status is RefinementStatus.SOLVED:
+            self.believe(task.obstructions)
             return task
         status = {
             RefinementStatus.PLANNING_FAILED: RunStatus.PLANNING_FAILED,
@@ -281,7 +284,7 @@ class _Run(ClearingTable, ActionOutcomes):
         self.check_time(f"executing {refined.action}")
         try:
             return execute_action(self.body, refined, perception, self.drawn_for(perception),
-                                  rest, self.context, self.options)
+                                  rest, self.context, self.options, self.hidden)
         except TimeLimitReached:
             raise _Stop(RunStatus.TIME_LIMIT, f"the wall-clock limit of "
                         f"{self.options.time_limit_s:g} s passed while the robot tried the "

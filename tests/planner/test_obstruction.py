@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from perception.scene import Scene
-from planner.abstraction.grounding import HiddenState, ground_scene
+from planner.abstraction.grounding import NOTHING_HIDDEN, HiddenState, ground_scene
 from planner.execution.action_outcomes import ActionOutcomes
 from planner.execution.run_records import ActionRefused
 from planner.pddl.planning_task import PlanningTask
@@ -263,7 +263,8 @@ class _RefusedRun(ActionOutcomes):
     def __init__(self) -> None:
         self.context = SimpleNamespace(domain=DOMAIN)
         self.refusals, self.learned, self.refused, self.executions = [], [], [], []
-        self.swept_learned = set()
+        self.swept_learned, self.believed = set(), {}
+        self.hidden = NOTHING_HIDDEN
 
 
 def test_obstructions_the_arm_showed_stay_known_until_the_next_action() -> None:
@@ -280,3 +281,16 @@ def test_obstructions_the_arm_showed_stay_known_until_the_next_action() -> None:
     assert not run.refused  # learned, not forbidden
     run.executions.append("an action")
     assert run.known_obstructions() == ()
+
+
+def test_an_adopted_plans_obstruction_holds_until_its_clear_path_is_executed() -> None:
+    """The plan's clear-path needs the fact: refined again after a look, or judged in the
+    robot's dry run, it is in the hidden state until the clear-path deletes it."""
+    run = _RefusedRun()
+    obstruction = sweep_obstruction(PUSH, (frozenset({"green_box"}),), DOMAIN)
+    run.believe((obstruction,))
+    assert OBSTRUCTS in run.hidden.facts
+    run.executions.append("another action")  # not the clear-path: still believed
+    assert run.known_obstructions() == (obstruction,)
+    run.hidden = run.hidden.after(DOMAIN, CLEAR)
+    assert OBSTRUCTS not in run.hidden.facts and run.known_obstructions() == ()
