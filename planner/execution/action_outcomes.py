@@ -76,6 +76,28 @@ class ActionOutcomes:
             action = self.body.with_hands_used(action)
         self.hidden = self.hidden.after(self.context.domain, action, self.config.grounding)
 
+    def forbid_if_stuck(self, refined: RefinedAction, execution: PushExecution,
+                        before: Scene, perception: PerceptionRecord) -> None:
+        """A robot push whose arm could not follow its path (blocked) and left its object
+        where it was (under `pushed_min_m`): the scene is as it was, so the next plan would
+        choose the same push and fail the same way. The action is forbidden there, as a
+        refusal is."""
+        candidate = execution.candidate
+        if execution.success or execution.executor != "robot" or candidate is None \
+                or refined.lift is not None:
+            return
+        moved = candidate.candidate.moved
+        try:
+            shift_m = float(np.linalg.norm(perception.scene.object(moved).pose.position_m[:2]
+                                           - before.object(moved).pose.position_m[:2]))
+        except KeyError:  # not seen now or before: nothing shows where it is
+            return
+        if shift_m >= self.config.pushed_min_m:
+            return
+        reason = (f"the robot's push for {refined.action} left {moved} where it was "
+                  f"({100 * shift_m:.1f} cm): {execution.detail}")
+        self.refuse(refined, ActionRefused(reason), perception)
+
     def refuse(self, action: RefinedAction, refused: ActionRefused,
                perception: PerceptionRecord) -> None:
         """Notes a refused action for the next planning round: an obstruction when the arm

@@ -347,6 +347,7 @@ class _Run(ClearingTable, ActionOutcomes):
                 continue
             perception = self.look_after(action, index, execution)
             self.remember(action, execution, perceived, perception.scene)
+            self.forbid_if_stuck(action, execution, perceived, perception)
             perceived = perception.scene
             done = self.believed_done(perception)
             perception = self.perceptions[-1]  # a close call was looked at again

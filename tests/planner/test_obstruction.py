@@ -1,6 +1,7 @@
 """Obstruction-aware replanning (planner.refinement.obstruction): a push whose candidates all shove
 the same object teaches the planner that the object is in the way, and the plan moves it first."""
 
+import dataclasses
 import json
 from pathlib import Path
 from types import SimpleNamespace
@@ -11,13 +12,19 @@ import pytest
 from perception.scene import Scene
 from planner.abstraction.grounding import NOTHING_HIDDEN, HiddenState, ground_scene
 from planner.execution.action_outcomes import ActionOutcomes
-from planner.execution.run_records import ActionRefused
+from planner.execution.run_records import ActionRefused, PushExecution
 from planner.pddl.planning_task import PlanningTask
 from planner.pddl.symbolic import GroundAction
 from planner.refinement.obstruction import find_obstruction, sweep_obstruction
 from planner.refinement.plan_refinement import RefinementStatus, plan_and_refine
 from planner.refinement.push_sampling import cleared_path, push_path, sample_candidates
-from planner.refinement.refinement_types import ActionAttempt, CandidateEvaluation, Rejection
+from planner.refinement.refinement_types import (
+    ActionAttempt,
+    CandidateEvaluation,
+    RefinedAction,
+    RefinementConfig,
+    Rejection,
+)
 from robot.reach_map import REACH_GRID, ReachMap
 from tests.planner.test_refinement import DOMAIN, TABLE, KinematicEffects, box, context
 
@@ -262,6 +269,7 @@ class _RefusedRun(ActionOutcomes):
 
     def __init__(self) -> None:
         self.context = SimpleNamespace(domain=DOMAIN)
+        self.config = RefinementConfig()
         self.refusals, self.learned, self.refused, self.executions = [], [], [], []
         self.swept_learned, self.believed = set(), {}
         self.hidden = NOTHING_HIDDEN
@@ -294,3 +302,28 @@ def test_an_adopted_plans_obstruction_holds_until_its_clear_path_is_executed() -
     assert run.known_obstructions() == (obstruction,)
     run.hidden = run.hidden.after(DOMAIN, CLEAR)
     assert OBSTRUCTS not in run.hidden.facts and run.known_obstructions() == ()
+
+
+@pytest.mark.parametrize(("success", "red_shift_m", "forbidden"), [
+    (False, 0.005, True),   # blocked, and the box stayed: the same push would fail again
+    (False, 0.05, False),   # blocked, but the box moved: the scene changed
+    (True, 0.005, False),   # the arm did its path: the usual rules judge what it did
+])
+def test_a_blocked_push_that_moved_nothing_is_forbidden_there(success, red_shift_m,
+                                                              forbidden) -> None:
+    run = _RefusedRun()
+    before = blocked_scene()
+    red = before.object("red_box")
+    moved = dataclasses.replace(red, pose=dataclasses.replace(
+        red.pose, position_m=red.pose.position_m + [0.0, -red_shift_m, 0.0]))
+    after = Scene(before.table, tuple(moved if o.name == "red_box" else o
+                                      for o in before.objects))
+    evaluation = attempt_with([(Rejection.EFFECTS, ())]).evaluations[0]
+    execution = PushExecution("robot", "tracking-failed (TCP stopped 3 cm from the endpoint)",
+                              evaluation, success, 0.0)
+    refined = RefinedAction(0, PUSH, None, evaluation, 0)
+    run.forbid_if_stuck(refined, execution, before, SimpleNamespace(scene=after, support=None))
+    assert bool(run.refused) is forbidden
+    if forbidden:
+        assert run.refused[0].action == PUSH and "left red_box where it was" in \
+            run.refused[0].reason
