@@ -52,6 +52,16 @@ def _close(predicted: Scene, observed: Scene, options: RunOptions) -> bool:
                         options.follow_tolerance_rad)
 
 
+def _shift_m(name: str, before: Scene, seen: Scene) -> float | None:
+    """How far `name` moved on the table from `before` to `seen`; None when it is not
+    seen in one of them (nothing shows where it went)."""
+    try:
+        return float(np.linalg.norm(seen.object(name).pose.position_m[:2]
+                                    - before.object(name).pose.position_m[:2]))
+    except KeyError:
+        return None
+
+
 class ActionOutcomes:
     """The after-action part of the executive's run."""
 
@@ -64,14 +74,9 @@ class ActionOutcomes:
         if not execution.success:
             return
         if refined.lift is None and bind(action).refinement is Refinement.FREE_PUSH:
-            moved = execution.candidate.candidate.moved
-            try:
-                shift = (seen.object(moved).pose.position_m[:2]
-                         - before.object(moved).pose.position_m[:2])
-            except KeyError:  # not seen now or before: nothing shows that it moved
-                return
-            if np.linalg.norm(shift) < self.config.pushed_min_m:
-                return
+            shift_m = _shift_m(execution.candidate.candidate.moved, before, seen)
+            if shift_m is None or shift_m < self.config.pushed_min_m:
+                return  # nothing the camera shows says it moved
         if bind(action).refinement is Refinement.LIFT:
             action = self.body.with_hands_used(action)
         self.hidden = self.hidden.after(self.context.domain, action, self.config.grounding)
@@ -87,12 +92,8 @@ class ActionOutcomes:
                 or refined.lift is not None:
             return
         moved = candidate.candidate.moved
-        try:
-            shift_m = float(np.linalg.norm(perception.scene.object(moved).pose.position_m[:2]
-                                           - before.object(moved).pose.position_m[:2]))
-        except KeyError:  # not seen now or before: nothing shows where it is
-            return
-        if shift_m >= self.config.pushed_min_m:
+        shift_m = _shift_m(moved, before, perception.scene)
+        if shift_m is None or shift_m >= self.config.pushed_min_m:
             return
         reason = (f"the robot's push for {refined.action} left {moved} where it was "
                   f"({100 * shift_m:.1f} cm): {execution.detail}")

@@ -358,7 +358,7 @@ class RefinedAction:
     def unchecked(self) -> list[CandidateEvaluation]:
         """A single push's candidates the effect model found valid and the checker left
         unsimulated (`RefinementConfig.check_enough` of the best stayed valid), cheapest
-        first; () for several strokes."""
+        first; none for several strokes."""
         if self.strokes or self.attempt is None:
             return []
         return sorted((e for e in self.attempt.evaluations
