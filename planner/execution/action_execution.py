@@ -97,13 +97,14 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
                              + (f"; {warning}" if warning else ""), refined.chosen, True,
                              time.perf_counter() - t0)
     final = refined.stroke_count == 1
-    misses, fragile, swept = [], [], []
+    misses, fragile, swept, swept_regions = [], [], [], []
     for evaluation in _tries(refined, options):
         context.check_time()  # each try plans and dry-runs: minutes when IK struggles
         number = f"#{evaluation.candidate.index}"
         unchecked = evaluation.rejection is Rejection.UNCHECKED
-        plan, why_not, sweeps = body.plan_push_why(evaluation.candidate, perceived)
+        plan, why_not, sweeps, regions = body.plan_push_why(evaluation.candidate, perceived)
         swept.append(frozenset(name.lower() for name in sweeps))
+        swept_regions.append({name.lower(): region for name, region in regions.items()})
         if plan is None:
             misses.append(f"{number}: no arm can do it ({'; '.join(why_not)})")
             continue
@@ -152,7 +153,8 @@ def execute_action(body: RobotBody, refined: RefinedAction, perception: Percepti
                             "everything standing in the scenes drawn from the "
                             f"perception's uncertainty ({'; '.join(misses)})")
     raise ActionRefused(f"{body.robot} can do none of the valid pushes for "
-                        f"{refined.action}: {'; '.join(misses)}", tuple(swept))
+                        f"{refined.action}: {'; '.join(misses)}", tuple(swept),
+                        tuple(swept_regions))
 
 
 def _tries(refined: RefinedAction, options: RunOptions) -> list[CandidateEvaluation]:

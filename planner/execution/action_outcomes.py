@@ -104,7 +104,8 @@ class ActionOutcomes:
         """Notes a refused action for the next planning round: an obstruction when the arm
         would sweep one object in most of its pushes (learned once a run), else a ban there."""
         self.refusals.append((len(self.executions), refused.reason))
-        obstruction = sweep_obstruction(action.action, refused.swept, self.context.domain)
+        obstruction = sweep_obstruction(action.action, refused.swept, self.context.domain,
+                                        refused.swept_regions)
         if obstruction is not None and obstruction.atom not in self.swept_learned:
             self.swept_learned.add(obstruction.atom)
             self.learned.append((len(self.executions), obstruction))  # move it first, not forbid

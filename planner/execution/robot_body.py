@@ -153,8 +153,9 @@ class RobotBody:
     def plan_push_why(self, candidate: PushCandidate, perceived: Scene):
         """`plan_push`; for each arm it did not use, why: its IK found no path along the
         push at any hand yaw (and where the hand would have gone), or its motions would
-        sweep another object (the first named); and the objects so swept (not empty with a
-        plan: every plan touches one of them)."""
+        sweep another object (the first named); the objects so swept (not empty with a
+        plan: every plan touches one of them); and for each, where its arm passes low
+        enough to touch it (`planner.execution.robot_push_plan.arm_footprint`)."""
         from planner.execution.robot_push_plan import candidate_plans, clear_plan_and_reasons
 
         model, data = self.model_of(perceived)

@@ -8,10 +8,17 @@ closed fingers `fingertip_clearance_m` over the object's bottom. Of every arm, h
 IK solution (`robot.skills.push.push_plans`) the robot takes the largest Δq_min among the
 plans whose whole motion keeps off every other object of the model (`first_clear_plan`);
 where every plan touches one, the best of them, for the dry run to judge what the touch does.
+Where a plan touches an object, `arm_footprint` says where on the table the arm passes low
+enough to touch it: the region that object must leave (`clear-path` of an obstruction the
+arm showed, `planner.refinement.obstruction`).
 """
+
+import itertools
 
 import mujoco
 import numpy as np
+import shapely
+from shapely.geometry.base import BaseGeometry
 
 from perception.scene import SceneObject
 from prediction.push import PushAction
@@ -19,7 +26,7 @@ from robot.models.robot_data import RobotName
 from robot.skills.push import PUSH, PushOptions, PushPlan, push_plans, push_tcp_height_m
 from robot.world import World
 
-__all__ = ["SWEEP_CHECK_STEPS", "candidate_plans", "clear_plan_and_reasons",
+__all__ = ["SWEEP_CHECK_STEPS", "arm_footprint", "candidate_plans", "clear_plan_and_reasons",
            "first_clear_plan", "push_end_m", "swept_object", "sweeps_nothing"]
 
 SWEEP_CHECK_STEPS = 40
@@ -57,10 +64,12 @@ def first_clear_plan(robot: RobotName, model: World, data: mujoco.MjData,
 
 def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
                            plans: list[PushPlan], candidate, end_m: np.ndarray
-                           ) -> tuple[PushPlan | None, tuple[str, ...], frozenset[str]]:
+                           ) -> tuple[PushPlan | None, tuple[str, ...], frozenset[str],
+                                      dict[str, BaseGeometry]]:
     """`first_clear_plan` for the push `candidate` (a `PushCandidate`, TCP endpoint `end_m`);
     for each arm it did not use, why: no plan at any hand yaw (with where the hand would
-    have gone), or the first object its motions would sweep; and those swept objects. When
+    have gone), or the first object its motions would sweep; those swept objects; and for
+    each, where its arm's motion passes low enough to touch it (`arm_footprint`). When
     every plan sweeps an object, the best of them (largest Δq_min) with those objects: a
     touching plan, for the dry run to judge; None only when no arm has a plan."""
     from robot.models.robot_data import SIDES
@@ -73,15 +82,21 @@ def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
                f"hand yaws (hand from ({start[0]:.2f}, {start[1]:.2f}) to ({end_m[0]:.2f}, "
                f"{end_m[1]:.2f}) m)" for arm in SIDES if all(p.arm != arm for p in plans)]
     swept_by: dict[str, str] = {}
+    regions: dict[str, BaseGeometry] = {}
     for plan in plans:
         swept = swept_object(model, data, handles, plan, candidate.moved)
         if swept is None:
-            return plan, tuple(reasons), frozenset()
-        swept_by.setdefault(plan.arm, swept)
+            return plan, tuple(reasons), frozenset(), {}
+        if plan.arm in swept_by:
+            continue
+        swept_by[plan.arm] = swept
+        region = arm_footprint(model, data, handles, plan, _top_z_m(model, data, swept))
+        if region is not None:
+            regions[swept] = region.union(regions[swept]) if swept in regions else region
     reasons += [f"{arm} arm: its motion would sweep {swept}" for arm, swept in swept_by.items()]
     # no plan keeps off every object: the best one touches one, and the dry run, which
     # simulates that touch, judges whether it moves it too much
-    return (plans[0] if plans else None), tuple(reasons), frozenset(swept_by.values())
+    return (plans[0] if plans else None), tuple(reasons), frozenset(swept_by.values()), regions
 
 
 def sweeps_nothing(model: World, data: mujoco.MjData, handles, plan: PushPlan,
@@ -101,16 +116,84 @@ def swept_object(model: World, data: mujoco.MjData, handles, plan: PushPlan,
     from robot.skills.motion import WorldClearance
 
     clearance = WorldClearance(model, handles, ignore=(moved, TABLE))
-    q_now = handles.q_of(data, plan.joint_names)
-    names = plan.joint_names
-    moves = ((q_now, plan.joint_waypoints[0]), (plan.joint_waypoints[-1], q_now))
-    poses = [dict(zip(names, start + (end - start) * t, strict=True)) for start, end in moves
-             for t in np.linspace(0.0, 1.0, SWEEP_CHECK_STEPS + 2)[1:]]
-    poses += [dict(zip(names, q, strict=True)) for q in plan.joint_waypoints]
-    for pose in poses:
+    for pose in _motion_poses(data, handles, plan):
         contacts = clearance.contacts(data, pose)
         if contacts:
             world_geom = contacts[0][1]
             geom = model.model.geom(int(world_geom) if world_geom.isdigit() else world_geom)
             return model.model.body(geom.bodyid[0]).name
     return None
+
+
+def _motion_poses(data: mujoco.MjData, handles, plan: PushPlan) -> list[dict[str, float]]:
+    """The arm's configurations `swept_object` checks: along the joint-space moves from the
+    posture to the first waypoint and from the last back, and every waypoint."""
+    q_now = handles.q_of(data, plan.joint_names)
+    names = plan.joint_names
+    moves = ((q_now, plan.joint_waypoints[0]), (plan.joint_waypoints[-1], q_now))
+    poses = [dict(zip(names, start + (end - start) * t, strict=True)) for start, end in moves
+             for t in np.linspace(0.0, 1.0, SWEEP_CHECK_STEPS + 2)[1:]]
+    return poses + [dict(zip(names, q, strict=True)) for q in plan.joint_waypoints]
+
+
+_CORNER_SIGNS = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+"""The eight corners of a box from its centre and half sizes."""
+
+
+def _geom_corners(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> np.ndarray:
+    """World corners of the geoms' bounding boxes (`geom_aabb`, in the geom's frame),
+    shape (G, 8, 3)."""
+    local = (model.geom_aabb[geoms, None, :3]
+             + _CORNER_SIGNS[None] * model.geom_aabb[geoms, None, 3:])
+    rotations = data.geom_xmat[geoms].reshape(-1, 3, 3)
+    return data.geom_xpos[geoms, None, :] + np.einsum("gij,gkj->gki", rotations, local)
+
+
+def _top_z_m(model: World, data: mujoco.MjData, body: str) -> float:
+    """The highest point of the body's geoms' bounding boxes in `data`."""
+    geoms = np.flatnonzero(model.model.geom_bodyid == model.model.body(body).id)
+    return float(_geom_corners(model.model, data, geoms)[..., 2].max())
+
+
+def _arm_geoms(model: mujoco.MjModel, robot: RobotName, plan: PushPlan) -> np.ndarray:
+    """The collision geoms of the arm `plan` moves: on the bodies below its first joint
+    (not the torso, which carries the other arm too)."""
+    from robot.models.robot_data import load_robot_data
+
+    first = load_robot_data(robot).arm_joints(plan.arm)[0]
+    root = int(model.jnt_bodyid[model.joint(first).id])
+
+    def below_root(body: int) -> bool:
+        while body > 0:
+            if body == root:
+                return True
+            body = int(model.body_parentid[body])
+        return False
+
+    return np.array([g for g in range(model.ngeom) if below_root(int(model.geom_bodyid[g]))
+                     and (model.geom_contype[g] or model.geom_conaffinity[g])], dtype=int)
+
+
+def arm_footprint(model: World, data: mujoco.MjData, handles, plan: PushPlan,
+                  below_z_m: float) -> BaseGeometry | None:
+    """Where on the table the arm's collision geoms pass below `below_z_m` while it follows
+    `plan` (the configurations `swept_object` checks): the union of their bounding boxes'
+    outlines seen from above. An object that high touches the arm only inside it. None
+    when nothing passes that low."""
+    m = model.model
+    geoms = _arm_geoms(m, handles.name, plan)
+    if geoms.size == 0:
+        return None
+    scratch = mujoco.MjData(m)
+    scratch.qpos[:] = data.qpos
+    corners = []
+    for pose in _motion_poses(data, handles, plan):
+        for name, value in pose.items():
+            scratch.qpos[m.joint(name).qposadr[0]] = value
+        mujoco.mj_kinematics(m, scratch)
+        corners.append(_geom_corners(m, scratch, geoms))
+    stacked = np.stack(corners)  # (poses, geoms, 8, 3)
+    low = stacked[..., 2].min(axis=2) < below_z_m
+    outlines = [shapely.MultiPoint(stacked[p, g, :, :2]).convex_hull
+                for p, g in zip(*np.nonzero(low), strict=True)]
+    return shapely.union_all(outlines) if outlines else None

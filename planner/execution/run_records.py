@@ -305,12 +305,16 @@ class ActionRefused(Exception):
     in the scenes drawn from the perception's uncertainty, or its arms cannot do a lift
     (no grasp, no IK). The executive forbids the action there and replans."""
 
-    def __init__(self, reason: str, swept: tuple[frozenset[str], ...] = ()) -> None:
+    def __init__(self, reason: str, swept: tuple[frozenset[str], ...] = (),
+                 swept_regions: tuple[dict, ...] = ()) -> None:
         super().__init__(reason)
         self.reason = reason
         self.swept = swept
         """Per push the robot tried, the objects (PDDL names) its arms' motions would
         sweep (empty where something else stopped it): evidence of an obstruction."""
+        self.swept_regions = swept_regions
+        """Per push, for each object swept, where on the table the arm passed low enough
+        to touch it (shapely geometry, m): what clearing that obstruction must leave."""
 
 
 class RunStopped(Exception):

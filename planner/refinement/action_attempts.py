@@ -49,7 +49,8 @@ def evaluate_action(
     scene_names = {obj.name.lower(): obj.name for obj in start.objects}
     n = context.config.samples_per_action
     candidates = sample_candidates(action, start, scene_names, rng, n,
-                                   context.config.grounding, context.config.sampling)
+                                   context.config.grounding, context.config.sampling,
+                                   context.region_to_clear(action))
     if first_index + index == 0 and context.first_planned is not None:
         candidates.append(dataclasses.replace(context.first_planned, index=len(candidates)))
 

@@ -68,7 +68,7 @@ def _yaw_change_rad(before, after) -> float:
 
 
 def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: Scene,
-                     config: RefinementConfig) -> float:
+                     config: RefinementConfig, arm_region=None) -> float:
     """How deep the pushed object ends inside region(obj, s) (push-to-side: its centre) or
     how far clear of it (make-side-free: its footprint; clear-path: of the path), capped; 0
     when not."""
@@ -77,7 +77,8 @@ def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: 
         return 0.0
     names = {obj.name.lower(): obj.name for obj in predicted.objects}
     if bound.refinement is Refinement.OUT_OF_PATH:
-        path = cleared_path(action, predicted, names, config.grounding, config.sampling)
+        path = cleared_path(action, predicted, names, config.grounding, config.sampling,
+                            arm_region)
         margin = predicted.object(candidate.moved).footprint().distance(path)
         return float(min(margin, config.robustness_cap_m))
     try:
@@ -166,7 +167,8 @@ def judge_candidate(
         if too_much:
             blamed_motion.append((before.name, moved_m, turned))
     cost = disturbance + config.travel_weight * candidate.travel_m \
-        - config.robustness_weight * _effect_margin_m(action, candidate, predicted, config) \
+        - config.robustness_weight * _effect_margin_m(action, candidate, predicted, config,
+                                                      context.region_to_clear(action)) \
         + config.corridor_weight * _in_next_corridor(candidate, predicted, rest, config)
 
     def verdict(rejection, detail, blamed=()):
@@ -211,7 +213,8 @@ def judge_candidate(
             return verdict(Rejection.EFFECTS, f"(pushed {bound.moved}) not achieved: it "
                            f"moved {100 * moved_m:.1f} cm")
     if bound.refinement is Refinement.OUT_OF_PATH:
-        path = cleared_path(action, predicted, scene_names, config.grounding, config.sampling)
+        path = cleared_path(action, predicted, scene_names, config.grounding, config.sampling,
+                            context.region_to_clear(action))
         if path.buffer(config.effect_margin_m).intersects(
                 predicted.object(candidate.moved).footprint()):
             return verdict(Rejection.EFFECTS, f"{candidate.moved} still in the path of "

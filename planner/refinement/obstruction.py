@@ -10,10 +10,16 @@ are the evidence, kept with the fact for the report.
 The robot's arm is evidence too (`sweep_obstruction`): when refinement found valid pushes
 but the robot refused them all because its arm's motion would sweep the same third object
 in most of those it tried, that object is in the way of the push as the robot must do it.
+Such an obstruction keeps where the arm passed low enough to touch the obstacle
+(`Obstruction.arm_region`): clearing the path means leaving that region too, not only the
+corridor the pushed object and the hand sweep (`planner.refinement.push_sampling.cleared_path`).
 """
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import shapely
+from shapely.geometry.base import BaseGeometry
 
 from planner.abstraction.grounding import OBSTRUCTS
 from planner.action_bindings import Refinement, bind, bound_or_none, names_of
@@ -51,6 +57,9 @@ class Obstruction:
     by_arm: bool = False
     """The evidence: the robot's arm would sweep the obstacle (`blamed` of the `hits`
     valid pushes it tried, `candidates` of them), not refinement's candidates hitting it."""
+    arm_region: BaseGeometry | None = field(default=None, compare=False, repr=False)
+    """By the arm: where on the table its motions in those pushes passed low enough to
+    touch the obstacle (m); the clear-path pushes the obstacle out of it too."""
 
     @property
     def atom(self) -> Atom:
@@ -71,9 +80,15 @@ class Obstruction:
         return f"{format_atom(self.atom)}: {self.evidence()}"
 
     def to_json(self) -> dict:
-        return {"fact": format_atom(self.atom), "obstacle": self.obstacle,
-                "action": str(self.action), "blamed": self.blamed, "hits": self.hits,
-                "candidates": self.candidates, "by_arm": self.by_arm, "evidence": self.evidence()}
+        entry = {"fact": format_atom(self.atom), "obstacle": self.obstacle,
+                 "action": str(self.action), "blamed": self.blamed, "hits": self.hits,
+                 "candidates": self.candidates, "by_arm": self.by_arm,
+                 "evidence": self.evidence()}
+        if self.arm_region is not None:
+            minx, miny, maxx, maxy = self.arm_region.bounds
+            entry["arm_region"] = {"area_m2": round(self.arm_region.area, 4),
+                                   "bounds_m": [round(v, 3) for v in (minx, miny, maxx, maxy)]}
+        return entry
 
 
 def learns_obstructions(domain: Domain) -> bool:
@@ -100,18 +115,23 @@ def find_obstruction(attempt: ActionAttempt, domain: Domain) -> Obstruction | No
 
 
 def sweep_obstruction(action: GroundAction, swept: Sequence[frozenset[str]],
-                      domain: Domain) -> Obstruction | None:
+                      domain: Domain, regions: Sequence[Mapping[str, BaseGeometry]] = ()
+                      ) -> Obstruction | None:
     """The object the robot's arm would sweep in most of the valid pushes of `action` it
     tried and refused (`swept`: per push, the objects its arms' motions would touch, PDDL
     names; empty where something else stopped it), or None: another action, no majority,
-    or the domain cannot say so."""
+    or the domain cannot say so. `regions`: per push, where the arm passed low enough to
+    touch each swept object; their union for the obstacle is its `arm_region`."""
     if not _obstructable(action) or not swept or not learns_obstructions(domain):
         return None
     majority = _majority([set(objects) for objects in swept], set(action.args))
     if majority is None:
         return None
-    return Obstruction(majority[0], action, majority[1], sum(bool(o) for o in swept),
-                       len(swept), by_arm=True)
+    obstacle = majority[0]
+    where = [r[obstacle] for r in regions if obstacle in r]
+    return Obstruction(obstacle, action, majority[1], sum(bool(o) for o in swept),
+                       len(swept), by_arm=True,
+                       arm_region=shapely.union_all(where) if where else None)
 
 
 def _obstructable(action: GroundAction) -> bool:

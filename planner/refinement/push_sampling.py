@@ -153,14 +153,19 @@ def push_path(target: SceneObject, reference: SceneObject, side: str,
 
 def cleared_path(action: GroundAction, scene: Scene, scene_names: dict[str, str],
                  grounding: GroundingConfig = DEFAULT_GROUNDING,
-                 config: "SamplingConfig | None" = None) -> Polygon:
+                 config: "SamplingConfig | None" = None, arm_region=None):
     """clear-path ?c ?tgt ?obj ?s: the path (`push_path`, with the hand's start) of the
-    push-to-side ?tgt ?obj ?s it clears, in `scene`."""
+    push-to-side ?tgt ?obj ?s it clears, in `scene`; with `arm_region` (where the robot's
+    arm passed low enough to touch ?c, `Obstruction.arm_region`), the union of both."""
     config = config or SAMPLING
     bound = bind(action)
     target, reference = (scene.object(scene_names.get(a, a))
                          for a in (bound.pushed, bound.reference))
-    return push_path(target, reference, bound.side, grounding, config.path_behind_m)
+    path = push_path(target, reference, bound.side, grounding, config.path_behind_m)
+    if arm_region is None:
+        return path
+    # where the arm passes off the table top, beside the robot, no object can be
+    return shapely.union(path, arm_region.intersection(scene.table.top_polygon()))
 
 
 def extent_behind_m(obj: SceneObject, direction_xy: np.ndarray) -> float:
@@ -232,9 +237,11 @@ def sample_candidates(
     n: int,
     grounding: GroundingConfig = DEFAULT_GROUNDING,
     config: SamplingConfig = SAMPLING,
+    arm_region=None,
 ) -> list[PushCandidate]:
     """`n` push candidates for `action` (push-to-side, make-side-free, clear-path, push or
-    push-secured) on `scene`."""
+    push-secured) on `scene`; `arm_region`: what a clear-path must leave besides the path
+    (`cleared_path`)."""
     if n < 1:
         raise InputError(f"samples per action: found {n}, expected an integer >= 1")
     moved = moved_object(action, scene_names)
@@ -248,6 +255,10 @@ def sample_candidates(
     except KeyError as error:
         raise InputError(f"{action}: {error.args[0]}") from None
     if bound.refinement is Refinement.OUT_OF_PATH:
+        if arm_region is not None:
+            return _leaving_candidates(cleared_path(action, scene, scene_names, grounding,
+                                                    config, arm_region), obj, rng, n, config,
+                                       scene.table.top_z_m)
         return _clearing_candidates(action, scene, scene_names, obj, rng, n, grounding, config)
     region = side_region(ref, side, grounding)
     centre = obj.pose.position_m[:2]
@@ -306,6 +317,27 @@ def _clearing_candidates(action: GroundAction, scene: Scene, scene_names: dict[s
         travel = float(np.clip(travel, low, high))
         candidates.append(_candidate(index, obj.name, obj, yaw, travel, centre + d * travel, rng,
                                      config, scene.table.top_z_m))
+    return candidates
+
+
+def _leaving_candidates(region, obj: SceneObject, rng: np.random.Generator, n: int,
+                        config: SamplingConfig, table_top_z_m: float) -> list[PushCandidate]:
+    """clear-path of an obstruction the arm showed: pushes of `obj` in any direction, each
+    far enough along it to take obj's footprint past the far edge of `region`'s hull. The
+    arm's region is not a corridor with two sides: it reaches from the shoulder to the
+    hand, so no one direction away from the path's axis leaves it soonest."""
+    outline = np.asarray(shapely.convex_hull(region).exterior.coords)
+    centre = obj.pose.position_m[:2]
+    corners = np.asarray(obj.footprint().exterior.coords)[:, :2]
+    low, high = config.travel_range_m
+    candidates = []
+    for index in range(n):
+        yaw = float(rng.uniform(-np.pi, np.pi))
+        d = np.array([np.cos(yaw), np.sin(yaw)])
+        gap = float(np.max(outline @ d) - np.min(corners @ d))
+        travel = float(np.clip(max(gap, 0.0) + rng.uniform(*config.clear_extra_m), low, high))
+        candidates.append(_candidate(index, obj.name, obj, yaw, travel, centre + d * travel, rng,
+                                     config, table_top_z_m))
     return candidates
 
 

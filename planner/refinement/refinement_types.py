@@ -12,7 +12,7 @@ import numpy as np
 
 from perception.errors import InputError
 from perception.scene import Scene
-from planner.abstraction.grounding import DEFAULT_GROUNDING, GroundingConfig
+from planner.abstraction.grounding import DEFAULT_GROUNDING, OBSTRUCTS, GroundingConfig
 from planner.pddl.domain import Domain
 from planner.pddl.symbolic import DEFAULT_ENGINE, GroundAction, PlanResult
 from planner.refinement.effect_models import EffectModel
@@ -174,6 +174,13 @@ class RefinementContext:
     """The stroke planned next for the plan's first action, moved with its object to
     where the camera saw it (`planner.execution.stroke_following`): judged with the
     freshly sampled candidates, so that the plan it belongs to stays open."""
+    arm_regions: dict[tuple[str, ...], object] = field(default_factory=dict, repr=False)
+    """Per `obstructs` fact the robot's arm showed, where the arm passed low enough to
+    touch the obstacle (`Obstruction.arm_region`): its clear-path leaves that region too."""
+
+    def region_to_clear(self, action: GroundAction):
+        """The arm's region the clear-path `action` must also leave, or None."""
+        return self.arm_regions.get((OBSTRUCTS, *action.args)) if self.arm_regions else None
 
     @classmethod
     def create(cls, domain_path: Path, goal: str, effects: EffectModel,

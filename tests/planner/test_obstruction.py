@@ -186,8 +186,8 @@ def test_a_run_pushes_the_obstacle_away_first_and_reaches_the_goal(tmp_path: Pat
     touching_allowed = robot_push_plan.clear_plan_and_reasons
 
     def clear_only(*args):
-        plan, reasons, swept = touching_allowed(*args)
-        return (None if swept else plan), reasons, swept
+        plan, reasons, swept, regions = touching_allowed(*args)
+        return (None if swept else plan), reasons, swept, regions
 
     monkeypatch.setattr(robot_push_plan, "clear_plan_and_reasons", clear_only)
     result = run_scenario(load_scenario(FIXTURE),
@@ -262,6 +262,64 @@ def test_a_learned_obstruction_makes_the_plan_clear_the_path_first() -> None:
     assert task.status is RefinementStatus.SOLVED, task.reason
     assert task.plan[0] == CLEAR and task.plan[-1] == PUSH
     assert task.obstructions[0] is obstruction
+
+
+def _arm_region():
+    """Where an arm reaching in from the robot (x < 0.5 m) over the green box would pass
+    low: a band along x across the green box's footprint, wider than the red box's path."""
+    import shapely
+
+    return shapely.box(0.30, 0.14, 0.86, 0.34)
+
+
+def test_the_arm_region_of_an_obstacle_joins_the_refused_pushes_that_swept_it() -> None:
+    import shapely
+
+    green, blue = frozenset({"green_box"}), frozenset({"blue_box"})
+    one, two, other = shapely.box(0, 0, 1, 1), shapely.box(2, 0, 3, 1), shapely.box(5, 5, 6, 6)
+    obstruction = sweep_obstruction(PUSH, (green, green | blue, frozenset()), DOMAIN,
+                                    ({"green_box": one}, {"green_box": two, "blue_box": other},
+                                     {}))
+    assert obstruction.arm_region.equals(shapely.union(one, two))  # blue's own is not in it
+    assert obstruction.to_json()["arm_region"]["area_m2"] == pytest.approx(2.0)
+    assert sweep_obstruction(PUSH, (green,), DOMAIN).arm_region is None
+
+
+def test_clearing_an_obstacle_the_arm_showed_leaves_the_arms_region_too() -> None:
+    """With the arm's region, clear-path's path is the union of both, and its candidates
+    spread over every direction, each travelling far enough to leave the union's hull."""
+    import shapely
+
+    scene = blocked_scene()
+    names = {o.name: o.name for o in scene.objects}
+    region = _arm_region()
+    path = cleared_path(CLEAR, scene, names, arm_region=region)
+    grown = path.buffer(1e-9)  # a union's outline is exact only to rounding
+    assert grown.covers(cleared_path(CLEAR, scene, names)) and grown.covers(region)
+    candidates = sample_candidates(CLEAR, scene, names, np.random.default_rng(1), 64,
+                                   arm_region=region)
+    directions = np.array([c.push.direction[:2] for c in candidates])
+    assert (directions[:, 0] < -0.5).any() and (directions[:, 0] > 0.5).any()
+    assert (directions[:, 1] < -0.5).any() and (directions[:, 1] > 0.5).any()
+    hull = shapely.convex_hull(path)
+    footprint = scene.object("green_box").footprint()
+    for c in candidates:
+        if c.travel_m < 0.40:  # not clipped to the longest travel
+            moved = shapely.affinity.translate(footprint, *(c.push.direction[:2] * c.travel_m))
+            assert not moved.intersects(hull)
+
+
+def test_a_clear_path_refined_with_the_arms_region_pushes_the_obstacle_out_of_it() -> None:
+    obstruction = dataclasses.replace(
+        sweep_obstruction(PUSH, (frozenset({"green_box"}),), DOMAIN), arm_region=_arm_region())
+    refining = dataclasses.replace(context(KinematicEffects(), GOAL),
+                                   arm_regions={obstruction.atom: obstruction.arm_region})
+    task = plan_and_refine(refining, blocked_scene(), np.random.default_rng(0),
+                           learned=(obstruction,))
+    assert task.status is RefinementStatus.SOLVED, task.reason
+    assert task.plan[0] == CLEAR
+    cleared = task.refinement.actions[0].chosen.predicted.object("green_box").footprint()
+    assert not cleared.intersects(_arm_region())
 
 
 class _RefusedRun(ActionOutcomes):

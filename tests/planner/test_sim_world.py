@@ -74,13 +74,20 @@ def test_a_push_whose_arm_would_sweep_another_object_is_left_to_the_dry_run(
                         Pose(np.array([where[0], where[1], where[2]]), np.array([1, 0, 0, 0.0])),
                         0.1)
     blocked = Scene(perceived.table, (*perceived.objects, block))
-    clear, _, nothing = body.plan_push_why(candidate, perceived)
+    clear, _, nothing, _ = body.plan_push_why(candidate, perceived)
     assert nothing == frozenset()
-    touching, why_not, swept = body.plan_push_why(candidate, dataclasses.replace(blocked))
+    touching, why_not, swept, regions = body.plan_push_why(candidate, dataclasses.replace(blocked))
     assert clear is not None and touching is not None
     # each arm says why: the one that reaches would sweep the block
     assert any(reason.endswith("would sweep block") for reason in why_not), why_not
     assert swept == {"block"}
+    # where the arm passes low enough to touch the block: over the block, not everywhere
+    import shapely
+
+    assert set(regions) == {"block"}
+    assert regions["block"].covers(shapely.Point(where[0], where[1]))
+    for dx in (0.3, 0.5):  # beyond the hand: the arm never passes there
+        assert not regions["block"].intersects(shapely.Point(where[0] + dx, where[1]))
     assert {reason.split(" arm:")[0] for reason in why_not} == {"left", "right"}
     before, _, after = body.dry_run(touching, blocked)
     moved = np.linalg.norm(after.object("block").pose.position_m[:2]
@@ -94,7 +101,7 @@ def test_a_push_out_of_reach_says_for_each_arm_where_the_hand_would_go(world: Si
     d = np.array([1.0, 0.0, 0.0])
     end = np.asarray(far.pose.position_m) + d * 1.0  # a metre on: past the table's far edge
     candidate = PushCandidate(0, "large_box", PushAction(d, end), 1.0, (end[0], end[1]))
-    plan, why_not, _ = RobotBody(world).plan_push_why(candidate, perceived)
+    plan, why_not, _, _ = RobotBody(world).plan_push_why(candidate, perceived)
     assert plan is None
     assert len(why_not) == 2 and all("no IK solution along the push" in r for r in why_not)
     assert [r.split(" arm:")[0] for r in why_not] == ["left", "right"]
