@@ -18,12 +18,8 @@ from planner.pddl.symbolic import GroundAction
 from planner.refinement.candidate_judging import judge_candidate
 from planner.refinement.effect_models import EffectModel
 from planner.refinement.push_reach import reachable_mask
-from planner.refinement.push_sampling import (
-    PushCandidate,
-    resample_around,
-    resample_free_around,
-    sample_candidates,
-)
+from planner.refinement.push_resampling import resample_around, resample_free_around
+from planner.refinement.push_sampling import PushCandidate, sample_candidates
 from planner.refinement.push_strokes import search_strokes
 from planner.refinement.refinement_types import (
     ActionAttempt,

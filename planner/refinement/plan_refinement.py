@@ -40,7 +40,7 @@ empty parameter when none is valid):
 
 - **A second round.** When no candidate of the first batch is valid, as many again are
   sampled around the best near misses (those that only missed the effect), each aimed
-  past where its predicted push fell short (`push_sampling.resample_around`).
+  past where its predicted push fell short (`push_resampling.resample_around`).
 - **Several strokes.** When a push-to-side or make-side-free still has no valid push, it
   may be realised by 2-3 straight strokes (an L-shaped path, a re-approach from another
   side; `planner.refinement.push_strokes`): first strokes that lead on without disturbing anything,

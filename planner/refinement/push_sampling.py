@@ -40,7 +40,7 @@ from prediction.push import PushAction
 from robot.skills.push import PUSH
 
 __all__ = ["PUSH_ACTIONS", "SAMPLING", "PushCandidate", "SamplingConfig", "UnsupportedAction",
-           "cleared_path", "moved_object", "push_path", "hand_height_m", "resample_around",
+           "candidate_along", "cleared_path", "moved_object", "push_path", "hand_height_m",
            "sample_candidates", "sample_detours"]
 
 PUSH_ACTIONS = names_of(skill=Skill.PUSH)
@@ -218,9 +218,9 @@ def _push(obj: SceneObject, yaw: float, travel: float, lateral: float,
     return PushAction([d[0], d[1], 0.0], [end_xy[0], end_xy[1], z])
 
 
-def _candidate(index: int, moved: str, obj: SceneObject, yaw: float, travel: float, goal_xy,
-               rng: np.random.Generator, config: SamplingConfig,
-               table_top_z_m: float) -> PushCandidate:
+def candidate_along(index: int, moved: str, obj: SceneObject, yaw: float, travel: float,
+                    goal_xy, rng: np.random.Generator, config: SamplingConfig,
+                    table_top_z_m: float) -> PushCandidate:
     """The candidate pushing `obj` `travel` along `yaw`, its contact point shifted sideways
     by a random fraction (`lateral_fraction`) of the object's width across the push."""
     width = _width_m(obj, np.array([-np.sin(yaw), np.cos(yaw)]))
@@ -280,8 +280,8 @@ def sample_candidates(
             travel = float(min(exit_m, high) + rng.uniform(*config.clear_extra_m))
             goal = centre + d * travel
         travel = float(np.clip(travel, low, high))
-        candidates.append(_candidate(index, moved, obj, yaw, travel, goal, rng, config,
-                                     scene.table.top_z_m))
+        candidates.append(candidate_along(index, moved, obj, yaw, travel, goal, rng, config,
+                                          scene.table.top_z_m))
     return candidates
 
 
@@ -315,8 +315,8 @@ def _clearing_candidates(action: GroundAction, scene: Scene, scene_names: dict[s
         gap = float(np.max(path_corners @ normal) - np.min(corners @ normal))
         travel = max(gap, 0.0) / max(float(d @ normal), 0.2) + rng.uniform(*config.clear_extra_m)
         travel = float(np.clip(travel, low, high))
-        candidates.append(_candidate(index, obj.name, obj, yaw, travel, centre + d * travel, rng,
-                                     config, scene.table.top_z_m))
+        candidates.append(candidate_along(index, obj.name, obj, yaw, travel, centre + d * travel,
+                                          rng, config, scene.table.top_z_m))
     return candidates
 
 
@@ -336,8 +336,8 @@ def _leaving_candidates(region, obj: SceneObject, rng: np.random.Generator, n: i
         d = np.array([np.cos(yaw), np.sin(yaw)])
         gap = float(np.max(outline @ d) - np.min(corners @ d))
         travel = float(np.clip(max(gap, 0.0) + rng.uniform(*config.clear_extra_m), low, high))
-        candidates.append(_candidate(index, obj.name, obj, yaw, travel, centre + d * travel, rng,
-                                     config, table_top_z_m))
+        candidates.append(candidate_along(index, obj.name, obj, yaw, travel, centre + d * travel,
+                                          rng, config, table_top_z_m))
     return candidates
 
 
@@ -355,8 +355,8 @@ def _free_candidates(scene: Scene, moved: str, rng: np.random.Generator, n: int,
         yaw = float(rng.uniform(-np.pi, np.pi))
         travel = float(rng.uniform(*(travel_m or config.free_travel_m)))
         goal = centre + np.array([np.cos(yaw), np.sin(yaw)]) * travel
-        candidates.append(_candidate(first_index + index, moved, obj, yaw, travel, goal, rng,
-                                     config, scene.table.top_z_m))
+        candidates.append(candidate_along(first_index + index, moved, obj, yaw, travel, goal, rng,
+                                          config, scene.table.top_z_m))
     return candidates
 
 
@@ -366,67 +366,3 @@ def sample_detours(scene: Scene, moved: str, rng: np.random.Generator, n: int,
     travel in `detour_travel_m` (sideways, back, around: from where the next stroke may
     find a straight way)."""
     return _free_candidates(scene, moved, rng, n, config, config.detour_travel_m, first_index)
-
-
-def resample_around(
-    action: GroundAction,
-    scene: Scene,
-    scene_names: dict[str, str],
-    rng: np.random.Generator,
-    n: int,
-    near_misses: list[tuple[PushCandidate, np.ndarray]],
-    first_index: int,
-    config: SamplingConfig = SAMPLING,
-) -> list[PushCandidate]:
-    """`n` candidates around near misses: (candidate, predicted centre xy of the pushed
-    object). Each aims at its old aim corrected by the predicted error (aim + gain * (aim -
-    predicted), so a push that fell short aims further), with a little noise."""
-    if not near_misses:
-        return []
-    moved = moved_object(action, scene_names)
-    obj = scene.object(moved)
-    centre = obj.pose.position_m[:2]
-    low, high = config.travel_range_m
-    candidates = []
-    for k in range(n):
-        seed, predicted = near_misses[k % len(near_misses)]
-        aim = np.asarray(seed.goal_xy_m)
-        goal = aim + config.correction_gain * (aim - np.asarray(predicted)[:2])
-        goal = goal + rng.normal(0.0, config.resample_goal_m, size=2)
-        offset = goal - centre
-        yaw = float(np.arctan2(offset[1], offset[0]) + rng.normal(0.0, config.resample_yaw_rad))
-        travel = float(np.clip(offset @ [np.cos(yaw), np.sin(yaw)], low, high))
-        candidates.append(_candidate(first_index + k, moved, obj, yaw, travel, goal, rng,
-                                     config, scene.table.top_z_m))
-    return candidates
-
-
-def resample_free_around(
-    scene: Scene,
-    moved: str,
-    rng: np.random.Generator,
-    n: int,
-    seeds: list[PushCandidate],
-    first_index: int,
-    min_travel_m: float,
-    config: SamplingConfig = SAMPLING,
-) -> list[PushCandidate]:
-    """push / push-secured: `n` candidates near `seeds` (pushes that moved something else
-    too much), each along its seed's direction with a little noise and shorter, between
-    `min_travel_m` and the seed's travel: a narrow set of safe pushes is found by looking
-    where the least harmful ones pointed."""
-    if not seeds:
-        return []
-    obj = scene.object(moved)
-    centre = obj.pose.position_m[:2]
-    candidates = []
-    for k in range(n):
-        seed = seeds[k % len(seeds)]
-        d0 = np.asarray(seed.push.direction[:2])
-        yaw = float(np.arctan2(d0[1], d0[0]) + rng.normal(0.0, config.resample_yaw_rad))
-        travel = float(rng.uniform(min_travel_m, max(min_travel_m, seed.travel_m)))
-        goal = centre + np.array([np.cos(yaw), np.sin(yaw)]) * travel
-        candidates.append(_candidate(first_index + k, moved, obj, yaw, travel, goal, rng,
-                                     config, scene.table.top_z_m))
-    return candidates
-
