@@ -197,7 +197,8 @@ class _Run(ClearingTable, ActionOutcomes):
     def refining_from(self, perception: PerceptionRecord) -> RefinementContext:
         """The context, its drawn scenes those of `perception`, with where the arm passed
         over the obstacles its refusals showed (`Obstruction.arm_region`)."""
-        shown = (*self.believed.values(), *(o for _, o in self.learned))
+        shown = (*(o for atom, o in self.believed.items() if atom in self.hidden.facts),
+                 *(o for _, o in self.learned))
         self.context = dataclasses.replace(
             self.context, drawn_from=perception.scene, drawn_scenes=self.drawn_for(perception),
             arm_regions={o.atom: o.arm_region for o in shown if o.arm_region is not None})

@@ -176,10 +176,12 @@ def _arm_geoms(model: mujoco.MjModel, robot: RobotName, plan: PushPlan) -> np.nd
 
 def arm_footprint(model: World, data: mujoco.MjData, handles, plan: PushPlan,
                   below_z_m: float) -> BaseGeometry | None:
-    """Where on the table the arm's collision geoms pass below `below_z_m` while it follows
-    `plan` (the configurations `swept_object` checks): the union of their bounding boxes'
-    outlines seen from above. An object that high touches the arm only inside it. None
-    when nothing passes that low."""
+    """Where in the horizontal plane the arm's collision geoms pass below `below_z_m` while
+    it follows `plan` (the configurations `swept_object` checks, the posture it starts from
+    and returns to included): the union of their bounding boxes' outlines seen from above,
+    not yet clipped to the table. An object that high touches the arm only inside it (a
+    touch by the torso or the other arm, which the plan does not move, is not covered).
+    None when nothing passes that low."""
     m = model.model
     geoms = _arm_geoms(m, handles.name, plan)
     if geoms.size == 0:

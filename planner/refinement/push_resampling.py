@@ -78,4 +78,3 @@ def resample_free_around(
         candidates.append(candidate_along(first_index + k, moved, obj, yaw, travel, goal, rng,
                                           config, scene.table.top_z_m))
     return candidates
-

@@ -13,7 +13,9 @@ the pushed object should end up and aims the push there, with noise (fewer waste
 - ``(clear-path ?c ?tgt ?obj ?s)``: c pushed out of the path of the straight push of tgt
   to region(obj, s) (`push_path`): a yaw within ±`clear_spread_rad` of the direction from
   the path's axis to c, and a travel that takes c's footprint past the path's edge plus a
-  random extra distance.
+  random extra distance. Where the robot's arm showed the obstruction (`arm_region`, on
+  the table top), c must leave the arm's region too: a uniform yaw and a travel past the
+  far edge of the hull of path and region, plus a random extra distance.
 - ``(push ?a ?b ?h)``, ``(push-secured ?a ?b ?h ?hs)`` (robot-actions): a uniform yaw and
   a travel uniform in `free_travel_m`; the effect, ``(pushed ?a)``, asks only that a moves.
 
@@ -70,7 +72,8 @@ class SamplingConfig:
     """make-side-free, clear-path: travel past the point where the pushed object's box
     leaves the region (the path)."""
     clear_spread_rad: float = np.pi / 3
-    """clear-path: d within ± this of the direction from the path's axis to the obstacle."""
+    """clear-path (the path alone, no arm's region): d within ± this of the direction from
+    the path's axis to the obstacle."""
     path_behind_m: float = 0.10
     """clear-path: the path reaches this far behind the target, where the hand starts (the
     push skill's approach offset, `robot.skills.push.PUSH`)."""
@@ -162,10 +165,17 @@ def cleared_path(action: GroundAction, scene: Scene, scene_names: dict[str, str]
     target, reference = (scene.object(scene_names.get(a, a))
                          for a in (bound.pushed, bound.reference))
     path = push_path(target, reference, bound.side, grounding, config.path_behind_m)
+    on_table = _on_table(arm_region, scene)
+    return path if on_table is None else shapely.union(path, on_table)
+
+
+def _on_table(arm_region, scene: Scene):
+    """The part of `arm_region` over the table top (beside the robot, where the resting arm
+    hangs, no object can be), or None when there is none."""
     if arm_region is None:
-        return path
-    # where the arm passes off the table top, beside the robot, no object can be
-    return shapely.union(path, arm_region.intersection(scene.table.top_polygon()))
+        return None
+    on_table = arm_region.intersection(scene.table.top_polygon())
+    return None if on_table.is_empty or on_table.area <= 0.0 else on_table
 
 
 def extent_behind_m(obj: SceneObject, direction_xy: np.ndarray) -> float:
@@ -255,7 +265,7 @@ def sample_candidates(
     except KeyError as error:
         raise InputError(f"{action}: {error.args[0]}") from None
     if bound.refinement is Refinement.OUT_OF_PATH:
-        if arm_region is not None:
+        if _on_table(arm_region, scene) is not None:
             return _leaving_candidates(cleared_path(action, scene, scene_names, grounding,
                                                     config, arm_region), obj, rng, n, config,
                                        scene.table.top_z_m)

@@ -179,8 +179,11 @@ class RefinementContext:
     touch the obstacle (`Obstruction.arm_region`): its clear-path leaves that region too."""
 
     def region_to_clear(self, action: GroundAction):
-        """The arm's region the clear-path `action` must also leave, or None."""
-        return self.arm_regions.get((OBSTRUCTS, *action.args)) if self.arm_regions else None
+        """The arm's region the clear-path `action` must also leave, or None (any other
+        action: its arguments are no obstruction's)."""
+        if not self.arm_regions or action.name != "clear-path":
+            return None
+        return self.arm_regions.get((OBSTRUCTS, *action.args))
 
     @classmethod
     def create(cls, domain_path: Path, goal: str, effects: EffectModel,

@@ -301,6 +301,14 @@ def test_clearing_an_obstacle_the_arm_showed_leaves_the_arms_region_too() -> Non
     directions = np.array([c.push.direction[:2] for c in candidates])
     assert (directions[:, 0] < -0.5).any() and (directions[:, 0] > 0.5).any()
     assert (directions[:, 1] < -0.5).any() and (directions[:, 1] > 0.5).any()
+    # a region beside the robot, off the table top, asks nothing more than the path
+    beside = shapely.box(-0.4, 0.2, 0.1, 0.5)
+    assert cleared_path(CLEAR, scene, names, arm_region=beside).equals(
+        cleared_path(CLEAR, scene, names))
+    assert [c.to_json() for c in sample_candidates(CLEAR, scene, names,
+                                                   np.random.default_rng(1), 8,
+                                                   arm_region=beside)] == \
+        [c.to_json() for c in sample_candidates(CLEAR, scene, names, np.random.default_rng(1), 8)]
     hull = shapely.convex_hull(path)
     footprint = scene.object("green_box").footprint()
     for c in candidates:
