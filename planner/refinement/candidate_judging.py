@@ -68,17 +68,15 @@ def _yaw_change_rad(before, after) -> float:
 
 
 def _effect_margin_m(action: GroundAction, candidate: PushCandidate, predicted: Scene,
-                     config: RefinementConfig, arm_region=None) -> float:
+                     config: RefinementConfig, path=None) -> float:
     """How deep the pushed object ends inside region(obj, s) (push-to-side: its centre) or
-    how far clear of it (make-side-free: its footprint; clear-path: of the path), capped; 0
-    when not."""
+    how far clear of it (make-side-free: its footprint; clear-path: of `path`, its
+    `cleared_path`), capped; 0 when not."""
     bound = bind(action)
     if bound.refinement is Refinement.FREE_PUSH:
         return 0.0
     names = {obj.name.lower(): obj.name for obj in predicted.objects}
     if bound.refinement is Refinement.OUT_OF_PATH:
-        path = cleared_path(action, predicted, names, config.grounding, config.sampling,
-                            arm_region)
         margin = predicted.object(candidate.moved).footprint().distance(path)
         return float(min(margin, config.robustness_cap_m))
     try:
@@ -166,9 +164,14 @@ def judge_candidate(
                 turned > config.max_other_rotation_rad
         if too_much:
             blamed_motion.append((before.name, moved_m, turned))
+    # clear-path: the path it clears, once for the margin and the effect (with the arm's
+    # region, a union of polygons)
+    path = cleared_path(action, predicted, scene_names, config.grounding, config.sampling,
+                        context.region_to_clear(action)) \
+        if bound.refinement is Refinement.OUT_OF_PATH else None
     cost = disturbance + config.travel_weight * candidate.travel_m \
         - config.robustness_weight * _effect_margin_m(action, candidate, predicted, config,
-                                                      context.region_to_clear(action)) \
+                                                      path) \
         + config.corridor_weight * _in_next_corridor(candidate, predicted, rest, config)
 
     def verdict(rejection, detail, blamed=()):
@@ -212,13 +215,10 @@ def judge_candidate(
         if moved_m < config.pushed_min_m:
             return verdict(Rejection.EFFECTS, f"(pushed {bound.moved}) not achieved: it "
                            f"moved {100 * moved_m:.1f} cm")
-    if bound.refinement is Refinement.OUT_OF_PATH:
-        path = cleared_path(action, predicted, scene_names, config.grounding, config.sampling,
-                            context.region_to_clear(action))
-        if path.buffer(config.effect_margin_m).intersects(
-                predicted.object(candidate.moved).footprint()):
-            return verdict(Rejection.EFFECTS, f"{candidate.moved} still in the path of "
-                           f"{bound.pushed} to the {bound.side} of {bound.reference}")
+    if path is not None and path.buffer(config.effect_margin_m).intersects(
+            predicted.object(candidate.moved).footprint()):
+        return verdict(Rejection.EFFECTS, f"{candidate.moved} still in the path of "
+                       f"{bound.pushed} to the {bound.side} of {bound.reference}")
     strict = config.grounding.with_margin(config.effect_margin_m)
     check = check_effects(action, context.domain, predicted, None, strict)
     if not check.achieved:
