@@ -156,13 +156,16 @@ class RobotBody:
         sweep another object (the first named); the objects so swept (not empty with a
         plan: every plan touches one of them); and for each, where its arm passes low
         enough to touch it (`planner.execution.robot_push_plan.arm_footprint`)."""
-        from planner.execution.robot_push_plan import candidate_plans, clear_plan_and_reasons
+        from planner.execution.robot_push_plan import (
+            candidate_plans_and_self_blocks,
+            clear_plan_and_reasons,
+        )
 
         model, data = self.model_of(perceived)
-        plans = candidate_plans(self.robot, model, data, perceived.object(candidate.moved),
-                                candidate.push)
+        plans, self_blocks = candidate_plans_and_self_blocks(
+            self.robot, model, data, perceived.object(candidate.moved), candidate.push)
         return clear_plan_and_reasons(self.robot, model, data, plans, candidate,
-                                      self.push_end_m(candidate, perceived))
+                                      self.push_end_m(candidate, perceived), self_blocks)
 
     def dry_run(self, plan, imagined: Scene):
         """`plan` followed in a world built from `imagined` (the perceived scene, or one

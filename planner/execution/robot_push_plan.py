@@ -5,8 +5,9 @@ hand frame at the paddle's height (`planner.refinement.push_sampling.hand_height
 of `prediction.push.PushAction`). The robot's push skill wants the TCP instead:
 `push_end_m` puts it `PUSH.hand_half_width_m` behind e and at the height that keeps the
 closed fingers `fingertip_clearance_m` over the object's bottom. Of every arm, hand yaw and
-IK solution (`robot.skills.push.push_plans`) the robot takes the largest Δq_min among the
-plans whose whole motion keeps off every other object of the model (`first_clear_plan`);
+IK solution (`robot.skills.push.push_plans`), less those that would drive the arm into the
+robot's own body (`self_contact`: IK does not see it), the robot takes the largest Δq_min
+among the plans whose whole motion keeps off every other object of the model (`first_clear_plan`);
 where every plan touches one, the best of them, for the dry run to judge what the touch does.
 Where a plan touches an object, `arm_footprint` says where on the table the arm passes low
 enough to touch it: the region that object must leave (`clear-path` of an obstruction the
@@ -26,8 +27,10 @@ from robot.models.robot_data import RobotName
 from robot.skills.push import PUSH, PushOptions, PushPlan, push_plans, push_tcp_height_m
 from robot.world import World
 
-__all__ = ["SWEEP_CHECK_STEPS", "arm_footprint", "candidate_plans", "clear_plan_and_reasons",
-           "first_clear_plan", "push_end_m", "swept_object", "sweeps_nothing"]
+__all__ = ["SWEEP_CHECK_STEPS", "arm_footprint", "candidate_plans",
+           "candidate_plans_and_self_blocks", "clear_plan_and_reasons",
+           "first_clear_plan", "push_end_m", "self_contact", "swept_object",
+           "sweeps_nothing"]
 
 SWEEP_CHECK_STEPS = 40
 """Configurations checked along the move from the posture to the push start."""
@@ -44,12 +47,42 @@ def push_end_m(robot: RobotName, push: PushAction, obj: SceneObject) -> np.ndarr
 def candidate_plans(robot: RobotName, model: World, data: mujoco.MjData, obj: SceneObject,
                     push: PushAction, options: PushOptions = PUSH) -> list[PushPlan]:
     """Every feasible plan for the candidate `push` of `obj` in `model` (the robot posed as
-    in `data`), over arms, yaw samples and IK solutions, best Δq_min first."""
+    in `data`), over arms, yaw samples and IK solutions, best Δq_min first; a plan whose
+    arm would touch the robot's own body is not feasible (`self_contact`)."""
+    return candidate_plans_and_self_blocks(robot, model, data, obj, push, options)[0]
+
+
+def candidate_plans_and_self_blocks(robot: RobotName, model: World, data: mujoco.MjData,
+                                    obj: SceneObject, push: PushAction,
+                                    options: PushOptions = PUSH
+                                    ) -> tuple[list[PushPlan], dict[str, str]]:
+    """`candidate_plans`, and for each arm some plan of which was dropped for touching
+    the robot's own body, the body part it would hit (the first found)."""
     from robot.scene_world import RobotHandles
 
     handles = RobotHandles.from_model(model.model, robot)
-    return push_plans(robot, model, obj, np.asarray(push.direction),
-                      push_end_m(robot, push, obj), handles.posture(data), options)
+    plans = push_plans(robot, model, obj, np.asarray(push.direction),
+                       push_end_m(robot, push, obj), handles.posture(data), options)
+    kept, blocked = [], {}
+    for plan in plans:
+        contact = self_contact(model, data, handles, plan, options.gripper_closed_m)
+        if contact is None:
+            kept.append(plan)
+        else:
+            blocked.setdefault(plan.arm, contact[1])
+    return kept, blocked
+
+
+def self_contact(model: World, data: mujoco.MjData, handles, plan: PushPlan,
+                 gripper_closing_m: float = PUSH.gripper_closed_m) -> tuple[str, str] | None:
+    """The first (arm body, robot body) pair the arm, following `plan` in the model (the
+    configurations `swept_object` checks), would drive into each other; None when its arm
+    keeps off the rest of the robot, its fingers closed as the push closes them. IK does
+    not see the robot's own body; MuJoCo does, and a hand driven into the hip stalls there."""
+    from robot.skills.self_clearance import SelfClearance
+
+    return SelfClearance(model.model, handles, plan.arm, gripper_closing_m).first_contact(
+        data, _motion_poses(data, handles, plan))
 
 
 def first_clear_plan(robot: RobotName, model: World, data: mujoco.MjData,
@@ -63,7 +96,8 @@ def first_clear_plan(robot: RobotName, model: World, data: mujoco.MjData,
 
 
 def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
-                           plans: list[PushPlan], candidate, end_m: np.ndarray
+                           plans: list[PushPlan], candidate, end_m: np.ndarray,
+                           self_blocks: dict[str, str] | None = None
                            ) -> tuple[PushPlan | None, tuple[str, ...], frozenset[str],
                                       dict[str, BaseGeometry]]:
     """`first_clear_plan` for the push `candidate` (a `PushCandidate`, TCP endpoint `end_m`);
@@ -78,8 +112,12 @@ def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
     handles = RobotHandles.from_model(model.model, robot)
     start = end_m - np.asarray(candidate.push.direction) * (candidate.travel_m
                                                             + PUSH.approach_offset_m)
-    reasons = [f"{arm} arm: no IK solution along the push at any of {PUSH.yaw_samples} "
-               f"hand yaws (hand from ({start[0]:.2f}, {start[1]:.2f}) to ({end_m[0]:.2f}, "
+    self_blocks = self_blocks or {}
+    reasons = [f"{arm} arm: " + (f"every plan along the push drives it into the robot's own "
+                                 f"{self_blocks[arm]}" if arm in self_blocks else
+                                 f"no IK solution along the push at any of {PUSH.yaw_samples} "
+                                 f"hand yaws")
+               + f" (hand from ({start[0]:.2f}, {start[1]:.2f}) to ({end_m[0]:.2f}, "
                f"{end_m[1]:.2f}) m)" for arm in SIDES if all(p.arm != arm for p in plans)]
     swept_by: dict[str, str] = {}
     regions: dict[str, BaseGeometry] = {}
@@ -155,25 +193,6 @@ def _top_z_m(model: World, data: mujoco.MjData, body: str) -> float:
     return float(_geom_corners(model.model, data, geoms)[..., 2].max())
 
 
-def _arm_geoms(model: mujoco.MjModel, robot: RobotName, plan: PushPlan) -> np.ndarray:
-    """The collision geoms of the arm `plan` moves: on the bodies below its first joint
-    (not the torso, which carries the other arm too)."""
-    from robot.models.robot_data import load_robot_data
-
-    first = load_robot_data(robot).arm_joints(plan.arm)[0]
-    root = int(model.jnt_bodyid[model.joint(first).id])
-
-    def below_root(body: int) -> bool:
-        while body > 0:
-            if body == root:
-                return True
-            body = int(model.body_parentid[body])
-        return False
-
-    return np.array([g for g in range(model.ngeom) if below_root(int(model.geom_bodyid[g]))
-                     and (model.geom_contype[g] or model.geom_conaffinity[g])], dtype=int)
-
-
 def arm_footprint(model: World, data: mujoco.MjData, handles, plan: PushPlan,
                   below_z_m: float) -> BaseGeometry | None:
     """Where in the horizontal plane the arm's collision geoms pass below `below_z_m` while
@@ -182,8 +201,10 @@ def arm_footprint(model: World, data: mujoco.MjData, handles, plan: PushPlan,
     not yet clipped to the table. An object that high touches the arm only inside it (a
     touch by the torso or the other arm, which the plan does not move, is not covered).
     None when nothing passes that low."""
+    from robot.skills.self_clearance import arm_geoms
+
     m = model.model
-    geoms = _arm_geoms(m, handles.name, plan)
+    geoms = arm_geoms(m, handles, plan.arm)
     if geoms.size == 0:
         return None
     scratch = mujoco.MjData(m)

@@ -1,0 +1,99 @@
+"""Whether an arm's motion keeps off the rest of the robot's own body.
+
+IK keeps a hand off the table and within its joint limits, but knows nothing of the torso,
+the platform or the other arm. MuJoCo collides them (the robot's contact bits: body 2,
+left arm 4, right arm 8), so a plan that drives a hand into the hip stalls there: in
+`stacktamp eval robot-push --robot armar3` 4 of 49 pushes did (right arm, hand yaw 45°,
+the pre-pose 20 cm in front of the robot), and the object did not move. A plan is checked
+over the configurations it passes through, before it is chosen.
+
+    clearance = SelfClearance(model, handles, plan.arm)
+    clearance.first_contact(data, poses)   # None, or (arm geom, body geom) names
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import mujoco
+import numpy as np
+
+from robot.models.hands import gripper_joint_names
+from robot.models.robot_data import Side, load_robot_data
+from robot.scene_world import RobotHandles
+from robot.skills.motion import robot_geom_ids
+
+__all__ = ["SelfClearance", "arm_geoms"]
+
+
+def arm_geoms(model: mujoco.MjModel, handles: RobotHandles, arm: Side) -> np.ndarray:
+    """The collision geoms of `arm`: on the bodies below its first joint (not the torso,
+    which carries the other arm too)."""
+    first = load_robot_data(handles.name).arm_joints(arm)[0]
+    root = int(model.jnt_bodyid[model.joint(first).id])
+
+    def below_root(body: int) -> bool:
+        while body > 0:
+            if body == root:
+                return True
+            body = int(model.body_parentid[body])
+        return False
+
+    return np.array([g for g in range(model.ngeom) if below_root(int(model.geom_bodyid[g]))
+                     and _collides_at_all(model, g)], dtype=int)
+
+
+def _collides_at_all(model: mujoco.MjModel, geom: int) -> bool:
+    return bool(model.geom_contype[geom] or model.geom_conaffinity[geom])
+
+
+def _may_touch(model: mujoco.MjModel, g1: int, g2: int) -> bool:
+    """Whether MuJoCo would collide the two geoms: their contact bits match, and their
+    bodies are not parent and child (MuJoCo's parent filter)."""
+    b1, b2 = int(model.geom_bodyid[g1]), int(model.geom_bodyid[g2])
+    if b1 == b2 or model.body_parentid[b1] == b2 or model.body_parentid[b2] == b1:
+        return False
+    return bool(model.geom_contype[g1] & model.geom_conaffinity[g2]
+                or model.geom_contype[g2] & model.geom_conaffinity[g1])
+
+
+class SelfClearance:
+    """Contacts between the geoms of one arm and the robot's other geoms (torso, platform,
+    head, the other arm)."""
+
+    def __init__(self, model: mujoco.MjModel, handles: RobotHandles, arm: Side,
+                 gripper_closing_m: float | None = None) -> None:
+        """`gripper_closing_m`: the closing travel `arm`'s fingers are checked at (the push
+        closes them before it moves: open, they reach further), within their joint range;
+        None: as the data has them."""
+        self.model = model
+        self.fingers: dict[int, float] = {}
+        if gripper_closing_m is not None:
+            for name in gripper_joint_names(arm):
+                joint = model.joint(name)
+                low, high = model.jnt_range[joint.id]
+                self.fingers[int(joint.qposadr[0])] = float(np.clip(gripper_closing_m, low, high))
+        moving = arm_geoms(model, handles, arm)
+        rest = sorted(robot_geom_ids(model, handles) - set(moving.tolist()))
+        self.pairs = [(int(g1), g2) for g1 in moving for g2 in rest
+                      if _collides_at_all(model, g2) and _may_touch(model, int(g1), g2)]
+        self._scratch = mujoco.MjData(model)
+
+    def first_contact(self, data: mujoco.MjData, poses: Iterable[dict[str, float]]
+                      ) -> tuple[str, str] | None:
+        """The first (arm geom, other robot geom) pair in contact at any of `poses` (joint
+        name -> value; every other joint as in `data`), by body names; None when the arm
+        keeps off the rest of the robot throughout."""
+        model, scratch = self.model, self._scratch
+        scratch.qpos[:] = data.qpos
+        for address, travel in self.fingers.items():
+            scratch.qpos[address] = travel
+        for pose in poses:
+            for name, value in pose.items():
+                scratch.qpos[model.joint(name).qposadr[0]] = value
+            mujoco.mj_kinematics(model, scratch)
+            for g1, g2 in self.pairs:
+                if mujoco.mj_geomDistance(model, scratch, g1, g2, 0.01, None) < 0.0:
+                    return (model.body(model.geom_bodyid[g1]).name,
+                            model.body(model.geom_bodyid[g2]).name)
+        return None
