@@ -115,7 +115,8 @@ def _print(out, result: dict) -> None:
     executed = counts.get("executed", 0)
     out.print(f"{result['pushes']} pushes ({result['robot']}, seed {result['seed']}): "
               f"{executed} executed by the robot ({_counts(result['skill'])}), skipped "
-              f"{counts.get('unreachable', 0)} no arm reaches, {counts.get('sweeps', 0)} "
+              f"{counts.get('unreachable', 0)} no arm reaches, {counts.get('self-contact', 0)} "
+              f"every arm motion hits the robot's own body, {counts.get('sweeps', 0)} "
               f"every arm motion sweeps another object; records in {result['out']}")
     if not executed:
         return

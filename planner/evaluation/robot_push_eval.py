@@ -25,7 +25,11 @@ import numpy as np
 import shapely
 
 from perception.scene import Scene, SceneObject, Table
-from planner.execution.robot_push_plan import candidate_plans, first_clear_plan, push_end_m
+from planner.execution.robot_push_plan import (
+    candidate_plans_and_self_blocks,
+    first_clear_plan,
+    push_end_m,
+)
 from planner.refinement.push_sampling import SAMPLING
 from prediction.push import PushAction
 from prediction.push.datagen import DATAGEN, DatagenConfig, sample_push, sample_scene, scene_rng
@@ -127,7 +131,8 @@ def evaluate_push(seed: int, index: int, robot: RobotName,
                   predictors: Mapping[str, object]) -> dict:
     """The record of push `index`: what the robot did, and what each of `predictors`
     (name -> `planner.refinement.effect_models.EffectModel`) foresaw; a push the robot cannot do is
-    recorded as skipped (`status` "unreachable" or "sweeps"), without predictions."""
+    recorded as skipped (`status` "unreachable", "self-contact" or "sweeps"), without
+    predictions."""
     t0 = time.perf_counter()
     case = draw_push(seed, index, robot)
     obj = case.scene.object(case.pushed)
@@ -135,12 +140,15 @@ def evaluate_push(seed: int, index: int, robot: RobotName,
               **_case_json(case, push_end_m(robot, case.push, obj))}
     t1 = time.perf_counter()
     model_data = copy.deepcopy(case.data)  # the robot plans in a copy: its model of the world
-    plans = candidate_plans(robot, case.world, model_data, obj, case.push)
+    plans, self_blocks = candidate_plans_and_self_blocks(robot, case.world, model_data, obj,
+                                                         case.push)
     plan = first_clear_plan(robot, case.world, model_data, plans, case.pushed)
     timings = {"scene_s": t1 - t0, "plan_s": time.perf_counter() - t1}
     if plan is None:
-        status = "sweeps" if plans else "unreachable"
+        status = "sweeps" if plans else "self-contact" if self_blocks else "unreachable"
         reason = (f"each of the {len(plans)} plans sweeps another object" if plans
+                  else "every plan drives an arm into the robot's own "
+                  + ", ".join(sorted(set(self_blocks.values()))) if self_blocks
                   else "no arm and hand yaw reach the whole trajectory")
         return {**record, "status": status, "reason": reason, "feasible_plans": len(plans),
                 "time_s": _rounded(timings)}

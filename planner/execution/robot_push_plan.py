@@ -15,6 +15,7 @@ arm showed, `planner.refinement.obstruction`).
 """
 
 import itertools
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -26,6 +27,9 @@ from prediction.push import PushAction
 from robot.models.robot_data import RobotName
 from robot.skills.push import PUSH, PushOptions, PushPlan, push_plans, push_tcp_height_m
 from robot.world import World
+
+if TYPE_CHECKING:
+    from robot.scene_world import RobotHandles
 
 __all__ = ["SWEEP_CHECK_STEPS", "arm_footprint", "candidate_plans",
            "candidate_plans_and_self_blocks", "clear_plan_and_reasons",
@@ -63,9 +67,15 @@ def candidate_plans_and_self_blocks(robot: RobotName, model: World, data: mujoco
     handles = RobotHandles.from_model(model.model, robot)
     plans = push_plans(robot, model, obj, np.asarray(push.direction),
                        push_end_m(robot, push, obj), handles.posture(data), options)
+    from robot.skills.self_clearance import SelfClearance
+
     kept, blocked = [], {}
+    clearances: dict[str, SelfClearance] = {}
     for plan in plans:
-        contact = self_contact(model, data, handles, plan, options.gripper_closed_m)
+        if plan.arm not in clearances:
+            clearances[plan.arm] = SelfClearance(model.model, handles, plan.arm,
+                                                 options.gripper_closed_m)
+        contact = clearances[plan.arm].first_contact(data, _motion_poses(data, handles, plan))
         if contact is None:
             kept.append(plan)
         else:
@@ -73,7 +83,7 @@ def candidate_plans_and_self_blocks(robot: RobotName, model: World, data: mujoco
     return kept, blocked
 
 
-def self_contact(model: World, data: mujoco.MjData, handles, plan: PushPlan,
+def self_contact(model: World, data: mujoco.MjData, handles: "RobotHandles", plan: PushPlan,
                  gripper_closing_m: float = PUSH.gripper_closed_m) -> tuple[str, str] | None:
     """The first (arm body, robot body) pair the arm, following `plan` in the model (the
     configurations `swept_object` checks), would drive into each other; None when its arm

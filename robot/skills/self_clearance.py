@@ -1,14 +1,13 @@
 """Whether an arm's motion keeps off the rest of the robot's own body.
 
 IK keeps a hand off the table and within its joint limits, but knows nothing of the torso,
-the platform or the other arm. MuJoCo collides them (the robot's contact bits: body 2,
-left arm 4, right arm 8), so a plan that drives a hand into the hip stalls there: in
-`stacktamp eval robot-push --robot armar3` 4 of 49 pushes did (right arm, hand yaw 45°,
-the pre-pose 20 cm in front of the robot), and the object did not move. A plan is checked
-over the configurations it passes through, before it is chosen.
+the platform, the head or the other arm. MuJoCo collides them (`COLLISION_BITS` in
+`robot.models.mjcf_builder`: the forearm and hand of each arm with the body and with the
+other's), so a plan that drives a hand into the hip stalls there. A plan is checked over
+the configurations it passes through, before it is chosen.
 
     clearance = SelfClearance(model, handles, plan.arm)
-    clearance.first_contact(data, poses)   # None, or (arm geom, body geom) names
+    clearance.first_contact(data, poses)   # None, or (arm body, robot body) names
 """
 
 from __future__ import annotations
@@ -48,13 +47,22 @@ def _collides_at_all(model: mujoco.MjModel, geom: int) -> bool:
 
 
 def _may_touch(model: mujoco.MjModel, g1: int, g2: int) -> bool:
-    """Whether MuJoCo would collide the two geoms: their contact bits match, and their
-    bodies are not parent and child (MuJoCo's parent filter)."""
-    b1, b2 = int(model.geom_bodyid[g1]), int(model.geom_bodyid[g2])
-    if b1 == b2 or model.body_parentid[b1] == b2 or model.body_parentid[b2] == b1:
+    """Whether MuJoCo's collision filter lets the two geoms touch: their contact bits match,
+    and (unless the model disables the parent filter) their weld bodies are neither the same
+    nor parent and child, where neither is the world. Explicit `<pair>`/`<exclude>`
+    elements are not modelled: the robot models have none."""
+    if not (model.geom_contype[g1] & model.geom_conaffinity[g2]
+            or model.geom_contype[g2] & model.geom_conaffinity[g1]):
         return False
-    return bool(model.geom_contype[g1] & model.geom_conaffinity[g2]
-                or model.geom_contype[g2] & model.geom_conaffinity[g1])
+    w1 = int(model.body_weldid[model.geom_bodyid[g1]])
+    w2 = int(model.body_weldid[model.geom_bodyid[g2]])
+    if w1 == w2:
+        return False
+    if model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FILTERPARENT or not (w1 and w2):
+        return True
+    p1 = int(model.body_weldid[model.body_parentid[w1]])
+    p2 = int(model.body_weldid[model.body_parentid[w2]])
+    return p1 != w2 and p2 != w1
 
 
 class SelfClearance:

@@ -56,7 +56,7 @@ def test_two_pushes_are_recorded_and_resuming_does_not_redo_them(tmp_path, monke
             assert set(record["after"]) == {"robot", "paddle", "learned"}
             assert set(record["after"]["robot"]) == set(record["before"])
         else:
-            assert record["status"] in ("unreachable", "sweeps")
+            assert record["status"] in ("unreachable", "self-contact", "sweeps")
     assert summary["pushes"] == 2
     assert sum(summary["by_status"].values()) == 2
 

@@ -31,7 +31,19 @@ def _mujoco_self_contact(model: mujoco.MjModel, data: mujoco.MjData, moving: set
 def test_the_start_posture_keeps_both_arms_off_the_body(robot) -> None:
     world, data, handles = _world(robot)
     for arm in ("left", "right"):
-        assert SelfClearance(world.model, handles, arm).first_contact(data, [{}]) is None
+        clearance = SelfClearance(world.model, handles, arm, gripper_closing_m=0.05)
+        assert clearance.pairs  # the forearm and hand may touch the body
+        assert clearance.first_contact(data, [{}]) is None
+
+
+def test_the_fingers_are_checked_closed_within_their_range() -> None:
+    world, _, handles = _world("armar3")
+    model = world.model
+    clearance = SelfClearance(model, handles, "right", gripper_closing_m=10.0)
+    assert len(clearance.fingers) == 2
+    for address, travel in clearance.fingers.items():
+        joint = next(j for j in range(model.njnt) if model.jnt_qposadr[j] == address)
+        assert travel == pytest.approx(model.jnt_range[joint][1])
 
 
 def test_contacts_agree_with_mujocos_collision_detection() -> None:
@@ -62,31 +74,3 @@ def test_contacts_agree_with_mujocos_collision_detection() -> None:
         touching += truth
     assert touching >= 10  # the sample does reach into the body
     assert agree >= trials - 2  # distance and contact may differ at exactly touching
-
-
-def test_a_push_plan_into_the_hip_is_not_feasible() -> None:
-    """`stacktamp eval robot-push --robot armar3`, push 4 of seed 0: the plan with the
-    largest joint-limit distance (right arm, hand yaw 45°) drives the hand into the hip,
-    and followed in MuJoCo it stalls there, the box unmoved. Every plan of that push
-    touches the body, so `candidate_plans` offers none: the robot does not try it."""
-    import copy
-
-    from planner.evaluation.robot_push_eval import draw_push
-    from planner.execution.robot_push_plan import candidate_plans, push_end_m, self_contact
-    from robot.skills.push import PushStatus, push_plans
-    from robot.skills.push_execution import execute_push_plan
-
-    case = draw_push(0, 4, "armar3")
-    obj = case.scene.object(case.pushed)
-    handles = RobotHandles.from_model(case.world.model, "armar3")
-    model_data = copy.deepcopy(case.data)
-    unchecked = push_plans("armar3", case.world, obj, np.asarray(case.push.direction),
-                           push_end_m("armar3", case.push, obj), handles.posture(model_data))
-    assert unchecked
-    assert self_contact(case.world, model_data, handles, unchecked[0])[1] == "Hip Yaw"
-    before = obj.pose.position_m
-    outcome = execute_push_plan(case.world, case.data, "armar3", unchecked[0])
-    after = case.world.current_scene(case.data).object(case.pushed).pose.position_m
-    assert outcome.status is PushStatus.TRACKING_FAILED
-    assert np.linalg.norm((after - before)[:2]) < 0.005
-    assert candidate_plans("armar3", case.world, model_data, obj, case.push) == []

@@ -1,0 +1,49 @@
+"""A push plan that would drive the arm into the robot's own body is not offered
+(`planner.execution.robot_push_plan.candidate_plans`)."""
+
+import copy
+
+import numpy as np
+
+from planner.evaluation.robot_push_eval import draw_push
+from planner.execution.robot_push_plan import (
+    candidate_plans_and_self_blocks,
+    clear_plan_and_reasons,
+    push_end_m,
+    self_contact,
+)
+from planner.refinement.push_sampling import PushCandidate
+from robot.scene_world import RobotHandles
+from robot.skills.push import PushStatus, push_plans
+from robot.skills.push_execution import execute_push_plan
+
+
+def test_a_push_plan_into_the_hip_is_not_feasible() -> None:
+    """`stacktamp eval robot-push --robot armar3`, push 4 of seed 0: the plan with the
+    largest joint-limit distance (right arm, hand yaw 45°) drives the hand into the hip,
+    and followed in MuJoCo it stalls there, the box unmoved. Every plan of that push
+    touches the body, so `candidate_plans` offers none: the robot does not try it."""
+    case = draw_push(0, 4, "armar3")
+    obj = case.scene.object(case.pushed)
+    handles = RobotHandles.from_model(case.world.model, "armar3")
+    model_data = copy.deepcopy(case.data)
+    unchecked = push_plans("armar3", case.world, obj, np.asarray(case.push.direction),
+                           push_end_m("armar3", case.push, obj), handles.posture(model_data))
+    assert unchecked
+    assert self_contact(case.world, model_data, handles, unchecked[0])[1] == "Hip Yaw"
+    before = obj.pose.position_m
+    outcome = execute_push_plan(case.world, case.data, "armar3", unchecked[0])
+    after = case.world.current_scene(case.data).object(case.pushed).pose.position_m
+    assert outcome.status is PushStatus.TRACKING_FAILED
+    assert np.linalg.norm((after - before)[:2]) < 0.005
+    plans, self_blocks = candidate_plans_and_self_blocks("armar3", case.world, model_data, obj,
+                                                         case.push)
+    assert plans == []
+    assert set(self_blocks) == {"left", "right"} and "Hip Yaw" in self_blocks.values()
+    # and the robot says so, arm by arm, instead of blaming its IK
+    candidate = PushCandidate(0, case.pushed, case.push, 0.1, (0.0, 0.0))
+    plan, reasons, swept, _ = clear_plan_and_reasons(
+        "armar3", case.world, model_data, plans, candidate,
+        push_end_m("armar3", case.push, obj), self_blocks)
+    assert plan is None and swept == frozenset()
+    assert all("into the robot's own" in reason for reason in reasons) and len(reasons) == 2
