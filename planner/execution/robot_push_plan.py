@@ -15,7 +15,6 @@ arm showed, `planner.refinement.obstruction`).
 """
 
 import itertools
-from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -24,12 +23,11 @@ from shapely.geometry.base import BaseGeometry
 
 from perception.scene import SceneObject
 from prediction.push import PushAction
-from robot.models.robot_data import RobotName
+from robot.models.robot_data import SIDES, RobotName
+from robot.scene_world import RobotHandles
 from robot.skills.push import PUSH, PushOptions, PushPlan, push_plans, push_tcp_height_m
+from robot.skills.self_clearance import SelfClearance, arm_geoms
 from robot.world import World
-
-if TYPE_CHECKING:
-    from robot.scene_world import RobotHandles
 
 __all__ = ["SWEEP_CHECK_STEPS", "arm_footprint", "candidate_plans",
            "candidate_plans_and_self_blocks", "clear_plan_and_reasons",
@@ -62,13 +60,9 @@ def candidate_plans_and_self_blocks(robot: RobotName, model: World, data: mujoco
                                     ) -> tuple[list[PushPlan], dict[str, str]]:
     """`candidate_plans`, and for each arm some plan of which was dropped for touching
     the robot's own body, the body part it would hit (the first found)."""
-    from robot.scene_world import RobotHandles
-
     handles = RobotHandles.from_model(model.model, robot)
     plans = push_plans(robot, model, obj, np.asarray(push.direction),
                        push_end_m(robot, push, obj), handles.posture(data), options)
-    from robot.skills.self_clearance import SelfClearance
-
     kept, blocked = [], {}
     clearances: dict[str, SelfClearance] = {}
     for plan in plans:
@@ -83,14 +77,12 @@ def candidate_plans_and_self_blocks(robot: RobotName, model: World, data: mujoco
     return kept, blocked
 
 
-def self_contact(model: World, data: mujoco.MjData, handles: "RobotHandles", plan: PushPlan,
+def self_contact(model: World, data: mujoco.MjData, handles: RobotHandles, plan: PushPlan,
                  gripper_closing_m: float = PUSH.gripper_closed_m) -> tuple[str, str] | None:
     """The first (arm body, robot body) pair the arm, following `plan` in the model (the
     configurations `swept_object` checks), would drive into each other; None when its arm
     keeps off the rest of the robot, its fingers closed as the push closes them. IK does
     not see the robot's own body; MuJoCo does, and a hand driven into the hip stalls there."""
-    from robot.skills.self_clearance import SelfClearance
-
     return SelfClearance(model.model, handles, plan.arm, gripper_closing_m).first_contact(
         data, _motion_poses(data, handles, plan))
 
@@ -98,8 +90,6 @@ def self_contact(model: World, data: mujoco.MjData, handles: "RobotHandles", pla
 def first_clear_plan(robot: RobotName, model: World, data: mujoco.MjData,
                      plans: list[PushPlan], moved: str) -> PushPlan | None:
     """The first of `plans` whose motion sweeps no object but `moved`; None when each does."""
-    from robot.scene_world import RobotHandles
-
     handles = RobotHandles.from_model(model.model, robot)
     return next((plan for plan in plans if sweeps_nothing(model, data, handles, plan, moved)),
                 None)
@@ -116,9 +106,6 @@ def clear_plan_and_reasons(robot: RobotName, model: World, data: mujoco.MjData,
     each, where its arm's motion passes low enough to touch it (`arm_footprint`). When
     every plan sweeps an object, the best of them (largest Δq_min) with those objects: a
     touching plan, for the dry run to judge; None only when no arm has a plan."""
-    from robot.models.robot_data import SIDES
-    from robot.scene_world import RobotHandles
-
     handles = RobotHandles.from_model(model.model, robot)
     start = end_m - np.asarray(candidate.push.direction) * (candidate.travel_m
                                                             + PUSH.approach_offset_m)
@@ -211,8 +198,6 @@ def arm_footprint(model: World, data: mujoco.MjData, handles, plan: PushPlan,
     not yet clipped to the table. An object that high touches the arm only inside it (a
     touch by the torso or the other arm, which the plan does not move, is not covered).
     None when nothing passes that low."""
-    from robot.skills.self_clearance import arm_geoms
-
     m = model.model
     geoms = arm_geoms(m, handles, plan.arm)
     if geoms.size == 0:

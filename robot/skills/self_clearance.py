@@ -84,8 +84,10 @@ class SelfClearance:
         moving = arm_geoms(model, handles, arm)
         rest = sorted(robot_geom_ids(model, handles) - set(moving.tolist()))
         self.pairs = [(int(g1), g2) for g1 in moving for g2 in rest
-                      if _collides_at_all(model, g2) and _may_touch(model, int(g1), g2)]
+                      if _may_touch(model, int(g1), g2)]
         self._scratch = mujoco.MjData(model)
+        self._addresses: dict[str, int] = {}
+        """Joint name -> qpos address, resolved at first use (every pose names the same)."""
 
     def first_contact(self, data: mujoco.MjData, poses: Iterable[dict[str, float]]
                       ) -> tuple[str, str] | None:
@@ -98,10 +100,15 @@ class SelfClearance:
             scratch.qpos[address] = travel
         for pose in poses:
             for name, value in pose.items():
-                scratch.qpos[model.joint(name).qposadr[0]] = value
+                scratch.qpos[self._address(name)] = value
             mujoco.mj_kinematics(model, scratch)
             for g1, g2 in self.pairs:
                 if mujoco.mj_geomDistance(model, scratch, g1, g2, 0.01, None) < 0.0:
                     return (model.body(model.geom_bodyid[g1]).name,
                             model.body(model.geom_bodyid[g2]).name)
         return None
+
+    def _address(self, joint: str) -> int:
+        if joint not in self._addresses:
+            self._addresses[joint] = int(self.model.joint(joint).qposadr[0])
+        return self._addresses[joint]
