@@ -199,7 +199,8 @@ def _register_run(benches) -> None:
     from planner.commands.bench_look import register_look_bench
     from planner.commands.bench_plan import register_plan_bench
     from planner.commands.bench_reach import register_reach_bench
-    from planner.commands.bench_run import register_refine_bench, register_run_bench
+    from planner.commands.bench_refine import register_refine_bench
+    from planner.commands.bench_run import register_run_bench
 
     register_run_bench(benches)
     register_refine_bench(benches)

@@ -22,10 +22,10 @@ DEFAULT_OUT = Path("out/bench-run.jsonl")
 
 
 def _record(result) -> dict:
-    refinement = [a.attempt.time_s for r in result.rounds for e in r.task.episodes
-                  if e.refinement is not None for a in e.refinement.actions
-                  if a.attempt is not None]
-    planning = [e.plan_result.planning_time_s for r in result.rounds for e in r.task.episodes]
+    from planner.reporting.report_json import timings
+
+    times = timings(result)
+    refinement, planning = times["refinement_per_action"], times["planning"]
     secured = [x.execution.fall for x in result.executions if x.execution.fall]
     return {
         "scenario": result.scenario.name, "seed": result.seed,
@@ -211,125 +211,3 @@ def register_run_bench(benches) -> None:
                         "growing peak memory or open files show a leak (default 1)")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.set_defaults(func=run_bench)
-
-
-def run_refine_bench(args: argparse.Namespace) -> int:
-    """Median time to refine one push action (sample, predict in one batch, judge)."""
-    # Long by design: a benchmark's setup, its interleaved timed repeats and its report;
-    # the timing loop must stay in one place to stay comparable.
-    import dataclasses
-    import time
-
-    import numpy as np
-
-    from planner.execution.run_records import DEFAULT_OPTIONS
-    from planner.pddl.symbolic import GroundAction
-    from planner.refinement.effect_models import checker_for, effect_model
-    from planner.refinement.plan_refinement import (
-        RefinementConfig,
-        RefinementContext,
-        evaluate_action,
-    )
-    from planner.refinement.push_reach import candidate_arms
-    from robot.settle import settle
-    from robot.world import build_world
-
-    if args.repeats < 1 or args.samples < 1:
-        raise InputError("--repeats and --samples: expected integers >= 1")
-    scenario = load_scenario(args.scenario)
-    if scenario.task is None or scenario.task.goal is None:
-        raise InputError(f"{args.scenario}: expected a scenario with task.goal")
-    if args.threads is not None:
-        import torch
-
-        torch.set_num_threads(args.threads)
-    world = build_world(scenario.scene)
-    data = world.new_data()
-    settle(world, data)
-    scene = world.current_scene(data)
-    name, *arguments = args.action.strip("() ").split()
-    action = GroundAction(name, tuple(arguments))
-    from robot.reach_map import load_reach_map
-
-    reach = None if args.executor == "hand" else load_reach_map(scenario.robot, scene.table)
-    from planner.execution.perceiving import view_kept
-
-    config = RefinementConfig(samples_per_action=args.samples, second_round=False,
-                              check_top_k=args.check, reach=reach, view=view_kept(scenario))
-    checker = checker_for(args.effects, args.check)
-    context = RefinementContext.create(scenario.task.domain_path, scenario.task.goal,
-                                       effect_model(args.effects), config, checker=checker)
-    if args.drawn_scenes:  # as a run draws them, around true geometry with single-view noise
-        from perception.support import SINGLE_VIEW_NOISE, GaussianGeometry
-        from planner.refinement.drawn_scenes import resting_drawn_scenes
-
-        distributions = {obj.name: GaussianGeometry.from_object(obj, SINGLE_VIEW_NOISE)
-                         for obj in scene.objects}
-        drawn = resting_drawn_scenes(scene, distributions, np.random.default_rng(0),
-                                     args.drawn_scenes, DEFAULT_OPTIONS.follow_tolerance_m,
-                                     DEFAULT_OPTIONS.follow_tolerance_rad)
-        context = dataclasses.replace(context, drawn_from=scene, drawn_scenes=drawn)
-    rest = [GroundAction(n, tuple(a)) for n, *a in
-            (step.strip("() ").split() for step in args.then)]
-    times, predict, valid, checked, reachable, reach_s = [], [], [], [], [], []
-    for repeat in range(args.repeats + 1):  # the first call warms up (weights, allocations)
-        rng = np.random.default_rng(repeat)
-        t0 = time.perf_counter()
-        attempt = evaluate_action(0, [action, *rest], scene, context, rng)
-        if repeat:
-            times.append(time.perf_counter() - t0)
-            predict.append(attempt.predict_time_s)
-            valid.append(attempt.valid_count)
-            checked.append(attempt.checked)
-            if reach is not None:  # what the robot can do, and what telling it costs
-                t1 = time.perf_counter()
-                arms = candidate_arms(reach, [e.candidate for e in attempt.evaluations], scene)
-                reach_s.append(time.perf_counter() - t1)
-                reachable.append(float(arms.any(axis=1).mean()))
-    result = {"scenario": scenario.name, "action": str(action), "effects": args.effects,
-              "check_top_k": args.check if checker else 0,
-              "drawn_scenes": len(context.drawn_scenes), "checked_median":
-              statistics.median(checked), "samples": args.samples, "repeats": args.repeats,
-              "median_s": round(statistics.median(times), 3),
-              "median_prediction_s": round(statistics.median(predict), 3),
-              "valid_median": statistics.median(valid), "executor": args.executor,
-              "robot_share": round(statistics.median(reachable), 3) if reach else None,
-              "reach_check_s": round(statistics.median(reach_s), 4) if reach else None}
-    print(json.dumps(result) if args.json else
-          f"refine {action} ({args.effects}, N = {args.samples}): median "
-          f"{result['median_s']:.3f} s, of which prediction {result['median_prediction_s']:.3f}"
-          f" s; {result['valid_median']} valid (median of {args.repeats})"
-          + ("" if reach is None else f"; {result['robot_share']:.0%} of the candidates "
-             f"an arm of {scenario.robot} can follow (reach map, "
-             f"{1000 * result['reach_check_s']:.1f} ms for all)"))
-    return 0
-
-
-def register_refine_bench(benches) -> None:
-    parser = benches.add_parser(
-        "refine", help="time to refine one push action (N candidates, one batch)",
-        description="Samples N push candidates for ACTION on the scenario's settled scene, "
-        "predicts their effects in one batch and judges them (planner.refinement.plan_refinement), "
-        "repeatedly; prints the median wall time.",
-    )
-    parser.add_argument("scenario", type=Path)
-    parser.add_argument("--action", default="(make-side-free sponge small_box right)")
-    parser.add_argument("--then", nargs="*", default=["(push-to-side large_box small_box right)"],
-                        help="the rest of the plan (checked by symbolic progression)")
-    parser.add_argument("--effects", choices=("simulated", "learned"), default="learned")
-    parser.add_argument("--check", type=integer_at_least(0), default=8, metavar="K",
-                        help="with learned effects, MuJoCo checks the best valid candidates K "
-                        "at a time (as stacktamp run; 0: off)")
-    parser.add_argument("--drawn-scenes", type=integer_at_least(0), default=4, metavar="N",
-                        help="judge the valid candidates also in N scenes drawn around the "
-                        "scene with single-view noise, as stacktamp run does with the "
-                        "perception's (default 4; 0: off)")
-    parser.add_argument("--samples", type=int, default=256)
-    parser.add_argument("--executor", choices=("robot", "hand"), default="robot",
-                        help="robot (default): candidates no arm of the scenario's robot can "
-                        "follow are rejected first (its reach map), as stacktamp run does; "
-                        "hand: the floating hand reaches anywhere")
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--threads", type=int, default=None, help="torch threads")
-    parser.add_argument("--json", action="store_true")
-    parser.set_defaults(func=run_refine_bench)

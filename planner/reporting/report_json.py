@@ -176,23 +176,28 @@ def _rounds_json(result: RunResult) -> list[dict]:
     return rounds
 
 
-def timings(result: RunResult) -> dict:
-    """Where the run's time went [s]: in all, and each look, planning call, action refined
-    (attempts kept from an earlier round counted once) and action executed."""
-    planning = [e.plan_result.planning_time_s for r in result.rounds for e in r.task.episodes]
-    refinement, seen = [], set()
-    for planning_round in result.rounds:
-        refinements = ([e.refinement for e in planning_round.task.episodes] or
-                       [planning_round.task.refinement])
-        for r in refinements:
+def refinement_times_s(tasks) -> list[float]:
+    """The time of each action refined over `tasks` (`TaskRefinement`s in order), failed
+    ones included; an attempt an episode kept from an earlier one is counted once."""
+    times, seen = [], set()
+    for task in tasks:
+        for r in [e.refinement for e in task.episodes] or [task.refinement]:
             if r is None:
                 continue
             attempts = [a.attempt for a in r.actions if a.attempt is not None]
             if r.failing_attempt is not None:
                 attempts.append(r.failing_attempt)
             # a replanned episode repeats the attempts of the prefix it kept
-            refinement += [a.time_s for a in attempts if id(a) not in seen]
+            times += [a.time_s for a in attempts if id(a) not in seen]
             seen |= {id(a) for a in attempts}
+    return times
+
+
+def timings(result: RunResult) -> dict:
+    """Where the run's time went [s]: in all, and each look, planning call, action refined
+    (attempts kept from an earlier round counted once) and action executed."""
+    planning = [e.plan_result.planning_time_s for r in result.rounds for e in r.task.episodes]
+    refinement = refinement_times_s(r.task for r in result.rounds)
     return {
         "total": _r(result.time_s, 3),
         "perception": [_r(p.time_s, 3) for p in result.perceptions],

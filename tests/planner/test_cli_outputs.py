@@ -76,3 +76,11 @@ def test_default_output_paths_are_checked_too(tmp_path: Path, monkeypatch: pytes
     with pytest.raises(SystemExit) as stopped:
         main(["show", DEFAULT])
     assert stopped.value.code == 2 and "is a folder" in capsys.readouterr().err
+
+
+def test_bench_refine_takes_several_scenarios_only_for_their_own_plans(
+        capsys: pytest.CaptureFixture) -> None:
+    assert main(["bench", "refine", DEFAULT, DEFAULT]) == 2
+    assert "several only with --plan" in capsys.readouterr().err
+    assert main(["bench", "refine", DEFAULT, "--plan", "--repeats", "0"]) == 2
+    assert "--repeats" in capsys.readouterr().err
