@@ -6,7 +6,8 @@
 
 The map holds, for each arm, TCP height, hand heading and cell of an x-y grid in front of
 the robot, whether IK (the push skill's solver, `robot.ik.arm_solver`: the arm with the
-torso, its joint-limit margin, the table as an obstacle) reaches a fingers-down hand there. Built
+torso, its joint-limit margin, the table as an obstacle) reaches a fingers-down hand there
+with the arm off the robot's own body (`robot.skills.self_clearance`). Built
 once per robot and table (`build_reach_map`: a warm-started sweep, about 20 ms per cell),
 looked up in microseconds: refinement judges all N = 256 candidates of an action with it
 before any effect is predicted. It is a necessary condition sampled on a grid, not the
@@ -53,6 +54,10 @@ class ReachGrid:
     `push_tcp_height_m` over the top): the push itself, and its pre-pose (`PUSH.pre_height_m`)."""
     torso: bool = True
     """Whether the IK moves the torso with the arm, as the push skill does (`PUSH.use_torso`)."""
+    robot_body: bool = True
+    """Whether a solution that drives the arm into the robot's own body counts as not
+    reached, as the push skill's plans do (`robot.skills.self_clearance`); maps built
+    before it was checked load with False, so they no longer pass for `REACH_GRID`."""
 
     def axis(self, bounds: tuple[float, float]) -> np.ndarray:
         count = int(round((bounds[1] - bounds[0]) / self.step_m)) + 1
@@ -103,17 +108,19 @@ class ReachMap:
         grid = self.grid
         _write_atomically(path, lambda f: np.savez_compressed(
             f, robot=self.robot, table=_table_vector(self.table),
-            grid=np.array([*grid.x_m, *grid.y_m, grid.step_m, grid.headings, grid.torso]),
+            grid=np.array([*grid.x_m, *grid.y_m, grid.step_m, grid.headings, grid.torso,
+                           grid.robot_body]),
             levels=np.array(grid.heights_above_push_line_m), heights_m=self.heights_m,
             reachable=np.packbits(self.reachable), shape=np.array(self.reachable.shape)))
 
     @classmethod
     def load(cls, path: Path) -> ReachMap:
         with np.load(path) as saved:
-            x0, x1, y0, y1, step, headings, *torso = saved["grid"]
+            x0, x1, y0, y1, step, headings, *flags = saved["grid"]
+            flags = [bool(f) for f in flags] + [False] * (2 - len(flags))
             grid = ReachGrid((float(x0), float(x1)), (float(y0), float(y1)), float(step),
                              int(headings), tuple(float(h) for h in saved["levels"]),
-                             bool(torso[0]) if torso else False)
+                             flags[0], flags[1])
             shape = tuple(int(n) for n in saved["shape"])
             reachable = np.unpackbits(saved["reachable"])[:int(np.prod(shape))].reshape(shape)
             t = saved["table"]
@@ -141,23 +148,47 @@ def _heights_m(robot: RobotName, table: Table, grid: ReachGrid) -> np.ndarray:
 
 
 def _sweep(solver, rotation: np.ndarray, xs: np.ndarray, ys: np.ndarray,
-           z: float, side: Side) -> np.ndarray:
+           z: float, side: Side, clear: Callable[[dict[str, float]], bool]) -> np.ndarray:
     """One level and heading: a serpentine sweep over the grid, each solve warm-started
-    from the last success and, when that fails, started again from the posture."""
+    from the last success and, when that fails or touches the robot's own body (`clear`
+    of the solved joints), started again from the posture."""
     from robot.scene_world import tcp_pose
 
     mask = np.zeros((len(xs), len(ys)), dtype=bool)
     previous = None
+
+    def reached(result) -> bool:
+        return result.success and clear(dict(zip(solver.active, solver.active_q(result.q),
+                                                 strict=True)))
+
     for i, x in enumerate(xs):
         for j in (range(len(ys)) if i % 2 == 0 else range(len(ys) - 1, -1, -1)):
             target = {side: tcp_pose(np.array([x, ys[j], z]), rotation)}
             result = solver.solve(target, previous)
-            if not result.success and previous is not None:
+            ok = reached(result)
+            if not ok and previous is not None:
                 result = solver.solve(target, None)
-            mask[i, j] = result.success
-            if result.success:
+                ok = reached(result)
+            mask[i, j] = ok
+            if ok:
                 previous = solver.active_q(result.q)
     return mask
+
+
+def _self_clearance(robot: RobotName, table: Table, side: Side
+                    ) -> Callable[[dict[str, float]], bool]:
+    """Whether a configuration of the `side` arm (joint name -> value, the rest in the
+    start posture) keeps it off the robot's own body, its fingers closed as a push closes
+    them (`robot.skills.self_clearance`)."""
+    from robot.scene_world import RobotHandles, build_robot_world, new_robot_data
+    from robot.skills.push import PUSH
+    from robot.skills.self_clearance import SelfClearance
+
+    world = build_robot_world(Scene(table, ()), robot)
+    data = new_robot_data(world)
+    clearance = SelfClearance(world.model, RobotHandles.from_model(world.model, robot), side,
+                              PUSH.gripper_closed_m)
+    return lambda pose: clearance.first_contact(data, [pose]) is None
 
 
 def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID,
@@ -181,6 +212,7 @@ def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID
     total = reachable.shape[0] * reachable.shape[1] * reachable.shape[2]
     done = 0
     for a, side in enumerate(SIDES):
+        clear = _self_clearance(robot, table, side) if grid.robot_body else lambda _: True
         for k in range(grid.headings):
             rotation = fingers_down_rotation(robot, side, 2 * np.pi * k / grid.headings)
             for level, z in enumerate(heights):
@@ -191,7 +223,8 @@ def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID
                     # a fresh solver per slice: the same slice gives the same answer resumed
                     solver = arm_solver(robot, side, with_torso=grid.torso, spec=spec,
                                         posture=posture, options=options)
-                    reachable[a, level, k] = _sweep(solver, rotation, xs, ys, float(z), side)
+                    reachable[a, level, k] = _sweep(solver, rotation, xs, ys, float(z), side,
+                                                     clear)
                     if part is not None:
                         _write_atomically(part, lambda f, m=reachable[a, level, k]:
                                           np.save(f, m))

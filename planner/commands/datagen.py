@@ -241,9 +241,10 @@ def _register_reach_map(subparsers: argparse._SubParsersAction) -> None:
         "reach-map", help="where a robot's hands reach fingers down over a table (for refinement)",
         description=(
             "Samples with the push skill's IK where each hand of the robot reaches fingers "
-            "down: a 5 cm grid in front of the robot, 12 hand headings, the push line and the "
-            "pre-pose 12 cm above it (robot.reach_map). Refinement rejects the candidate pushes "
-            "no arm can follow with it. Maps of the standard table ship with stacktamp; a run "
+            "down, its arm off the robot's own body: a 5 cm grid in front of the robot, 12 "
+            "hand headings, the push line and the pre-pose 12 cm above it (robot.reach_map). "
+            "Refinement rejects the candidate pushes no arm can follow with it. Maps of the "
+            "standard table ship with stacktamp; a run "
             "on another table builds its map once and keeps it in the cache folder "
             "(STACKTAMP_CACHE, default ~/.cache/stacktamp), which is where this command writes "
             "unless given --out. About 15 minutes per robot on one core; each slice is written "

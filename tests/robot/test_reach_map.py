@@ -1,5 +1,6 @@
 """The reach map: its round trip through a file, its lookups, and agreement with IK."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -105,3 +106,31 @@ def test_a_push_before_a_shoulder_is_that_arms_and_one_past_the_reach_is_none() 
     arms = push_arms(reach, begin, begin + [0.15, 0.0, 0.0], np.tile([1.0, 0.0], (3, 1)))
     assert arms[0, 0] and arms[1, 1]  # left before the left shoulder, right before the right
     assert not arms[2].any()
+
+
+def test_cells_where_the_arm_would_touch_the_robots_body_are_not_reached() -> None:
+    """Before the hip the IK (which sees only the table) reaches cells where the arm hits
+    the body; the map counts only solutions off it: a strict subset, none added."""
+    near = ReachGrid(x_m=(0.15, 0.25), y_m=(-0.1, 0.1), step_m=0.1, headings=4,
+                     heights_above_push_line_m=(0.0,))
+    body = build_reach_map("armar3", TABLE, near)
+    blind = build_reach_map("armar3", TABLE, dataclasses.replace(near, robot_body=False))
+    assert not (body.reachable & ~blind.reachable).any()
+    assert (blind.reachable & ~body.reachable).any()
+
+
+def test_a_map_built_before_the_body_check_is_not_the_standard_map(tmp_path: Path) -> None:
+    """A map file whose grid has no body flag (written before the check) loads as a map
+    that did not check it, so it no longer passes for `REACH_GRID` and is built again."""
+    grid = REACH_GRID
+    shape = (2, 1, grid.headings, len(grid.axis(grid.x_m)), len(grid.axis(grid.y_m)))
+    np.savez_compressed(tmp_path / "old.npz", robot="armar6", table=np.array(
+        [*TABLE.size_m, TABLE.top_z_m, *TABLE.center_xy_m]), grid=np.array(
+        [*grid.x_m, *grid.y_m, grid.step_m, grid.headings, grid.torso]),
+        levels=np.array([0.0]), heights_m=np.array([0.9]),
+        reachable=np.packbits(np.ones(shape, bool)), shape=np.array(shape))
+    old = ReachMap.load(tmp_path / "old.npz")
+    assert not old.grid.robot_body and old.grid.torso == grid.torso
+    assert old.grid != dataclasses.replace(REACH_GRID, heights_above_push_line_m=(0.0,))
+    assert dataclasses.replace(old.grid, robot_body=True) == dataclasses.replace(
+        REACH_GRID, heights_above_push_line_m=(0.0,))
