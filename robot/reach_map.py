@@ -23,6 +23,7 @@ and kept in the cache folder (`STACKTAMP_CACHE`, default `~/.cache/stacktamp`).
 from __future__ import annotations
 
 import os
+import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -216,7 +217,9 @@ def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID
         for k in range(grid.headings):
             rotation = fingers_down_rotation(robot, side, 2 * np.pi * k / grid.headings)
             for level, z in enumerate(heights):
-                part = None if parts is None else parts / f"{side}-{k:02d}-{level}.npy"
+                # slices of a build without the body check are not this build's
+                body = "-body" if grid.robot_body else ""
+                part = None if parts is None else parts / f"{side}-{k:02d}-{level}{body}.npy"
                 if part is not None and part.exists():
                     reachable[a, level, k] = np.load(part)
                 else:
@@ -277,9 +280,10 @@ def load_reach_map(robot: RobotName, table: Table,
     if found is not None:
         return found
     target = cached_path(robot, table)
-    built = build_reach_map(robot, table, REACH_GRID, on_slice,
-                            parts=parts_path(target))
+    parts = parts_path(target)
+    built = build_reach_map(robot, table, REACH_GRID, on_slice, parts=parts)
     built.save(target)
+    shutil.rmtree(parts, ignore_errors=True)
     return built
 
 

@@ -89,8 +89,9 @@ def _parse_action(text: str):
     return GroundAction(name, tuple(arguments))
 
 
-def _one_action(args: argparse.Namespace) -> dict:
-    """The median over `--repeats` of refining ACTION (after one untimed warm-up call)."""
+def _one_action(args: argparse.Namespace) -> tuple[str, dict]:
+    """The robot, and the median over `--repeats` of refining ACTION (after one untimed
+    warm-up call)."""
     from planner.refinement.plan_refinement import evaluate_action
     from planner.refinement.push_reach import candidate_arms
 
@@ -113,7 +114,8 @@ def _one_action(args: argparse.Namespace) -> dict:
                 arms = candidate_arms(reach, [e.candidate for e in attempt.evaluations], scene)
                 reach_s.append(time.perf_counter() - t1)
                 reachable.append(float(arms.any(axis=1).mean()))
-    return {"scenario": setup.scenario.name, "action": str(action), "effects": args.effects,
+    return setup.scenario.robot, {
+            "scenario": setup.scenario.name, "action": str(action), "effects": args.effects,
             "check_top_k": args.check if context.checker else 0,
             "drawn_scenes": len(context.drawn_scenes), "checked_median":
             statistics.median(checked), "samples": context.config.samples_per_action,
@@ -132,8 +134,11 @@ def _own_plan(setup: _Setup, repeat: int) -> dict:
 
     task = plan_and_refine(setup.context, setup.scene, np.random.default_rng(repeat))
     times = refinement_times_s([task])
-    attempts = {id(a.attempt): a.attempt for e in task.episodes if e.refinement is not None
-                for a in e.refinement.actions if a.attempt is not None}
+    attempts = {}
+    for e in task.episodes:
+        if e.refinement is not None:  # the attempts `refinement_times_s` counts, failed ones too
+            kept = [a.attempt for a in e.refinement.actions] + [e.refinement.failing_attempt]
+            attempts.update({id(a): a for a in kept if a is not None})
     strokes = [a.stroke_search is not None for a in attempts.values()]
     return {"scenario": setup.scenario.name, "repeat": repeat, "status": task.status.value,
             "plan": [str(a) for a in task.plan], "refinement_per_action_s":
@@ -173,6 +178,9 @@ def run_refine_bench(args: argparse.Namespace) -> int:
         raise InputError("--repeats and --samples: expected integers >= 1")
     if not args.plan and len(args.scenario) != 1:
         raise InputError("bench refine: expected one scenario (several only with --plan)")
+    if not args.plan and args.records is not None:
+        raise InputError("bench refine --records: expected --plan as well (the records are "
+                         "of the scenarios' own plans)")
     if args.threads is not None:
         import torch
 
@@ -184,13 +192,13 @@ def run_refine_bench(args: argparse.Namespace) -> int:
               f"scenarios' own plans ({args.effects}): median {result['median_per_action_s']} s"
               f" per action, {result['at_most_2_s']} of them <= 2 s; {result['statuses']}")
         return 0
-    result = _one_action(args)
+    robot, result = _one_action(args)
     print(json.dumps(result) if args.json else
           f"refine {result['action']} ({args.effects}, N = {result['samples']}): median "
           f"{result['median_s']:.3f} s, of which prediction {result['median_prediction_s']:.3f}"
           f" s; {result['valid_median']} valid (median of {args.repeats})"
           + ("" if result["robot_share"] is None else f"; {result['robot_share']:.0%} of the "
-             f"candidates an arm of the robot can follow (reach map, "
+             f"candidates an arm of {robot} can follow (reach map, "
              f"{1000 * result['reach_check_s']:.1f} ms for all)"))
     return 0
 

@@ -84,3 +84,5 @@ def test_bench_refine_takes_several_scenarios_only_for_their_own_plans(
     assert "several only with --plan" in capsys.readouterr().err
     assert main(["bench", "refine", DEFAULT, "--plan", "--repeats", "0"]) == 2
     assert "--repeats" in capsys.readouterr().err
+    assert main(["bench", "refine", DEFAULT, "--records", "r.jsonl"]) == 2
+    assert "expected --plan as well" in capsys.readouterr().err

@@ -110,13 +110,16 @@ def test_a_push_before_a_shoulder_is_that_arms_and_one_past_the_reach_is_none() 
 
 def test_cells_where_the_arm_would_touch_the_robots_body_are_not_reached() -> None:
     """Before the hip the IK (which sees only the table) reaches cells where the arm hits
-    the body; the map counts only solutions off it: a strict subset, none added."""
+    the body; the map counts only solutions off it. A touching solution is solved again
+    from the posture, which changes later warm starts, so a few cells may be gained; many
+    more are lost."""
     near = ReachGrid(x_m=(0.15, 0.25), y_m=(-0.1, 0.1), step_m=0.1, headings=4,
                      heights_above_push_line_m=(0.0,))
     body = build_reach_map("armar3", TABLE, near)
     blind = build_reach_map("armar3", TABLE, dataclasses.replace(near, robot_body=False))
-    assert not (body.reachable & ~blind.reachable).any()
-    assert (blind.reachable & ~body.reachable).any()
+    lost = (blind.reachable & ~body.reachable).sum()
+    gained = (body.reachable & ~blind.reachable).sum()
+    assert lost >= 5 and lost > 5 * gained, (lost, gained)
 
 
 def test_a_map_built_before_the_body_check_is_not_the_standard_map(tmp_path: Path) -> None:
