@@ -176,20 +176,24 @@ def _sweep(solver, rotation: np.ndarray, xs: np.ndarray, ys: np.ndarray,
     return mask
 
 
-def _self_clearance(robot: RobotName, table: Table, side: Side
-                    ) -> Callable[[dict[str, float]], bool]:
-    """Whether a configuration of the `side` arm (joint name -> value, the rest in the
+def _self_clearances(robot: RobotName, table: Table
+                     ) -> dict[Side, Callable[[dict[str, float]], bool]]:
+    """For each arm: whether a configuration of it (joint name -> value, the rest in the
     start posture) keeps it off the robot's own body, its fingers closed as a push closes
-    them (`robot.skills.self_clearance`)."""
+    them (`robot.skills.self_clearance`); one robot world for both."""
     from robot.scene_world import RobotHandles, build_robot_world, new_robot_data
     from robot.skills.push import PUSH
     from robot.skills.self_clearance import SelfClearance
 
     world = build_robot_world(Scene(table, ()), robot)
     data = new_robot_data(world)
-    clearance = SelfClearance(world.model, RobotHandles.from_model(world.model, robot), side,
-                              PUSH.gripper_closed_m)
-    return lambda pose: clearance.first_contact(data, [pose]) is None
+    handles = RobotHandles.from_model(world.model, robot)
+
+    def clear(side: Side) -> Callable[[dict[str, float]], bool]:
+        clearance = SelfClearance(world.model, handles, side, PUSH.gripper_closed_m)
+        return lambda pose: clearance.first_contact(data, [pose]) is None
+
+    return {side: clear(side) for side in SIDES}
 
 
 def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID,
@@ -212,8 +216,9 @@ def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID
     reachable = np.zeros((len(SIDES), len(heights), grid.headings, len(xs), len(ys)), bool)
     total = reachable.shape[0] * reachable.shape[1] * reachable.shape[2]
     done = 0
+    clearances = _self_clearances(robot, table) if grid.robot_body else \
+        dict.fromkeys(SIDES, lambda _: True)
     for a, side in enumerate(SIDES):
-        clear = _self_clearance(robot, table, side) if grid.robot_body else lambda _: True
         for k in range(grid.headings):
             rotation = fingers_down_rotation(robot, side, 2 * np.pi * k / grid.headings)
             for level, z in enumerate(heights):
@@ -227,7 +232,7 @@ def build_reach_map(robot: RobotName, table: Table, grid: ReachGrid = REACH_GRID
                     solver = arm_solver(robot, side, with_torso=grid.torso, spec=spec,
                                         posture=posture, options=options)
                     reachable[a, level, k] = _sweep(solver, rotation, xs, ys, float(z), side,
-                                                     clear)
+                                                     clearances[side])
                     if part is not None:
                         _write_atomically(part, lambda f, m=reachable[a, level, k]:
                                           np.save(f, m))

@@ -130,16 +130,12 @@ def _own_plan(setup: _Setup, repeat: int) -> dict:
     """One planning-and-refinement of the scenario's goal; the time of each action refined
     (failed ones included, as `stacktamp run` reports them)."""
     from planner.refinement.plan_refinement import plan_and_refine
-    from planner.reporting.report_json import refinement_times_s
+    from planner.reporting.report_json import refined_attempts
 
     task = plan_and_refine(setup.context, setup.scene, np.random.default_rng(repeat))
-    times = refinement_times_s([task])
-    attempts = {}
-    for e in task.episodes:
-        if e.refinement is not None:  # the attempts `refinement_times_s` counts, failed ones too
-            kept = [a.attempt for a in e.refinement.actions] + [e.refinement.failing_attempt]
-            attempts.update({id(a): a for a in kept if a is not None})
-    strokes = [a.stroke_search is not None for a in attempts.values()]
+    attempts = refined_attempts([task])
+    times = [a.time_s for a in attempts]
+    strokes = [a.stroke_search is not None for a in attempts]
     return {"scenario": setup.scenario.name, "repeat": repeat, "status": task.status.value,
             "plan": [str(a) for a in task.plan], "refinement_per_action_s":
             [round(t, 3) for t in times], "stroke_searches": sum(strokes),

@@ -176,21 +176,26 @@ def _rounds_json(result: RunResult) -> list[dict]:
     return rounds
 
 
-def refinement_times_s(tasks) -> list[float]:
-    """The time of each action refined over `tasks` (`TaskRefinement`s in order), failed
-    ones included; an attempt an episode kept from an earlier one is counted once."""
-    times, seen = [], set()
+def refined_attempts(tasks) -> list:
+    """Each action attempt refined over `tasks` (`TaskRefinement`s in order), failed ones
+    included; an attempt an episode kept from an earlier one appears once."""
+    attempts, seen = [], set()
     for task in tasks:
         for r in [e.refinement for e in task.episodes] or [task.refinement]:
             if r is None:
                 continue
-            attempts = [a.attempt for a in r.actions if a.attempt is not None]
+            found = [a.attempt for a in r.actions if a.attempt is not None]
             if r.failing_attempt is not None:
-                attempts.append(r.failing_attempt)
+                found.append(r.failing_attempt)
             # a replanned episode repeats the attempts of the prefix it kept
-            times += [a.time_s for a in attempts if id(a) not in seen]
-            seen |= {id(a) for a in attempts}
-    return times
+            attempts += [a for a in found if id(a) not in seen]
+            seen |= {id(a) for a in found}
+    return attempts
+
+
+def refinement_times_s(tasks) -> list[float]:
+    """The time of each of `refined_attempts(tasks)`."""
+    return [a.time_s for a in refined_attempts(tasks)]
 
 
 def timings(result: RunResult) -> dict:
