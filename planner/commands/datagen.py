@@ -25,7 +25,7 @@ def run_push(args: argparse.Namespace) -> int:
     min_objects, max_objects = args.objects
     spec = DatasetSpec(seed=args.seed, scenes=args.scenes, pushes_per_scene=args.pushes_per_scene,
                        scenes_per_shard=args.scenes_per_shard, min_objects=min_objects,
-                       max_objects=max_objects)
+                       max_objects=max_objects, profile=args.profile)
     out = console()
     todo = len(pending_shards(args.out, spec)) if args.out.exists() else spec.n_shards
     with _progress(out, todo, spec.n_shards, "shards", args.out, args.quiet) as progress:
@@ -40,12 +40,17 @@ def run_push(args: argparse.Namespace) -> int:
 
 def _register_push(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "push", help="random pushes in random box scenes (thesis §4.1.2), as HDF5 shards",
+        "push", help="random pushes in random scenes (thesis §4.1.2), as HDF5 shards",
         description=(
-            "Random scenes of 1-5 boxes (0.05-0.20 m, yaw only, varied mass and friction) in a "
+            "Random scenes of 1-5 objects (0.05-0.20 m, varied mass and friction) in a "
             "1 m x 1 m region; pushes end near a target object's centre in a random horizontal "
             "direction and accumulate, with a fresh scene when an object leaves the table or "
-            "topples. Shards are written atomically: rerun the same command to resume. "
+            "topples. --profile boxes: upright boxes, uniform masses and frictions, the "
+            "thesis's scenes and the shipped model's data; --profile mixed: boxes and "
+            "cylinders (upright and lying), 2- and 3-level piles, masses and frictions from "
+            "the perception's priors, pushes 5-30 cm beyond the target's centre with the "
+            "robot's paddle hand. "
+            "Shards are written atomically: rerun the same command to resume. "
             "With --ray-address each shard is a Ray task on a cluster (the tasks return "
             "arrays, this process writes the files) and the data are the same as with local "
             "workers; every node needs stacktamp installed."
@@ -65,6 +70,8 @@ def _register_push(subparsers: argparse._SubParsersAction) -> None:
                              "(start one here); needs pip install 'stacktamp[ray]'")
     parser.add_argument("--objects", type=object_count_range, default=(1, 5), metavar="MIN-MAX",
                         help="objects per scene, uniform in MIN-MAX (default 1-5; N for exactly N)")
+    parser.add_argument("--profile", choices=("boxes", "mixed"), default="boxes",
+                        help="the scene and push sampler (default boxes, the thesis's)")
     parser.add_argument("--seed", type=int, default=0, metavar="S")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=run_push)

@@ -30,6 +30,7 @@ from perception.pose import Pose
 from perception.scene import Scene
 from prediction.push import (
     PUSH_MOTION,
+    PADDLE_HAND,
     PUSH_REST,
     HandGeometry,
     PushAction,
@@ -44,14 +45,6 @@ __all__ = ["EFFECT_MODELS", "PADDLE_HAND", "PREDICTION_MOTION", "EffectModel", "
 
 PREDICTION_MOTION = dataclasses.replace(PUSH_MOTION, push_speed_m_s=0.25)
 """The hand's path for predictions: as executed, but pushing at 0.25 m/s instead of 0.1."""
-
-PADDLE_HAND = HandGeometry(palm_size_m=(0.02, 0.044, 0.08), finger_size_m=(0.015, 0.02, 0.02),
-                           finger_gap_m=0.004)
-"""ARMAR-6's hand as its push skill holds it (fingers down and closed: a 4.4 cm wide
-paddle), for predictions and for the floating hand that stands in for the robot. Against
-the robot's own pushes on the default scene its predictions of the pushed object were
-off by a median 4.5 cm, the 9 cm open hand's (`ARMAR6_HAND`) by 6.5 cm."""
-
 
 class ReachingPushSimulator(PushSimulator):
     """`PushSimulator` whose hand starts `approach_m` before the first object behind e,

@@ -59,6 +59,13 @@ class HandGeometry:
 
 ARMAR6_HAND = HandGeometry()
 
+PADDLE_HAND = HandGeometry(palm_size_m=(0.02, 0.044, 0.08), finger_size_m=(0.015, 0.02, 0.02),
+                           finger_gap_m=0.004)
+"""ARMAR-6's hand as its push skill holds it (fingers down and closed: a 4.4 cm wide
+paddle), for predictions and for the floating hand that stands in for the robot. Against
+the robot's own pushes on the default scene its predictions of the pushed object were
+off by a median 4.5 cm, the 9 cm open hand's (`ARMAR6_HAND`) by 6.5 cm."""
+
 
 def add_hand(
     spec: mujoco.MjSpec, hand: HandGeometry = ARMAR6_HAND, physics: PhysicsConfig = PHYSICS

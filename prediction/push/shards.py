@@ -10,7 +10,8 @@ processes or Ray tasks on a cluster (`ray_address`; the tasks return arrays and 
 driver writes the files, so the cluster needs no shared file system).
 
 Shard layout (M pushes, K = max_objects, objects padded with zeros beyond `n_objects`):
-`qpos_before`, `qpos_after` (M, K, 7) [x, y, z, qw, qx, qy, qz]; `size_m` (M, K, 3);
+`qpos_before`, `qpos_after` (M, K, 7) [x, y, z, qw, qx, qy, qz]; `size_m` (M, K, 3) (the
+bounding box); `shape_kind` (M, K) int8 (`datagen.SHAPE_KINDS`; absent in older sets: boxes);
 `mass_kg`, `friction` (M, K); `mask` (M, K) bool; `n_objects` (M,); `direction` (M, 3);
 `end_m` (M, 3); `table_top_z_m` (M,); `scene_index`, `push_index` (M,);
 `settled`, `reset_after` (M,) bool. Attributes: format, seed, shard index, scene range,
@@ -35,8 +36,7 @@ import numpy as np
 
 from perception.errors import InputError
 from prediction.dataset_files import check_manifest, write_hdf5
-from prediction.push.datagen import DATAGEN, DatagenConfig, PushRecord, scene_pushes
-from prediction.push.hand import ARMAR6_HAND
+from prediction.push.datagen import DATAGEN, PROFILES, DatagenConfig, PushRecord, scene_pushes
 from prediction.push.simulate import PUSH_REST
 from prediction.push.trajectory import PUSH_MOTION
 from robot.physics import PUSH_PHYSICS
@@ -58,12 +58,18 @@ class DatasetSpec:
     min_objects: int = DATAGEN.min_objects
     max_objects: int = DATAGEN.max_objects
     """Objects per scene, drawn uniformly from [min_objects, max_objects]."""
+    profile: str = "boxes"
+    """The scene and push sampler (`datagen.PROFILES`): `boxes` (the thesis's, the shipped
+    model's data) or `mixed` (shapes, piles, the perception's priors, longer pushes)."""
 
     def __post_init__(self) -> None:
         for name in ("scenes", "pushes_per_scene", "scenes_per_shard", "min_objects"):
             if getattr(self, name) < 1:
                 raise InputError(f"--{name.replace('_', '-')} must be at least 1, "
                                  f"got {getattr(self, name)}")
+        if self.profile not in PROFILES:
+            raise InputError(f"--profile: expected one of {', '.join(PROFILES)}, got "
+                             f"{self.profile!r}")
         if self.max_objects < self.min_objects:
             raise InputError(f"--objects: expected MIN-MAX with MIN <= MAX, got "
                              f"{self.min_objects}-{self.max_objects}")
@@ -71,15 +77,18 @@ class DatasetSpec:
     @property
     def config(self) -> DatagenConfig:
         """The scene sampler's parameters for this data set."""
-        return dataclasses.replace(DATAGEN, min_objects=self.min_objects,
+        return dataclasses.replace(PROFILES[self.profile], min_objects=self.min_objects,
                                    max_objects=self.max_objects)
 
     def manifest(self) -> dict:
-        """The manifest entries; object counts only where not the default (older sets)."""
+        """The manifest entries; object counts and profile only where not the default
+        (older sets)."""
         entries = dataclasses.asdict(self)
         for name in ("min_objects", "max_objects"):
             if entries[name] == getattr(DATAGEN, name):
                 del entries[name]
+        if entries["profile"] == "boxes":
+            del entries["profile"]
         return entries
 
     @property
@@ -115,7 +124,7 @@ def shard_path(out_dir: Path, shard: int) -> Path:
 
 def _parameters(config: DatagenConfig = DATAGEN) -> dict[str, str]:
     return {name: json.dumps(dataclasses.asdict(value)) for name, value in (
-        ("physics", PUSH_PHYSICS), ("hand", ARMAR6_HAND), ("motion", PUSH_MOTION),
+        ("physics", PUSH_PHYSICS), ("hand", config.hand), ("motion", PUSH_MOTION),
         ("rest", PUSH_REST), ("scenes", config))}
 
 
@@ -124,12 +133,14 @@ def _stack(records: list[PushRecord], max_objects: int) -> dict[str, np.ndarray]
     arrays = {
         "qpos_before": np.zeros((m, max_objects, 7)), "qpos_after": np.zeros((m, max_objects, 7)),
         "size_m": np.zeros((m, max_objects, 3)), "mass_kg": np.zeros((m, max_objects)),
+        "shape_kind": np.zeros((m, max_objects), dtype=np.int8),
         "friction": np.zeros((m, max_objects)), "mask": np.zeros((m, max_objects), dtype=bool),
     }
     for i, record in enumerate(records):
         n = len(record.size_m)
         for key, value in (("qpos_before", record.qpos_before), ("qpos_after", record.qpos_after),
-                           ("size_m", record.size_m), ("mass_kg", record.mass_kg),
+                           ("size_m", record.size_m), ("shape_kind", record.shape_kind),
+                           ("mass_kg", record.mass_kg),
                            ("friction", record.friction)):
             arrays[key][i, :n] = value
         arrays["mask"][i, :n] = True
@@ -330,4 +341,7 @@ def read_dataset(out_dir: Path) -> dict[str, np.ndarray]:
         with h5py.File(path, "r") as file:
             for key in file:
                 parts.setdefault(key, []).append(file[key][()])
+            if "shape_kind" not in file:  # made before shapes were recorded: boxes
+                parts.setdefault("shape_kind", []).append(
+                    np.zeros(file["mask"].shape, dtype=np.int8))
     return {key: np.concatenate(values) for key, values in parts.items()}
