@@ -6,7 +6,8 @@ import importlib
 # Each module defines `register_eval(kinds)`, adding its parser to `stacktamp eval`.
 EVAL_MODULES: tuple[str, ...] = ("planner.commands.eval_push", "planner.commands.eval_perception",
                                  "planner.commands.eval_support", "planner.commands.eval_bag",
-                                 "planner.commands.eval_robot_push")
+                                 "planner.commands.eval_robot_push",
+                                 "planner.commands.eval_push_physics")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

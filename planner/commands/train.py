@@ -122,7 +122,8 @@ def _register_push(kinds: argparse._SubParsersAction) -> None:
                         f"weights, {DEFAULT_WEIGHTS}, are only written when named)")
     parser.add_argument("--config", default="default",
                         help="model configuration (prediction/push/model.py CONFIGS): "
-                        "default | thesis | small | small-global-mean | small-mean")
+                        "default | thesis | small | small-global-mean | small-mean | "
+                        "small-mean-shapes (reads shape kinds: for --profile mixed data)")
     parser.add_argument("--epochs", type=int, default=100, metavar="E")
     parser.add_argument("--batch", type=int, default=256, metavar="B")
     parser.add_argument("--lr", type=float, default=1e-3)

@@ -29,8 +29,8 @@ from perception.errors import InputError
 from perception.pose import Pose
 from perception.scene import Scene
 from prediction.push import (
-    PUSH_MOTION,
     PADDLE_HAND,
+    PUSH_MOTION,
     PUSH_REST,
     HandGeometry,
     PushAction,

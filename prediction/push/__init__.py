@@ -11,6 +11,6 @@ from prediction.push.simulate import (
 from prediction.push.trajectory import PUSH_MOTION, PushAction, PushMotion
 
 __all__ = [
-    "ARMAR6_HAND", "PADDLE_HAND", "PUSH_MOTION", "PUSH_REST", "HandGeometry", "PushAction", "PushMotion",
-    "PushOutcome", "PushSimulator", "benchmark_simulate", "simulate_push",
+    "ARMAR6_HAND", "PADDLE_HAND", "PUSH_MOTION", "PUSH_REST", "HandGeometry", "PushAction",
+    "PushMotion", "PushOutcome", "PushSimulator", "benchmark_simulate", "simulate_push",
 ]

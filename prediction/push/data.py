@@ -21,6 +21,7 @@ from prediction.push.graphs import (
     mirror_y,
     node_features,
     quat_to_rotation,
+    shape_descriptors,
     to_action_frame,
 )
 from prediction.push.shards import MANIFEST, read_dataset
@@ -54,7 +55,9 @@ class PushData:
     rotation_after: Tensor
     """[M, K, 3, 3]"""
     size_m: Tensor
-    """[M, K, 3]"""
+    """[M, K, 3]: bounding boxes"""
+    shape_kind: Tensor
+    """[M, K] int64 (`datagen.SHAPE_KINDS`)"""
     mask: Tensor
     """[M, K] bool"""
     direction: Tensor
@@ -100,7 +103,10 @@ class PushData:
             rotation_before=rotation(arrays["qpos_before"][..., 3:]),
             position_after=f32(arrays["qpos_after"][..., :3]),
             rotation_after=rotation(arrays["qpos_after"][..., 3:]),
-            size_m=f32(arrays["size_m"]), mask=mask, direction=f32(arrays["direction"]),
+            size_m=f32(arrays["size_m"]),
+            shape_kind=torch.as_tensor(arrays.get("shape_kind", np.zeros(mask.shape)),
+                                       dtype=torch.long),
+            mask=mask, direction=f32(arrays["direction"]),
             end_m=f32(arrays["end_m"]), scene_index=np.asarray(arrays["scene_index"]),
             n_objects=np.asarray(arrays["n_objects"]),
         )
@@ -124,7 +130,8 @@ class PushData:
         if flip is not None:
             flip_t = torch.as_tensor(flip, dtype=torch.bool)
             before, after = mirror_y(*before, flip_t), mirror_y(*after, flip_t)
-        graphs = build_graphs(node_features(*before, self.size_m[index_t, :width]), mask)
+        shape = shape_descriptors(self.size_m[index_t, :width], self.shape_kind[index_t, :width])
+        graphs = build_graphs(node_features(*before, shape), mask)
         return PushBatch(graphs, frames, after[0].reshape(-1, 3)[graphs.slot],
                          after[1].reshape(-1, 3, 3)[graphs.slot])
 

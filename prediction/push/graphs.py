@@ -5,7 +5,9 @@ horizontal direction d, z up (world z), y = z × x. Object poses are expressed i
 frame, so the action itself needs no features: the graph is invariant to where the
 scene stands and how it is turned about z.
 
-Every object becomes a vertex with features [t (3), R (9, row-major), s (3)] = 15; every
+Every object becomes a vertex with features [t (3), R (9, row-major), s (3)] = 15, and a
+16th, its shape kind (0 a box, 1 a cylinder: `datagen.SHAPE_KINDS`), which only models
+trained with it read (`PushModelConfig.shape_feature`); every
 ordered pair (i, j), i ≠ j, of objects of the same scene becomes an edge i → j with
 feature t_j − t_i. Scenes come padded, B scenes of up to K objects with a mask, and are
 flattened into one disjoint union graph in PyG's layout (`edge_index[0]` the source,
@@ -19,8 +21,10 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-NODE_FEATURES = 15
-"""Position (3), rotation matrix (9), size (3)."""
+NODE_FEATURES = 16
+"""Position (3), rotation matrix (9), bounding-box size (3), shape kind (1)."""
+BOX_NODE_FEATURES = 15
+"""The thesis's vertex: without the shape kind (models trained on boxes only)."""
 EDGE_FEATURES = 3
 """Relative position t_j − t_i."""
 POSE_FEATURES = 12
@@ -42,7 +46,7 @@ class SceneGraphs:
     """B scenes as one disjoint union graph (PyG layout)."""
 
     x: Tensor
-    """Vertex features [t, R, s] in the action frame: [V, 15]."""
+    """Vertex features [t, R, s, kind] in the action frame: [V, 16]."""
     edge_index: Tensor
     """Source and target vertex of every edge: [2, E] (int64)."""
     edge_attr: Tensor
@@ -86,15 +90,21 @@ def to_world(frames: ActionFrames, position: Tensor, rotation: Tensor) -> tuple[
     return world_position, world_rotation
 
 
-def node_features(position: Tensor, rotation: Tensor, size: Tensor) -> Tensor:
-    """[t, R row-major, s]: [..., 15] from [..., 3], [..., 3, 3], [..., 3]."""
-    return torch.cat([position, rotation.flatten(-2), size], dim=-1)
+def node_features(position: Tensor, rotation: Tensor, shape: Tensor) -> Tensor:
+    """[t, R row-major, s, kind]: [..., 16] from [..., 3], [..., 3, 3] and the shape
+    descriptor [..., 4] (bounding-box size, kind; `shape_descriptors`)."""
+    return torch.cat([position, rotation.flatten(-2), shape], dim=-1)
+
+
+def shape_descriptors(size_m: Tensor, kind: Tensor) -> Tensor:
+    """[s, kind]: [..., 4] from bounding-box sizes [..., 3] and shape kinds [...]."""
+    return torch.cat([size_m, kind.to(size_m.dtype)[..., None]], dim=-1)
 
 
 def build_graphs(features: Tensor, mask: Tensor) -> SceneGraphs:
     """Fully connected graphs of the valid objects of padded scenes.
 
-    `features` [B, K, 15] (vertex features in the action frame), `mask` [B, K] (bool).
+    `features` [B, K, 16] (vertex features in the action frame), `mask` [B, K] (bool).
     """
     num_graphs, max_objects = mask.shape
     device = features.device
@@ -120,21 +130,21 @@ def build_graphs(features: Tensor, mask: Tensor) -> SceneGraphs:
 
 def dense_edges(features: Tensor) -> Tensor:
     """Edge features of complete graphs in dense layout: [B, K, K, 3] with
-    t_j − t_i at [b, i, j] (zero on the diagonal, which is no edge) from [B, K, 15]."""
+    t_j − t_i at [b, i, j] (zero on the diagonal, which is no edge) from [B, K, 16]."""
     position = features[..., :3]
     return position[:, None, :, :] - position[:, :, None, :]
 
 
-def scene_graphs(position: Tensor, rotation: Tensor, size: Tensor, mask: Tensor,
+def scene_graphs(position: Tensor, rotation: Tensor, shape: Tensor, mask: Tensor,
                  direction: Tensor, end: Tensor) -> tuple[SceneGraphs, ActionFrames]:
     """Graphs of B padded scenes, each with its own push, and the pushes' frames.
 
-    `position` [B, K, 3], `rotation` [B, K, 3, 3], `size` [B, K, 3] in world coordinates,
-    `mask` [B, K], `direction` [B, 3], `end` [B, 3].
+    `position` [B, K, 3], `rotation` [B, K, 3, 3] in world coordinates, `shape` [B, K, 4]
+    (`shape_descriptors`), `mask` [B, K], `direction` [B, 3], `end` [B, 3].
     """
     frames = action_frames(direction, end)
     local_position, local_rotation = to_action_frame(frames, position, rotation)
-    features = node_features(local_position, local_rotation, size)
+    features = node_features(local_position, local_rotation, shape)
     return build_graphs(features, mask), frames
 
 

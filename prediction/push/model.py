@@ -32,7 +32,13 @@ import torch
 from torch import Tensor, nn
 
 from prediction.orthogonalize import orthogonalize
-from prediction.push.graphs import EDGE_FEATURES, NODE_FEATURES, POSE_FEATURES, SceneGraphs
+from prediction.push.graphs import (
+    BOX_NODE_FEATURES,
+    EDGE_FEATURES,
+    NODE_FEATURES,
+    POSE_FEATURES,
+    SceneGraphs,
+)
 from prediction.scatter import scatter
 
 
@@ -60,6 +66,14 @@ class PushModelConfig:
     scale for any number of objects)."""
     node_aggregation: str = "sum"
     """How a vertex pools its incoming edges: "sum" (thesis) or "mean"."""
+    shape_feature: bool = False
+    """Read each vertex's shape kind (box or cylinder) besides its bounding box; the
+    thesis's vertex (and the boxes-only models) has no such feature."""
+
+    @property
+    def node_inputs(self) -> int:
+        """How many of the graphs' vertex features the network reads (the first ones)."""
+        return NODE_FEATURES if self.shape_feature else BOX_NODE_FEATURES
 
     def __post_init__(self) -> None:
         for name in ("encoder_mlp", "decoder_mlp", "edge_mlp", "node_mlp", "global_mlp"):
@@ -100,6 +114,9 @@ CONFIGS = {
     "small-mean": PushModelConfig(
         edge_mlp=(64, 64), node_mlp=(128, 64), global_mlp=(32, 32), steps=5,
         global_aggregation="mean", node_aggregation="mean"),
+    "small-mean-shapes": PushModelConfig(
+        edge_mlp=(64, 64), node_mlp=(128, 64), global_mlp=(32, 32), steps=5,
+        global_aggregation="mean", node_aggregation="mean", shape_feature=True),
 }
 """Named configurations for `stacktamp train push --config NAME`."""
 
@@ -109,9 +126,9 @@ class Normalization:
     """Per-feature mean and standard deviation of a training set."""
 
     node_mean: Tensor
-    """[15]"""
+    """[F]: F = `PushModelConfig.node_inputs`"""
     node_std: Tensor
-    """[15]"""
+    """[F]"""
     edge_mean: Tensor
     """[3]"""
     edge_std: Tensor
@@ -122,15 +139,15 @@ class Normalization:
     """[12]"""
 
     @classmethod
-    def identity(cls) -> "Normalization":
-        return cls(torch.zeros(NODE_FEATURES), torch.ones(NODE_FEATURES),
+    def identity(cls, node_inputs: int = BOX_NODE_FEATURES) -> "Normalization":
+        return cls(torch.zeros(node_inputs), torch.ones(node_inputs),
                    torch.zeros(EDGE_FEATURES), torch.ones(EDGE_FEATURES),
                    torch.zeros(POSE_FEATURES), torch.ones(POSE_FEATURES))
 
     @classmethod
     def of(cls, x: Tensor, edge_attr: Tensor, target: Tensor, min_std: float = 1e-2
            ) -> "Normalization":
-        """Statistics of vertex features [V, 15], edge features [E, 3], targets [V, 12]."""
+        """Statistics of vertex features [V, F], edge features [E, 3], targets [V, 12]."""
         def stats(values: Tensor) -> tuple[Tensor, Tensor]:
             values = values.double()
             return values.mean(0).float(), values.std(0).clamp_min(min_std).float()
@@ -264,12 +281,12 @@ class PushGNN(nn.Module):
                  normalization: Normalization | None = None) -> None:
         super().__init__()
         self.config = config
-        normalization = normalization or Normalization.identity()
+        normalization = normalization or Normalization.identity(config.node_inputs)
         for name in ("node_mean", "node_std", "edge_mean", "edge_std", "target_mean",
                      "target_std"):
             self.register_buffer(name, getattr(normalization, name).clone().float())
         latent = config.encoder_mlp[-1]
-        self.node_encoder = MLP((NODE_FEATURES,), config.encoder_mlp)
+        self.node_encoder = MLP((config.node_inputs,), config.encoder_mlp)
         self.edge_encoder = MLP((EDGE_FEATURES,), config.encoder_mlp)
         self.global_latent = nn.Parameter(torch.zeros(config.global_mlp[-1]))
         """The scene-level input: no global features (the action is in the frame)."""
@@ -292,7 +309,7 @@ class PushGNN(nn.Module):
 
     def forward(self, graphs: SceneGraphs) -> Tensor:
         """The network's raw output per vertex, in standardized target units: [V, 12]."""
-        x = graphs.x
+        x = graphs.x[:, :self.config.node_inputs]
         edge_attr = graphs.edge_attr
         if self.config.normalize:
             x = (x - self.node_mean) / self.node_std
@@ -310,13 +327,14 @@ class PushGNN(nn.Module):
         return self.output(self.decoder([(x, None)]))
 
     def forward_dense(self, x: Tensor, edge_attr: Tensor) -> Tensor:
-        """`forward` for B complete graphs of K vertices: `x` [B, K, 15], `edge_attr`
+        """`forward` for B complete graphs of K vertices: `x` [B, K, 16], `edge_attr`
         [B, K, K, 3] (`prediction.push.graphs.dense_graphs`); output [B, K, 12]. Evaluation
         mode only. Faster than the edge-list layout when every scene has K objects."""
         if self.training:
             raise RuntimeError("forward_dense is for evaluation mode (batch statistics would "
                                "include the diagonal edges)")
         b, k, _ = x.shape
+        x = x[..., :self.config.node_inputs]
         if self.config.normalize:
             x = (x - self.node_mean) / self.node_std
             edge_attr = (edge_attr - self.edge_mean) / self.edge_std

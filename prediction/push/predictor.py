@@ -6,8 +6,9 @@
 Every candidate push becomes one action-centric graph of the scene's objects; the N
 graphs are evaluated together (in chunks of `chunk` graphs, which keeps the working set
 in cache on CPUs) and each predicted pose is transformed back to the world frame.
-The model was trained on upright boxes; cylinders and spheres are represented by their
-bounding boxes, as the thesis represents every object (§4.1.1), without training data.
+Every object is given to the network as its bounding box (as the thesis represents every
+object, §4.1.1) and its shape kind, which models trained on shapes read
+(`PushModelConfig.shape_feature`); the boxes-only model sees cylinders and spheres as boxes.
 
 Timing (docs/benchmarks.md, "Push prediction"): 1000 pushes on a 5-object scene take about
 0.12 s on one core here. On a CPU shared with other jobs call `torch.set_num_threads(1)`:
@@ -27,6 +28,7 @@ from perception.errors import InputError
 from perception.pose import Pose
 from perception.primitives import Primitive
 from perception.scene import Scene
+from prediction.push.datagen import SHAPE_KINDS
 from prediction.push.graphs import (
     action_frames,
     build_graphs,
@@ -49,6 +51,13 @@ def bounding_size_m(obj) -> np.ndarray:
         raise InputError(f"object {obj.name!r}: unknown shape {type(obj.primitive).__name__}; "
                          "the push predictor handles box, cylinder, sphere")
     return np.asarray(obj.primitive.bounding_size_m, dtype=float)
+
+
+def shape_descriptor(obj) -> np.ndarray:
+    """The network's shape of an object: bounding-box extents and shape kind, shape (4,)
+    (a sphere, never in the data, counts as a box)."""
+    kind = SHAPE_KINDS.index(obj.primitive.shape) if obj.primitive.shape in SHAPE_KINDS else 0
+    return np.append(bounding_size_m(obj), float(kind))
 
 
 def validate_pushes(pushes: Sequence[tuple[ArrayLike, ArrayLike]]) -> tuple[np.ndarray,
@@ -118,25 +127,25 @@ class PushPredictor:
         return self.predict_poses_from(
             np.broadcast_to(positions, (n, *positions.shape)),
             np.broadcast_to(quats, (n, *quats.shape)),
-            np.array([bounding_size_m(o) for o in scene.objects]), directions, ends)
+            np.array([shape_descriptor(o) for o in scene.objects]), directions, ends)
 
     def predict_poses_from(self, positions_m: np.ndarray, quats_wxyz: np.ndarray,
-                           sizes_m: np.ndarray, directions: np.ndarray, ends: np.ndarray
+                           shapes: np.ndarray, directions: np.ndarray, ends: np.ndarray
                            ) -> tuple[np.ndarray, np.ndarray]:
         """As `predict_poses`, but push i starts from its own object poses: positions
-        (N, K, 3), quaternions (N, K, 4); `sizes_m` (K, 3), or (N, K, 3) per push, are the
-        objects' box extents."""
-        n, k = len(directions), np.shape(sizes_m)[-2]
+        (N, K, 3), quaternions (N, K, 4); `shapes` (K, 4), or (N, K, 4) per push, are the
+        objects' `shape_descriptor`s."""
+        n, k = len(directions), np.shape(shapes)[-2]
         with torch.inference_mode():
             position = torch.tensor(np.asarray(positions_m), dtype=torch.float32)
             rotation = quat_to_rotation(torch.tensor(np.asarray(quats_wxyz),
                                                      dtype=torch.float32))
-            size = torch.tensor(np.asarray(sizes_m), dtype=torch.float32)
+            shape = torch.tensor(np.asarray(shapes), dtype=torch.float32)
             frames = action_frames(torch.tensor(directions, dtype=torch.float32),
                                    torch.tensor(ends, dtype=torch.float32))
             # local: [N, K, 3], [N, K, 3, 3]
             local_position, local_rotation = to_action_frame(frames, position, rotation)
-            features = node_features(local_position, local_rotation, size.expand(n, k, 3))
+            features = node_features(local_position, local_rotation, shape.expand(n, k, 4))
             mask = torch.ones(n, k, dtype=torch.bool)
             chunk = self.chunk or n
             outputs = []
@@ -190,7 +199,7 @@ class PushPredictor:
             positions, quats = self.predict_poses_from(
                 np.array([[o.pose.position_m for o in objects] for objects in group]),
                 np.array([[o.pose.quat_wxyz for o in objects] for objects in group]),
-                np.array([[bounding_size_m(o) for o in objects] for objects in group]),
+                np.array([[shape_descriptor(o) for o in objects] for objects in group]),
                 directions[index], ends[index])
             for i, position, quat in zip(index, positions, quats, strict=True):
                 poses[i] = (position, quat)

@@ -14,7 +14,7 @@ on from where the hand stopped is the same push. One batched pass per segment in
 import numpy as np
 
 from perception.scene import Scene
-from prediction.push.predictor import PushPredictor, bounding_size_m
+from prediction.push.predictor import PushPredictor, shape_descriptor
 
 __all__ = ["SEGMENT_M", "rollout_poses", "segment_counts"]
 
@@ -45,13 +45,13 @@ def rollout_poses(predictor: PushPredictor, scene: Scene, directions: np.ndarray
         quats = np.repeat(np.array([o.pose.quat_wxyz for o in scene.objects])[None], n, 0)
     else:
         positions, quats = (np.array(a, dtype=float) for a in starts)
-    sizes = np.array([bounding_size_m(o) for o in scene.objects])
+    shapes = np.array([shape_descriptor(o) for o in scene.objects])
     counts = segment_counts(contact_m, segment_m)
     for step in range(1, int(counts.max(initial=0)) + 1):
         active = np.nonzero(counts >= step)[0]
         left = contact_m[active] * (1.0 - step / counts[active])  # travel after this one
         segment_ends = ends[active] - left[:, None] * directions[active]
-        p, q = predictor.predict_poses_from(positions[active], quats[active], sizes,
+        p, q = predictor.predict_poses_from(positions[active], quats[active], shapes,
                                             directions[active], segment_ends)
         positions[active], quats[active] = p, q
     return positions, quats

@@ -200,6 +200,23 @@ def _check_manifest(out_dir: Path, spec: DatasetSpec) -> None:
         "Use another --out folder."))
 
 
+def spec_of(out_dir: Path) -> DatasetSpec:
+    """The spec of the data set in `out_dir`, from its manifest."""
+    path = out_dir / MANIFEST
+    try:
+        entries = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise InputError(f"{path}: unreadable ({error}); is {out_dir} a `stacktamp datagen "
+                         "push` folder?") from None
+    if not isinstance(entries, dict) or entries.pop("format", None) != FORMAT:
+        raise InputError(f"{path}: expected a {FORMAT} manifest")
+    known = {f.name for f in dataclasses.fields(DatasetSpec)}
+    try:
+        return DatasetSpec(**{k: v for k, v in entries.items() if k in known})
+    except TypeError as error:
+        raise InputError(f"{path}: {error}") from None
+
+
 def pending_shards(out_dir: Path, spec: DatasetSpec) -> list[int]:
     """Shards not yet on disk; deletes the temporaries an interrupted run left behind."""
     for stray in out_dir.glob("*.tmp-*"):

@@ -133,10 +133,10 @@ def normalization_of(data: PushData, index: np.ndarray, config: PushModelConfig,
                      batch_size: int = 4096) -> Normalization:
     """Input and target statistics of the pushes `index` (the training split)."""
     xs, edges, targets = [], [], []
-    identity = PushGNN(config, Normalization.identity())
+    identity = PushGNN(config, Normalization.identity(config.node_inputs))
     for start in range(0, len(index), batch_size):
         batch = data.batch(index[start:start + batch_size])
-        xs.append(batch.graphs.x)
+        xs.append(batch.graphs.x[:, :config.node_inputs])
         edges.append(batch.graphs.edge_attr)
         targets.append(identity.target(batch.graphs, batch.position_after, batch.rotation_after))
     edge_attr = torch.cat(edges) if sum(len(e) for e in edges) > 1 \

@@ -13,6 +13,7 @@ from prediction.push.graphs import (
     quat_to_rotation,
     rotation_to_quat,
     scene_graphs,
+    shape_descriptors,
     to_action_frame,
     to_world,
     unflatten,
@@ -24,6 +25,8 @@ def _random_scenes(b: int, k: int, seed: int = 0):
     position = torch.rand(b, k, 3, generator=generator, dtype=torch.float64)
     rotation = quat_to_rotation(torch.randn(b, k, 4, generator=generator, dtype=torch.float64))
     size = 0.05 + 0.15 * torch.rand(b, k, 3, generator=generator, dtype=torch.float64)
+    kind = torch.randint(0, 2, (b, k), generator=generator)
+    size = shape_descriptors(size, kind)  # [B, K, 4]: bounding box and shape kind
     angle = 2 * math.pi * torch.rand(b, generator=generator, dtype=torch.float64)
     zeros = torch.zeros(b, dtype=torch.float64)
     direction = torch.stack([torch.cos(angle), torch.sin(angle), zeros], -1)
@@ -85,7 +88,7 @@ def test_fully_connected_graphs_per_scene_with_relative_positions() -> None:
                          [True, False, False, False]])
     graphs, _ = scene_graphs(position, rotation, size, mask, direction, end)
     counts = mask.sum(1)
-    assert graphs.x.shape == (int(counts.sum()), 15)
+    assert graphs.x.shape == (int(counts.sum()), 16)
     assert graphs.edge_index.shape == (2, int((counts * (counts - 1)).sum()))
     source, target = graphs.edge_index
     assert torch.equal(graphs.batch[source], graphs.batch[target])  # no edges across scenes

@@ -7,8 +7,17 @@ import h5py
 import numpy as np
 import pytest
 
+from perception.physics_priors import PHYSICS_PRIORS
+from perception.primitives import Cylinder
 from planner.cli import main
-from prediction.push.datagen import DATAGEN, sample_push, sample_scene, scene_broken
+from prediction.push.datagen import (
+    DATAGEN,
+    MIXED,
+    sample_push,
+    sample_scene,
+    scene_broken,
+    scene_pushes,
+)
 from prediction.push.shards import (
     DatasetSpec,
     generate,
@@ -52,6 +61,7 @@ def test_tiny_data_set_via_cli(tmp_path: Path) -> None:
     data = read_dataset(out)
     m, k = 6, 5
     shapes = {"qpos_before": (m, k, 7), "qpos_after": (m, k, 7), "size_m": (m, k, 3),
+              "shape_kind": (m, k),
               "mass_kg": (m, k), "friction": (m, k), "mask": (m, k), "n_objects": (m,),
               "direction": (m, 3), "end_m": (m, 3), "table_top_z_m": (m,), "scene_index": (m,),
               "push_index": (m,), "settled": (m,), "reset_after": (m,)}
@@ -104,3 +114,51 @@ def test_workers_do_not_change_the_data(tmp_path: Path) -> None:
     first, second = read_dataset(tmp_path / "one"), read_dataset(tmp_path / "two")
     for key in first:
         np.testing.assert_array_equal(first[key], second[key])
+
+
+def test_mixed_scenes_hold_lying_cylinders_and_piles_without_overlap() -> None:
+    rng = np.random.default_rng(1)
+    lying = stacked = cylinders = 0
+    for _ in range(40):
+        scene = sample_scene(rng, MIXED)
+        assert not scene_broken(scene, MIXED)
+        for i, obj in enumerate(scene.objects):
+            upright = abs(obj.pose.rotation[2, 2]) > 0.99
+            cylinders += isinstance(obj.primitive, Cylinder)
+            lying += not upright
+            assert upright or isinstance(obj.primitive, Cylinder)
+            supports = [o for o in scene.objects if o is not obj
+                        and abs(o.top_z_m - obj.bottom_z_m) < 1e-9]
+            on_table = abs(obj.bottom_z_m - MIXED.table_top_z_m) < 1e-9
+            assert on_table or any(o.footprint().contains(_point(obj.pose.position_m))
+                                   for o in supports)
+            stacked += not on_table
+            assert not (not upright and not on_table), "lying cylinders lie on the table"
+            for other in scene.objects[i + 1:]:
+                apart_in_height = other.bottom_z_m >= obj.top_z_m - 1e-9 \
+                    or obj.bottom_z_m >= other.top_z_m - 1e-9
+                assert apart_in_height or \
+                    obj.footprint().distance(other.footprint()) >= MIXED.min_gap_m
+            density = obj.mass_kg / obj.primitive.volume_m3
+            assert obj.mass_kg == PHYSICS_PRIORS.mass_min_kg or 10 < density < 10_000
+            assert abs(obj.friction - PHYSICS_PRIORS.friction_mean) \
+                <= PHYSICS_PRIORS.friction_half_range
+    assert cylinders > 10 and lying > 3 and stacked > 5
+
+
+def test_mixed_pushes_end_beyond_the_target_and_move_objects_far() -> None:
+    records = list(scene_pushes(seed=2, scene_index=0, pushes=30, config=MIXED))
+    motion = np.concatenate([np.linalg.norm(r.qpos_after[:, :3] - r.qpos_before[:, :3], axis=1)
+                             for r in records])
+    # The boxes profile moves objects about 3 cm on average, the thesis's data 8.45 cm.
+    assert motion.mean() > 0.05
+    assert {int(k) for r in records for k in r.shape_kind} <= {0, 1}
+
+
+def test_shards_without_shape_kinds_read_as_boxes(tmp_path: Path) -> None:
+    generate(tmp_path, SPEC)
+    with h5py.File(shard_path(tmp_path, 0), "a") as shard:
+        del shard["shape_kind"]
+    data = read_dataset(tmp_path)
+    assert data["shape_kind"].shape == data["mask"].shape
+    assert not data["shape_kind"].any()

@@ -1,5 +1,6 @@
 """The push graph network: rotation output, permutation invariance, training, resume."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +9,7 @@ import torch
 
 from prediction.orthogonalize import orthogonalize, orthogonalize_svd
 from prediction.push.data import PushData, split_by_scene
-from prediction.push.graphs import quat_to_rotation, scene_graphs, unflatten
+from prediction.push.graphs import quat_to_rotation, scene_graphs, shape_descriptors, unflatten
 from prediction.push.model import (
     CONFIGS,
     THESIS_CONFIG,
@@ -28,6 +29,8 @@ def _scenes(b: int, k: int, seed: int = 0):
     position = torch.rand(b, k, 3, generator=generator) * torch.tensor([0.6, 0.6, 0.1])
     rotation = quat_to_rotation(torch.randn(b, k, 4, generator=generator))
     size = 0.05 + 0.15 * torch.rand(b, k, 3, generator=generator)
+    kind = torch.randint(0, 2, (b, k), generator=generator)
+    size = shape_descriptors(size, kind)  # [B, K, 4]: bounding box and shape kind
     angle = 6.3 * torch.rand(b, generator=generator)
     direction = torch.stack([torch.cos(angle), torch.sin(angle), torch.zeros(b)], -1)
     end = torch.rand(b, 3, generator=generator) * 0.3
@@ -189,3 +192,17 @@ def test_dense_layout_computes_the_same_function(aggregation: tuple[str, str], k
                                    unflatten(model(graphs), graphs), atol=2e-5, rtol=1e-4)
     with pytest.raises(RuntimeError, match="evaluation mode"):
         model.train().forward_dense(x, dense_edges(x))
+
+
+def test_only_a_model_with_the_shape_feature_reads_the_shape_kind() -> None:
+    position, rotation, size, direction, end = _scenes(8, 3, seed=4)
+    mask = torch.ones(8, 3, dtype=torch.bool)
+    flipped = size.clone()
+    flipped[..., 3] = 1.0 - flipped[..., 3]
+    for shape_feature in (False, True):
+        model = _trained_bn(dataclasses.replace(TINY, shape_feature=shape_feature))
+        assert model.node_encoder.first.linear.in_features == 15 + shape_feature
+        with torch.no_grad():
+            outputs = [model(scene_graphs(position, rotation, s, mask, direction, end)[0])
+                       for s in (size, flipped)]
+        assert torch.equal(*outputs) != shape_feature
