@@ -91,13 +91,16 @@ class LearnedEffects:
     def __init__(self, predictor=None, model_path: Path | None = None,
                  segment_m: float | None = None, motion: PushMotion = PREDICTION_MOTION,
                  hand: HandGeometry = PADDLE_HAND) -> None:
-        """`segment_m`: contact travel per predicted segment (None: `SEGMENT_M`)."""
+        """`segment_m`: contact travel per predicted segment (None: what the model's
+        training pushes cover, `prediction.push.rollout.segment_for`)."""
         if predictor is None:
             predictor = _load_predictor(model_path)
         self.predictor = predictor
         self.motion, self.hand = motion, hand
         if segment_m is None:
-            from prediction.push.rollout import SEGMENT_M as segment_m
+            from prediction.push.rollout import segment_for
+
+            segment_m = segment_for(predictor)
         self.segment_m = segment_m
 
     def predict(self, scene: Scene, pushes: Sequence[PushAction],

@@ -4,8 +4,8 @@ On held-out pushes of a data set whose true masses and frictions were drawn from
 perception's priors, four predictors of the recorded outcome, side by side:
 
 - `learned`: the graph network, one pass per push;
-- `learned, rolled out`: the same network chained in `SEGMENT_M` steps, as the planner
-  uses it (`prediction.push.rollout`);
+- `learned, rolled out`: the same network chained in segments as the planner uses it
+  (`prediction.push.rollout.segment_for`: 5 cm for a model of the `boxes` profile);
 - `mujoco, estimated`: MuJoCo with the parameters a robot has, the prior's median mass for
   the object's shape and size and the prior's mean friction (`perception.physics_priors`);
 - `mujoco, true`: MuJoCo with the true parameters, an oracle no robot has. It does not
@@ -31,7 +31,7 @@ from perception.scene import Scene, SceneObject, Table
 from prediction.push.data import split_by_scene
 from prediction.push.datagen import SHAPE_KINDS, DatagenConfig
 from prediction.push.predictor import PushPredictor
-from prediction.push.rollout import rollout_poses
+from prediction.push.rollout import rollout_poses, segment_for
 from prediction.push.shards import read_dataset, spec_of
 from prediction.push.simulate import PushSimulator
 from prediction.push.training import Errors, rotation_angle
@@ -130,7 +130,8 @@ def _learned(cases: list[PushCase], predictor: PushPredictor, config: DatagenCon
         contact = contact_distance_m(case.scene, case.action, config.hand, PUSH_MOTION,
                                      reach_far=True) or 0.0
         p, q = rollout_poses(predictor, case.scene, case.action.direction[None],
-                             case.action.end_m[None], np.array([contact]))
+                             case.action.end_m[None], np.array([contact]),
+                             segment_for(predictor))
         outcomes.append(np.hstack([p[0], q[0]]))
     return outcomes, time.perf_counter() - start
 

@@ -111,6 +111,12 @@ class PushPredictor:
         self.chunk = chunk
         self.dense = dense
 
+    @property
+    def training_profile(self) -> str:
+        """The `datagen push --profile` of the model's training data (`boxes` for models
+        whose data set predates profiles)."""
+        return str((self.metadata.get("dataset") or {}).get("profile", "boxes"))
+
     @classmethod
     def load(cls, path: Path | str = DEFAULT_WEIGHTS, chunk: int | None = 128,
              dense: bool = False) -> "PushPredictor":

@@ -16,12 +16,23 @@ import numpy as np
 from perception.scene import Scene
 from prediction.push.predictor import PushPredictor, shape_descriptor
 
-__all__ = ["SEGMENT_M", "rollout_poses", "segment_counts"]
+__all__ = ["LONG_SEGMENT_M", "SEGMENT_M", "rollout_poses", "segment_counts", "segment_for"]
 
 SEGMENT_M = 0.05
-"""Contact travel per predicted segment: within the training pushes' (0 to the object's
-depth, 5-20 cm). Median errors against simulation on the default scene's candidates
-changed by < 0.5 cm between 3 and 8 cm (docs/benchmarks.md)."""
+"""Contact travel per predicted segment for a model trained on the `boxes` profile: within
+its training pushes' (0 to the object's depth, 5-20 cm). Median errors against simulation
+on the default scene's candidates changed by < 0.5 cm between 3 and 8 cm
+(docs/benchmarks.md)."""
+LONG_SEGMENT_M = 0.35
+"""Contact travel per segment for a model trained on the `mixed` profile, whose pushes
+travel up to the target's depth plus 30 cm beyond its centre: a planner's push (up to
+40 cm) is one pass, or two."""
+
+
+def segment_for(predictor: PushPredictor) -> float:
+    """The segment length that keeps each pass within `predictor`'s training pushes."""
+    profile = getattr(predictor, "training_profile", "boxes")
+    return LONG_SEGMENT_M if profile == "mixed" else SEGMENT_M
 
 
 def segment_counts(contact_m: np.ndarray, segment_m: float = SEGMENT_M) -> np.ndarray:

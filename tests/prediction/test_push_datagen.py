@@ -1,5 +1,6 @@
 """Push data generation: scene sampling, HDF5 layout, loss-free resume."""
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -83,14 +84,16 @@ def test_tiny_data_set_via_cli(tmp_path: Path) -> None:
                                        atol=1e-12)
 
 
-def test_resume_after_interruption_gives_identical_data(tmp_path: Path) -> None:
+@pytest.mark.parametrize("profile", ["boxes", "mixed"])
+def test_resume_after_interruption_gives_identical_data(tmp_path: Path, profile: str) -> None:
+    spec = dataclasses.replace(SPEC, profile=profile)
     complete, resumed = tmp_path / "complete", tmp_path / "resumed"
-    generate(complete, SPEC)
-    generate(resumed, SPEC)
+    generate(complete, spec)
+    generate(resumed, spec)
     shard_path(resumed, 1).unlink()
     stray = resumed / "push-00000.h5.tmp-999"
     stray.write_bytes(b"half a shard")
-    made = generate(resumed, SPEC)
+    made = generate(resumed, spec)
     assert made == [1]
     assert not stray.exists()
     first, second = read_dataset(complete), read_dataset(resumed)

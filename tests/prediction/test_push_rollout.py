@@ -67,3 +67,13 @@ def test_rolled_out_long_push_tracks_simulation_better_than_one_shot(shipped) ->
     assert np.linalg.norm(rolled[:2] - simulated[:2]) < np.linalg.norm(once[:2] - simulated[:2])
     b = LearnedEffects(shipped).predict(SCENE, [push])[0].object("b").pose.position_m
     np.testing.assert_allclose(b[:2], SCENE.object("b").pose.position_m[:2], atol=0.01)
+
+
+def test_the_segment_follows_the_training_data_of_the_model(shipped: PushPredictor) -> None:
+    from prediction.push.rollout import LONG_SEGMENT_M, SEGMENT_M, segment_for
+
+    assert shipped.training_profile == "boxes"
+    assert segment_for(shipped) == SEGMENT_M == LearnedEffects(shipped).segment_m
+    long_pushes = PushPredictor(shipped.model, {**shipped.metadata,
+                                                "dataset": {"profile": "mixed"}}, fold=False)
+    assert segment_for(long_pushes) == LONG_SEGMENT_M == LearnedEffects(long_pushes).segment_m
