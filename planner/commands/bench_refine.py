@@ -130,7 +130,7 @@ def _own_plan(setup: _Setup, repeat: int) -> dict:
     """One planning-and-refinement of the scenario's goal; the time of each action refined
     (failed ones included, as `stacktamp run` reports them)."""
     from planner.refinement.plan_refinement import plan_and_refine
-    from planner.reporting.report_json import refined_attempts
+    from planner.reporting.refined_attempts import refined_attempts
 
     task = plan_and_refine(setup.context, setup.scene, np.random.default_rng(repeat))
     attempts = refined_attempts([task])

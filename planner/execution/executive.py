@@ -77,6 +77,7 @@ from planner.refinement.drawn_scenes import resting_drawn_scenes
 from planner.refinement.effect_models import (
     checker_for,
     effect_model,
+    learned_trained_on_piles,
     prefetch_learned_model,
     resolve_effects,
 )
@@ -170,7 +171,9 @@ class _Run(ClearingTable, ActionOutcomes):
 
     def choose_effects(self, perceived: Scene) -> None:
         """The effect model for the perceived scene (`resolve_effects`), and the context."""
-        name, self.effects_reason = resolve_effects(self.options.effects, perceived)
+        name, self.effects_reason = resolve_effects(
+            self.options.effects, perceived,
+            lambda: learned_trained_on_piles(self.options.model_path))
         self.effects = effect_model(name, self.options.model_path)
         self.checker = checker_for(name, self.options.check_top_k)
         self.context = self.context_for(self.goal_text)

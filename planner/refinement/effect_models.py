@@ -17,9 +17,10 @@ only when used, so the planner runs before that model exists.
 
 import contextlib
 import dataclasses
+import functools
 import importlib
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Protocol, runtime_checkable
 
@@ -41,7 +42,7 @@ from robot.settle import settle
 
 __all__ = ["EFFECT_MODELS", "PADDLE_HAND", "PREDICTION_MOTION", "EffectModel", "LearnedEffects",
            "ReachingPushSimulator", "SimulatedEffects", "checker_for", "effect_model",
-           "predict_each", "resolve_effects"]
+           "learned_trained_on_piles", "predict_each", "resolve_effects"]
 
 PREDICTION_MOTION = dataclasses.replace(PUSH_MOTION, push_speed_m_s=0.25)
 """The hand's path for predictions: as executed, but pushing at 0.25 m/s instead of 0.1."""
@@ -184,7 +185,10 @@ def prefetch_learned_model(effects: str) -> None:
 _prefetch: threading.Thread | None = None
 
 
+@functools.lru_cache(maxsize=4)
 def _load_predictor(model_path: Path | None):
+    """The push predictor at `model_path` (None: the shipped weights), loaded once per
+    process (it keeps no state between predictions)."""
     import torch
 
     # one thread: the planner's batches are small, and on a shared CPU two threads stall
@@ -213,18 +217,30 @@ EFFECT_MODELS = ("auto", "simulated", "learned")
 ON_TABLE_TOLERANCE_M = 0.01
 
 
-def resolve_effects(name: str, scene: Scene) -> tuple[str, str]:
+def resolve_effects(name: str, scene: Scene,
+                    trained_on_piles: Callable[[], bool] = lambda: False) -> tuple[str, str]:
     """The effect model `name` means for `scene`, and why: `auto` is the learned model
-    where the scene is like its training scenes (every object resting on the table), else
-    MuJoCo (the model never saw a stack, so it cannot foresee one falling)."""
+    where the scene is like its training scenes (every object resting on the table, or
+    piles where `trained_on_piles()`: a model of `datagen push --profile mixed` data), else
+    MuJoCo (a model that never saw a stack cannot foresee one falling)."""
     if name != "auto":
         return name, "as asked"
     stacked = [obj.name for obj in scene.objects
                if obj.bottom_z_m > scene.table.top_z_m + ON_TABLE_TOLERANCE_M]
-    if stacked:
-        return "simulated", f"auto: {', '.join(stacked)} rest(s) on other objects, which " \
-            "the learned push model was not trained on"
-    return "learned", "auto: every object rests on the table, as in the push model's training"
+    if not stacked:
+        return "learned", "auto: every object rests on the table, as in the push model's " \
+            "training"
+    if trained_on_piles():
+        return "learned", f"auto: {', '.join(stacked)} rest(s) on other objects, and the " \
+            "learned push model was trained on piles"
+    return "simulated", f"auto: {', '.join(stacked)} rest(s) on other objects, which " \
+        "the learned push model was not trained on"
+
+
+def learned_trained_on_piles(model_path: Path | None = None) -> bool:
+    """Whether the push model at `model_path` (default the shipped one) was trained on
+    piles (`datagen push --profile mixed`)."""
+    return getattr(_load_predictor(model_path), "training_profile", "boxes") == "mixed"
 
 
 def checker_for(name: str, check_top_k: int) -> EffectModel | None:

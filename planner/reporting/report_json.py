@@ -9,6 +9,7 @@ from perception.scene import Scene
 from planner.execution.run_records import ExecutionRecord, RunResult
 from planner.execution.stroke_following import horizontal_offsets_m
 from planner.refinement.plan_refinement import ActionAttempt, PlanRefinement
+from planner.reporting.refined_attempts import candidates_judged, refinement_times_s
 from planner.scenario.loading import task_text
 
 __all__ = ["REPORT_VERSION", "decisions", "report_json", "stroke_text", "strokes_evidence",
@@ -176,28 +177,6 @@ def _rounds_json(result: RunResult) -> list[dict]:
     return rounds
 
 
-def refined_attempts(tasks) -> list:
-    """Each action attempt refined over `tasks` (`TaskRefinement`s in order), failed ones
-    included; an attempt an episode kept from an earlier one appears once."""
-    attempts, seen = [], set()
-    for task in tasks:
-        for r in [e.refinement for e in task.episodes] or [task.refinement]:
-            if r is None:
-                continue
-            found = [a.attempt for a in r.actions if a.attempt is not None]
-            if r.failing_attempt is not None:
-                found.append(r.failing_attempt)
-            # a replanned episode repeats the attempts of the prefix it kept
-            attempts += [a for a in found if id(a) not in seen]
-            seen |= {id(a) for a in found}
-    return attempts
-
-
-def refinement_times_s(tasks) -> list[float]:
-    """The time of each of `refined_attempts(tasks)`."""
-    return [a.time_s for a in refined_attempts(tasks)]
-
-
 def timings(result: RunResult) -> dict:
     """Where the run's time went [s]: in all, and each look, planning call, action refined
     (attempts kept from an earlier round counted once) and action executed."""
@@ -239,6 +218,12 @@ def decisions(result: RunResult) -> list[str]:
     lines.append(f"Task: {task_text(scenario)} in scenario {scenario.name!r} (seed {result.seed}); "
                  f"effects predicted by the {result.effects_model} model{checked} "
                  f"({result.effects_reason}); pushes executed by {result.executor_note}.")
+    judged = candidates_judged([r.task for r in result.rounds], result.effects_model)
+    if judged["attempts"] and result.effects_model == "learned":
+        lines.append(f"The learned model judged {judged['predicted']} candidate pushes and "
+                     f"strokes; MuJoCo simulated {judged['checked_in_mujoco']} of them to check "
+                     f"them, and judged every candidate in {judged['attempts_judged_by_mujoco']}"
+                     f" of {judged['attempts']} actions refined.")
     for record in result.perceptions[:1]:
         how = ("the true geometry" if record.mode == "ground_truth" else
                f"the depth camera ({scenario.perception.noise} noise) and primitive fitting")
@@ -361,6 +346,8 @@ def report_json(result: RunResult) -> dict:
         "refusals": [{"after_actions": step, "reason": why} for step, why in result.refusals],
         "refinement_replans": sum(r.task.replans for r in result.rounds if r.kind == "plan"),
         "timings_s": timings(result),
+        "candidates_judged": candidates_judged([r.task for r in result.rounds],
+                                               result.effects_model),
         "initial_scene": _scene_json(result.initial_scene),
         "final_scene": _scene_json(result.final_scene),
         "perceptions": [{

@@ -527,12 +527,17 @@ def test_a_push_ending_in_the_next_pushes_corridor_costs_more():
     assert not _in_next_corridor(push, in_the_way, [], config)  # nothing follows
 
 
-def test_auto_effects_are_learned_only_for_scenes_on_the_table():
-    from planner.refinement.effect_models import resolve_effects
+def test_auto_effects_are_learned_where_the_model_was_trained():
+    from planner.refinement.effect_models import learned_trained_on_piles, resolve_effects
     from planner.scenario.loading import SCENARIOS_DIR, load_scenario
 
     assert resolve_effects("auto", SPONGE_SCENE)[0] == "learned"
     cereal = load_scenario(SCENARIOS_DIR / "cereal-push-top-down.yaml").scene
     name, why = resolve_effects("auto", cereal)
     assert name == "simulated" and "tray" in why and "small_box" in why
+    # the shipped model saw boxes on the table only; a model of piles judges piles too
+    assert not learned_trained_on_piles()
+    assert resolve_effects("auto", cereal, learned_trained_on_piles)[0] == "simulated"
+    name, why = resolve_effects("auto", cereal, lambda: True)
+    assert name == "learned" and "trained on piles" in why
     assert resolve_effects("simulated", SPONGE_SCENE) == ("simulated", "as asked")
