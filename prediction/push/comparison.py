@@ -35,9 +35,11 @@ from prediction.push.rollout import rollout_poses, segment_for
 from prediction.push.shards import read_dataset, spec_of
 from prediction.push.simulate import PushSimulator
 from prediction.push.training import Errors, rotation_angle
-from prediction.push.trajectory import PUSH_MOTION, PushAction, contact_distance_m
+from prediction.push.trajectory import PUSH_MOTION, PushAction, PushMotion, contact_distance_m
+from robot.physics import PUSH_PHYSICS, PhysicsConfig
 
-__all__ = ["PREDICTORS", "PushCase", "compare_predictors", "held_out_cases", "object_errors"]
+__all__ = ["PREDICTORS", "PushCase", "compare_predictors", "held_out_cases", "object_errors",
+           "simulated_outcomes"]
 
 PREDICTORS = ("learned", "learned, rolled out", "mujoco, estimated", "mujoco, true")
 
@@ -106,12 +108,15 @@ def estimated(scene: Scene) -> Scene:
         for o in scene.objects))
 
 
-def _simulated(cases: list[PushCase], config: DatagenConfig, estimate: bool
-               ) -> tuple[list[np.ndarray], float]:
+def simulated_outcomes(cases: list[PushCase], config: DatagenConfig, estimate: bool = False,
+                       physics: PhysicsConfig = PUSH_PHYSICS, motion: PushMotion = PUSH_MOTION,
+                       ) -> tuple[list[np.ndarray], float]:
+    """Each case's push simulated from rest at its start poses, with its true parameters or
+    (`estimate`) the robot's estimates, under `physics` and `motion`; also the time [s]."""
     outcomes, start = [], time.perf_counter()
     for case in cases:
         simulator = PushSimulator(estimated(case.scene) if estimate else case.scene,
-                                  hand=config.hand)
+                                  hand=config.hand, motion=motion, physics=physics)
         simulator.reach_far = config.reach_far
         outcomes.append(simulator.push(case.action).qpos_after)
     return outcomes, time.perf_counter() - start
@@ -168,8 +173,8 @@ def compare_predictors(data_dir: Path, model_path: Path, n_pushes: int, seed: in
     runs = {
         "learned": _learned(cases, predictor, config, rolled_out=False),
         "learned, rolled out": _learned(cases, predictor, config, rolled_out=True),
-        "mujoco, estimated": _simulated(cases, config, estimate=True),
-        "mujoco, true": _simulated(cases, config, estimate=False),
+        "mujoco, estimated": simulated_outcomes(cases, config, estimate=True),
+        "mujoco, true": simulated_outcomes(cases, config),
         "no motion": (no_motion, 0.0),
     }
     rows = {name: {"s_per_1000": 1000 * seconds / max(len(cases), 1),

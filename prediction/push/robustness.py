@@ -14,10 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from prediction.push.comparison import PushCase, held_out_cases, object_errors
-from prediction.push.datagen import DatagenConfig
+from prediction.push.comparison import held_out_cases, object_errors, simulated_outcomes
 from prediction.push.predictor import PushPredictor
-from prediction.push.simulate import PushSimulator
 from prediction.push.trajectory import PUSH_MOTION, PushMotion
 from robot.physics import PUSH_PHYSICS, PhysicsConfig
 
@@ -38,16 +36,6 @@ PERTURBATIONS: dict[str, tuple[PhysicsConfig, PushMotion]] = {
 """Each perturbation's physics and hand motion; "nominal" is the data's own."""
 
 
-def _outcomes(cases: list[PushCase], config: DatagenConfig, physics: PhysicsConfig,
-              motion: PushMotion) -> list[np.ndarray]:
-    outcomes = []
-    for case in cases:
-        simulator = PushSimulator(case.scene, hand=config.hand, motion=motion, physics=physics)
-        simulator.reach_far = config.reach_far
-        outcomes.append(simulator.push(case.action).qpos_after)
-    return outcomes
-
-
 def robustness(data_dir: Path, model_path: Path, n_pushes: int, seed: int = 0,
                test_split: bool = True,
                perturbations: dict[str, tuple[PhysicsConfig, PushMotion]] = PERTURBATIONS
@@ -58,10 +46,11 @@ def robustness(data_dir: Path, model_path: Path, n_pushes: int, seed: int = 0,
     predictor = PushPredictor.load(model_path)
     learned = [np.hstack(p) for p in predictor.predict_each(
         [c.scene for c in cases], [(c.action.direction, c.action.end_m) for c in cases])]
-    nominal = _outcomes(cases, config, *perturbations["nominal"])
+    nominal, _ = simulated_outcomes(cases, config, False, *perturbations["nominal"])
     rows = {}
     for name, (physics, motion) in perturbations.items():
-        truth = nominal if name == "nominal" else _outcomes(cases, config, physics, motion)
+        truth = nominal if name == "nominal" else \
+            simulated_outcomes(cases, config, False, physics, motion)[0]
         perturbed = [dataclasses.replace(c, qpos_after=t) for c, t in zip(cases, truth,
                                                                           strict=True)]
         rows[name] = {

@@ -9,10 +9,10 @@ import pytest
 from perception.physics_priors import PHYSICS_PRIORS
 from planner.cli import main
 from prediction.push.comparison import (
-    _simulated,
     compare_predictors,
     estimated,
     held_out_cases,
+    simulated_outcomes,
 )
 from prediction.push.robustness import PERTURBATIONS, robustness
 from prediction.push.shards import DatasetSpec, generate
@@ -34,7 +34,7 @@ def test_a_scenes_first_push_simulated_again_with_true_parameters_is_the_record(
     assert len(first) == 3
     result = compare_predictors(mixed_data, DEFAULT_WEIGHTS, 12, test_split=False)
     assert set(result["predictors"]) >= {"learned", "mujoco, estimated", "mujoco, true"}
-    outcomes, _ = _simulated(first, config, estimate=False)
+    outcomes, _ = simulated_outcomes(first, config)
     # The record's push started from the settled state (velocities below the rest
     # threshold), this one from rest at the same poses: a few micrometres apart.
     for case, outcome in zip(first, outcomes, strict=True):
