@@ -24,8 +24,9 @@ def add_effects_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--effects", choices=EFFECT_MODELS, default="auto",
                         help="effect model for refinement: the learned push predictor "
                         "(learned), MuJoCo physics (simulated), or auto (default): learned "
-                        "when every object rests on the table, as in its training scenes, "
-                        "else simulated")
+                        "when every object rests on the table, as in its training scenes "
+                        "(or for piles too, with a model trained on piles: datagen push "
+                        "--profile mixed), else simulated")
     parser.add_argument("--check", type=_count, default=8, metavar="K",
                         help="with learned effects, simulate the best valid candidates K at "
                         "a time in MuJoCo and keep only those that stay valid (default 8; 0: "
