@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
 def register_eval(kinds: argparse._SubParsersAction) -> None:
     parser = kinds.add_parser(
         "push-physics", help="the learned push model against MuJoCo with estimated and true "
-        "parameters, and under perturbed physics (issue 20)",
+        "parameters, and under perturbed physics",
         description=__doc__.split("\n\n", 1)[1],
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
