@@ -123,7 +123,8 @@ def _register_push(kinds: argparse._SubParsersAction) -> None:
     parser.add_argument("--config", default="default",
                         help="model configuration (prediction/push/model.py CONFIGS): "
                         "default | thesis | small | small-global-mean | small-mean | "
-                        "small-mean-shapes (reads shape kinds: for --profile mixed data)")
+                        "small-mean-shapes | medium-mean-shapes (these two read shape "
+                        "kinds: for --profile mixed data)")
     parser.add_argument("--epochs", type=int, default=100, metavar="E")
     parser.add_argument("--batch", type=int, default=256, metavar="B")
     parser.add_argument("--lr", type=float, default=1e-3)

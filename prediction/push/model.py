@@ -117,6 +117,10 @@ CONFIGS = {
     "small-mean-shapes": PushModelConfig(
         edge_mlp=(64, 64), node_mlp=(128, 64), global_mlp=(32, 32), steps=5,
         global_aggregation="mean", node_aggregation="mean", shape_feature=True),
+    "medium-mean-shapes": PushModelConfig(
+        encoder_mlp=(128, 128), decoder_mlp=(128, 128), edge_mlp=(128, 128),
+        node_mlp=(256, 128), global_mlp=(64, 64), steps=5, global_aggregation="mean",
+        node_aggregation="mean", shape_feature=True),
 }
 """Named configurations for `stacktamp train push --config NAME`."""
 
