@@ -77,3 +77,19 @@ def test_the_segment_follows_the_training_data_of_the_model(shipped: PushPredict
     long_pushes = PushPredictor(shipped.model, {**shipped.metadata,
                                                 "dataset": {"profile": "mixed"}}, fold=False)
     assert segment_for(long_pushes) == LONG_SEGMENT_M == LearnedEffects(long_pushes).segment_m
+
+
+def test_the_mixed_profile_weights_read_shapes_and_push_in_long_segments() -> None:
+    from perception.primitives import Cylinder
+    from prediction.push.rollout import LONG_SEGMENT_M, segment_for
+    from prediction.shipped import WEIGHTS_DIR
+
+    mixed = PushPredictor.load(WEIGHTS_DIR / "push_gnn_mixed.pt")
+    assert mixed.training_profile == "mixed" and segment_for(mixed) == LONG_SEGMENT_M
+    box = _box("a", 0.6, 0.0, size=(0.08, 0.08, 0.1))
+    cylinder = SceneObject("a", Cylinder(0.04, 0.1), box.pose, mass_kg=0.3)
+    push = [(np.array([1.0, 0.0, 0.0]), np.array([0.7, 0.0, 0.9]))]
+    moved = [mixed.predict(Scene(TABLE, (o,)), push)[0].object("a").pose.position_m
+             for o in (box, cylinder)]
+    assert moved[0][0] > 0.63 and moved[1][0] > 0.63  # both pushed along +x
+    assert not np.allclose(moved[0], moved[1], atol=1e-4)  # the shape kind is read
