@@ -106,13 +106,16 @@ def sample_scene(
     while True:
         objects: list[SceneObject] = []
         levels: dict[str, int] = {}
+        carrying: set[str] = set()
         for i in range(count):
             for _ in range(config.placement_tries):
-                support = _pile_support(rng, config, objects, levels)
+                support = _pile_support(rng, config, objects, levels, carrying)
                 candidate = _random_object(rng, config, f"box_{i}", support)
                 if _fits(candidate, objects, support, config):
                     objects.append(candidate)
                     levels[candidate.name] = 1 if support is None else levels[support.name] + 1
+                    if support is not None:
+                        carrying.add(support.name)
                     break
             else:
                 break
@@ -120,24 +123,15 @@ def sample_scene(
             return Scene(table, tuple(objects))
 
 
-def _pile_support(rng: np.random.Generator, config: DatagenConfig,
-                  objects: list[SceneObject], levels: dict[str, int]) -> SceneObject | None:
-    """An earlier object to stack the next one on, or None for the table."""
+def _pile_support(rng: np.random.Generator, config: DatagenConfig, objects: list[SceneObject],
+                  levels: dict[str, int], carrying: set[str]) -> SceneObject | None:
+    """An earlier object to stack the next one on (one carrying nothing yet), or None for
+    the table."""
     if config.pile_probability <= 0.0 or not objects or rng.random() >= config.pile_probability:
         return None
-    carrying = {_support_name(o, objects) for o in objects}
     free = [o for o in objects if _flat_top(o) and o.name not in carrying
             and levels[o.name] < config.max_levels]
     return free[int(rng.integers(len(free)))] if free else None
-
-
-def _support_name(obj: SceneObject, objects: list[SceneObject]) -> str | None:
-    """The object `obj` stands on (its bottom at another's top), None on the table."""
-    for other in objects:
-        if other is not obj and abs(other.top_z_m - obj.bottom_z_m) < 1e-9 \
-                and other.footprint().contains(shapely.Point(*obj.pose.position_m[:2])):
-            return other.name
-    return None
 
 
 def _flat_top(obj: SceneObject) -> bool:
