@@ -38,8 +38,8 @@ from prediction.push.training import Errors, rotation_angle
 from prediction.push.trajectory import PUSH_MOTION, PushAction, PushMotion, contact_distance_m
 from robot.physics import PUSH_PHYSICS, PhysicsConfig
 
-__all__ = ["PREDICTORS", "PushCase", "compare_predictors", "held_out_cases", "object_errors",
-           "simulated_outcomes"]
+__all__ = ["PREDICTORS", "PushCase", "compare_predictors", "held_out_cases", "learned_outcomes",
+           "object_errors", "simulated_outcomes"]
 
 PREDICTORS = ("learned", "learned, rolled out", "mujoco, estimated", "mujoco, true")
 
@@ -122,8 +122,10 @@ def simulated_outcomes(cases: list[PushCase], config: DatagenConfig, estimate: b
     return outcomes, time.perf_counter() - start
 
 
-def _learned(cases: list[PushCase], predictor: PushPredictor, config: DatagenConfig,
-             rolled_out: bool) -> tuple[list[np.ndarray], float]:
+def learned_outcomes(cases: list[PushCase], predictor: PushPredictor, config: DatagenConfig,
+                     rolled_out: bool = False) -> tuple[list[np.ndarray], float]:
+    """Each case's outcome by the learned model, in one batch (or `rolled_out` as the
+    planner chains it); also the time [s]."""
     start = time.perf_counter()
     if not rolled_out:
         poses = predictor.predict_each([c.scene for c in cases],
@@ -171,8 +173,8 @@ def compare_predictors(data_dir: Path, model_path: Path, n_pushes: int, seed: in
     no_motion = [np.hstack([[o.pose.position_m for o in c.scene.objects],
                             [o.pose.quat_wxyz for o in c.scene.objects]]) for c in cases]
     runs = {
-        "learned": _learned(cases, predictor, config, rolled_out=False),
-        "learned, rolled out": _learned(cases, predictor, config, rolled_out=True),
+        "learned": learned_outcomes(cases, predictor, config, rolled_out=False),
+        "learned, rolled out": learned_outcomes(cases, predictor, config, rolled_out=True),
         "mujoco, estimated": simulated_outcomes(cases, config, estimate=True),
         "mujoco, true": simulated_outcomes(cases, config),
         "no motion": (no_motion, 0.0),

@@ -12,9 +12,12 @@ perturbed).
 import dataclasses
 from pathlib import Path
 
-import numpy as np
-
-from prediction.push.comparison import held_out_cases, object_errors, simulated_outcomes
+from prediction.push.comparison import (
+    held_out_cases,
+    learned_outcomes,
+    object_errors,
+    simulated_outcomes,
+)
 from prediction.push.predictor import PushPredictor
 from prediction.push.trajectory import PUSH_MOTION, PushMotion
 from robot.physics import PUSH_PHYSICS, PhysicsConfig
@@ -44,8 +47,7 @@ def robustness(data_dir: Path, model_path: Path, n_pushes: int, seed: int = 0,
     nominal simulation's, on `n_pushes` held-out pushes of `data_dir`."""
     cases, config = held_out_cases(data_dir, n_pushes, seed, test_split=test_split)
     predictor = PushPredictor.load(model_path)
-    learned = [np.hstack(p) for p in predictor.predict_each(
-        [c.scene for c in cases], [(c.action.direction, c.action.end_m) for c in cases])]
+    learned, _ = learned_outcomes(cases, predictor, config)
     nominal, _ = simulated_outcomes(cases, config, False, *perturbations["nominal"])
     rows = {}
     for name, (physics, motion) in perturbations.items():
