@@ -139,7 +139,17 @@ def _own_plan(setup: _Setup, repeat: int) -> dict:
     return {"scenario": setup.scenario.name, "repeat": repeat, "status": task.status.value,
             "plan": [str(a) for a in task.plan], "refinement_per_action_s":
             [round(t, 3) for t in times], "stroke_searches": sum(strokes),
-            "episodes": len(task.episodes), "time_s": round(task.time_s, 3)}
+            "episodes": len(task.episodes), "time_s": round(task.time_s, 3),
+            "chosen": _choices(task)}
+
+
+def _choices(task) -> list[list[int] | None]:
+    """Each refined action's chosen candidates (one per stroke), None for a lift: what
+    comparing two versions' decisions needs."""
+    if task.refinement is None:
+        return []
+    return [None if a.chosen is None else [e.candidate.index for e in a.strokes or (a.chosen,)]
+            for a in task.refinement.actions]
 
 
 def _own_plans(args: argparse.Namespace) -> dict:
