@@ -118,8 +118,9 @@ def _check_best(
     support, hidden: HiddenState,
 ) -> tuple[tuple[CandidateEvaluation, ...], int, float]:
     """The valid candidates simulated by the checker, `check_top_k` at a time and cheapest
-    first, until `check_enough` stay valid; the rest of the model's valid ones become
-    UNCHECKED. Also how many were simulated and the time [s]."""
+    first, until `check_enough` stay valid (in the drawn scenes too, when they apply); the
+    rest of the model's valid ones become UNCHECKED. Also how many were simulated and the
+    time [s]."""
     config = context.config
     out = list(evaluations)
     k, survived, done, time_s = config.check_top_k, 0, 0, 0.0
@@ -130,11 +131,19 @@ def _check_best(
         context.check_time()
         again, seconds = _predict_and_judge([evaluations[i].candidate for i in chunk], start,
                                             action, rest, context, support, hidden,
-                                            context.checker)
+                                            context.checker, in_drawn_scenes=False)
         for i, evaluation in zip(chunk, again, strict=True):
             out[i] = evaluation
-        survived += sum(e.valid for e in again)
         done, time_s = done + len(chunk), time_s + seconds
+        checked = ranked[:done]
+        if _drawn_scenes_apply(start, context):
+            judged, seconds = _judged_in_drawn_scenes(tuple(out[i] for i in checked), action,
+                                                      rest, context, support, hidden,
+                                                      context.checker)
+            for i, evaluation in zip(checked, judged, strict=True):
+                out[i] = evaluation
+            time_s += seconds
+        survived = sum(out[i].valid for i in checked)
     for i in ranked[done:]:
         out[i] = dataclasses.replace(out[i], rejection=Rejection.UNCHECKED,
                                      detail="valid by the effect model, not simulated")
@@ -151,11 +160,12 @@ def _predict_and_judge(
     candidates: list[PushCandidate], start: Scene, action: GroundAction,
     rest: tuple[GroundAction, ...], context: RefinementContext, support,
     hidden: HiddenState = NOTHING_HIDDEN, effects: EffectModel | None = None,
+    in_drawn_scenes: bool = True,
 ) -> tuple[tuple[CandidateEvaluation, ...], float]:
     """Predicts the candidates' effects in one batch (with `effects`, default the
-    context's) and judges each, the valid ones again in the context's drawn scenes when
-    `start` is the scene they were drawn around (by the checker, when there is one); also
-    the prediction time [s]."""
+    context's) and judges each; with `in_drawn_scenes`, the best valid ones again in the
+    context's drawn scenes when they apply (`_judged_in_drawn_scenes`, by the checker when
+    there is one); also the prediction time [s]."""
     t0 = time.perf_counter()
     effects = effects or context.effects
     reachable = reachable_mask(context.config, candidates, start)
@@ -168,7 +178,7 @@ def _predict_and_judge(
     # with a checker behind the model, the checker's physics judges the drawn scenes: the
     # learned model was trained on pushes on the table, not on what topples
     physics = context.checker is None or effects is context.checker
-    if context.drawn_scenes and start is context.drawn_from and physics:
+    if in_drawn_scenes and physics and _drawn_scenes_apply(start, context):
         evaluations, drawn_s = _judged_in_drawn_scenes(evaluations, action, rest, context,
                                                        support, hidden, effects)
         predict_s += drawn_s
@@ -199,28 +209,57 @@ def _predict(effects: EffectModel, start: Scene, candidates: Sequence[PushCandid
     return predicted
 
 
+def _drawn_scenes_apply(start: Scene, context: RefinementContext) -> bool:
+    """Whether candidates pushed from `start` are judged in the context's drawn scenes too:
+    when there are some, and `start` is the scene they were drawn around."""
+    return bool(context.drawn_scenes) and start is context.drawn_from
+
+
 def _judged_in_drawn_scenes(
     evaluations: tuple[CandidateEvaluation, ...], action: GroundAction,
     rest: tuple[GroundAction, ...], context: RefinementContext, support,
     hidden: HiddenState, effects: EffectModel,
 ) -> tuple[tuple[CandidateEvaluation, ...], float]:
-    """The valid evaluations that topple something in a drawn scene, rejected (FELL); also
-    the prediction time [s]."""
+    """The valid evaluations judged again in each drawn scene, cheapest first, until
+    `check_enough` of them topple nothing there; those that topple something are rejected
+    (FELL). The costlier valid ones stay valid untried there: the best `check_enough` are
+    what judging them all would rank first, and the robot dry-runs every push it does in
+    these scenes anyway (`planner.refinement.drawn_scenes.sampled_dry_runs`). Also the
+    prediction time [s]."""
     out, predict_s = list(evaluations), 0.0
-    for k, drawn in enumerate(context.drawn_scenes):
-        valid = [i for i, e in enumerate(out) if e.valid]
-        if not valid:
-            break
+    while tried := _untried_among_best(out, context.config.check_enough):
         context.check_time()
-        t0 = time.perf_counter()
-        predicted = _predict(effects, drawn, [out[i].candidate for i in valid], action)
-        predict_s += time.perf_counter() - t0
-        for i, scene in zip(valid, predicted, strict=True):
-            verdict = judge_candidate(out[i].candidate, scene, drawn, action, rest, context,
-                                      support, hidden, reachable=True)
-            if verdict.rejection is Rejection.FELL:
-                out[i] = dataclasses.replace(
-                    out[i], rejection=Rejection.FELL, blamed=verdict.blamed, in_drawn_scene=True,
-                    detail=f"in scene {k + 1} of {len(context.drawn_scenes)} drawn from the "
-                           f"perception's uncertainty, {verdict.detail}")
+        batch = tried
+        for k, drawn in enumerate(context.drawn_scenes):
+            batch = [i for i in batch if out[i].valid]
+            if not batch:
+                break
+            t0 = time.perf_counter()
+            predicted = _predict(effects, drawn, [out[i].candidate for i in batch], action)
+            predict_s += time.perf_counter() - t0
+            for i, scene in zip(batch, predicted, strict=True):
+                verdict = judge_candidate(out[i].candidate, scene, drawn, action, rest,
+                                          context, support, hidden, reachable=True)
+                if verdict.rejection is Rejection.FELL:
+                    out[i] = dataclasses.replace(
+                        out[i], rejection=Rejection.FELL, blamed=verdict.blamed,
+                        in_drawn_scene=True,
+                        detail=f"in scene {k + 1} of {len(context.drawn_scenes)} drawn from "
+                               f"the perception's uncertainty, {verdict.detail}")
+        for i in tried:
+            out[i] = dataclasses.replace(out[i], tried_in_drawn_scenes=True)
     return tuple(out), predict_s
+
+
+def _untried_among_best(evaluations: Sequence[CandidateEvaluation], enough: int) -> list[int]:
+    """The valid evaluations not yet tried in the drawn scenes among the cheapest `enough`
+    valid ones (those tried there and still valid count toward `enough`)."""
+    standing, untried = 0, []
+    for i in _ranked(evaluations):
+        if standing + len(untried) >= enough:
+            break
+        if evaluations[i].tried_in_drawn_scenes:
+            standing += 1
+        else:
+            untried.append(i)
+    return untried

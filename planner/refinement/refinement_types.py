@@ -89,7 +89,9 @@ class RefinementConfig:
     candidates are judged by the checker. 0: the effect model's verdict alone (Algorithm 6)."""
     check_rounds: int = 4
     check_enough: int = 2
-    """Checking stops once this many candidates stayed valid (or after `check_rounds`)."""
+    """Checking stops once this many candidates stayed valid (or after `check_rounds`);
+    likewise, only the cheapest valid candidates are judged in the drawn scenes, until this
+    many topple nothing there (the robot dry-runs each push it tries in them anyway)."""
     reach: "ReachMap | None" = None
     """Where the executing robot's hands reach (`robot.reach_map`): a candidate no arm can
     follow is rejected before its effects are predicted; None: anywhere (the floating
@@ -133,7 +135,7 @@ class RefinementConfig:
         for name in ("max_backtracks", "max_replans"):
             if getattr(self, name) < 0:
                 raise InputError(f"{name}: found {getattr(self, name)}, expected >= 0")
-        for name in ("max_strokes", "stroke_seeds"):
+        for name in ("max_strokes", "stroke_seeds", "check_enough"):
             if getattr(self, name) < 1:
                 raise InputError(f"{name}: found {getattr(self, name)}, expected >= 1")
 
@@ -218,6 +220,8 @@ class CandidateEvaluation:
     in_drawn_scene: bool = False
     """Valid from the start scene; rejected in a scene drawn from the perception's
     uncertainty (`RefinementContext.drawn_scenes`)."""
+    tried_in_drawn_scenes: bool = False
+    """Judged in the drawn scenes too (only the best valid ones are, `check_enough`)."""
 
     @property
     def valid(self) -> bool:
@@ -321,8 +325,10 @@ class ActionAttempt:
         checked = f"; {self.checked} checked in simulation" if self.checked else ""
         drawn = sum(e.in_drawn_scene for e in self.evaluations)
         if drawn:
+            tried = sum(e.tried_in_drawn_scenes for e in self.evaluations)
             checked += (f"; {drawn} of them valid in the perceived scene but not in one drawn "
-                        "from the perception's uncertainty")
+                        f"from the perception's uncertainty ({tried} tried there, the "
+                        "cheapest valid ones first)")
         text = (f"{self.valid_count} of {len(self.evaluations)} candidates valid "
                 f"(rejected: {rejected}{checked})")
         if self.stroke_search is not None:

@@ -323,6 +323,44 @@ def test_a_push_that_topples_something_in_a_drawn_scene_is_rejected():
                        np.random.default_rng(0)).status is RefinementStatus.SOLVED
 
 
+class TopplesMostInDrawnScenes(TopplesInDrawnScenes):
+    """As `TopplesInDrawnScenes`, for about two pushes in three (by their end point)."""
+
+    def predict(self, scene, pushes, held=()):
+        toppled = super().predict(scene, pushes)
+        return [down if int(push.end_m[0] * 1e4) % 3 != 2 else up for push, up, down in
+                zip(pushes, KinematicEffects.predict(self, scene, pushes), toppled,
+                    strict=True)]
+
+
+@pytest.mark.parametrize("checked", [False, True])
+def test_only_the_best_valid_pushes_are_tried_in_the_drawn_scenes(checked):
+    """Judging the valid candidates in the drawn scenes cheapest first, until
+    `check_enough` topple nothing there, ranks first what judging them all ranks first."""
+    from planner.refinement.plan_refinement import evaluate_action
+
+    drawn = (SPONGE_SCENE.with_poses({}),)
+    effects = TopplesMostInDrawnScenes(drawn)
+    attempts = []
+    for enough in (2, 10_000):
+        ctx = dataclasses.replace(context(effects, "(free small_box right)",
+                                          samples_per_action=64, check_enough=enough),
+                                  drawn_from=SPONGE_SCENE, drawn_scenes=drawn)
+        if checked:  # the checker judges the drawn scenes, behind a model that does not
+            ctx = dataclasses.replace(ctx, effects=KinematicEffects(), checker=effects)
+        attempts.append(evaluate_action(0, [MSF], SPONGE_SCENE, ctx, np.random.default_rng(0)))
+    best, every = attempts
+    tried = [e for e in best.evaluations if e.tried_in_drawn_scenes]
+    assert best.ranked[:2] == every.ranked[:2] and len(best.ranked) >= 2
+    assert any(e.in_drawn_scene for e in tried)  # some of the cheapest fell there
+    assert all(best.evaluations[i].tried_in_drawn_scenes for i in best.ranked[:2])
+    assert len(tried) < sum(e.tried_in_drawn_scenes for e in every.evaluations)
+    # every valid push cheaper than the second best was tried
+    second = best.evaluations[best.ranked[1]].cost
+    assert all(e.tried_in_drawn_scenes for e in best.evaluations
+               if e.valid and e.cost < second)
+
+
 def test_a_push_that_would_leave_an_object_out_of_the_cameras_view_is_rejected():
     """The head camera does not see the table nearer than about x = 0.36 m; a push that
     ends the large box there leaves the robot blind to it, one that keeps it in view does

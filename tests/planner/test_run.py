@@ -211,13 +211,15 @@ def test_visibly_supported_container_lets_one_hand_lift_the_filters():
 def test_a_knife_edge_push_is_not_chosen_and_the_stack_stays_standing():
     """cereal-push-supported, seed 2: pushes valid in the perceived scene that topple the
     stack in scenes drawn from the perception's uncertainty are rejected (once a single
-    such push toppled the stack in the world), and the pushes done keep everything
-    standing (~30 s)."""
+    such push toppled the stack in the world), the best push is always tried there, and
+    the pushes done keep everything standing (~30 s)."""
     scenario = load_scenario(SCENARIOS_DIR / "cereal-push-supported.yaml")
     result = run_scenario(scenario, RunOptions(seed=2))
     assert result.succeeded, result.reason
-    for record in result.executions:
-        assert any(e.in_drawn_scene for e in record.refined.attempt.evaluations)
+    attempts = [record.refined.attempt for record in result.executions]
+    assert any(e.in_drawn_scene for attempt in attempts for e in attempt.evaluations)
+    assert all(attempt.evaluations[attempt.ranked[0]].tried_in_drawn_scenes
+               for attempt in attempts)
     table_top_m = scenario.scene.table.top_z_m
     for obj in result.final_scene.objects:  # upright, on the table or the stack
         assert obj.pose.rotation[2, 2] > 0.95 and obj.bottom_z_m > table_top_m - 0.01
