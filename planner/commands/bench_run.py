@@ -43,6 +43,8 @@ def _record(result) -> dict:
         "planning_s": planning, "refinement_per_action_s": refinement,
         "time_s": round(result.time_s, 2),
         "options": {"effects": result.options.effects, "check_top_k": result.options.check_top_k,
+                    "model": None if result.options.model_path is None
+                    else str(result.options.model_path),
                     "drawn_scenes": result.options.drawn_scenes,
                     "views": result.options.views,
                     "executor": result.options.executor,
@@ -136,7 +138,9 @@ def run_bench(args: argparse.Namespace) -> int:
     for f in files:
         load_scenario(Path(f))  # every file read before any run starts
     done = _done(args.out)
-    jobs = [RunJob(Path(f), RunOptions(seed=seed, effects=args.effects,
+    if args.model is not None and not args.model.is_file():
+        raise InputError(f"--model {args.model}: no such weights file")
+    jobs = [RunJob(Path(f), RunOptions(seed=seed, effects=args.effects, model_path=args.model,
                                        time_limit_s=args.time_limit, check_top_k=args.check,
                                        drawn_scenes=args.drawn_scenes, views=args.views,
                                        executor=args.executor, perception=args.perception),
@@ -189,6 +193,8 @@ def register_run_bench(benches) -> None:
     parser.add_argument("--seeds", type=int, default=10, help="seeds per scenario (default 10)")
     parser.add_argument("--first-seed", type=int, default=0)
     add_effects_arguments(parser)
+    parser.add_argument("--model", type=Path, default=None,
+                        help="weights of the learned push model (default: the shipped ones)")
     parser.add_argument("--executor", choices=("robot", "hand"), default="robot",
                         help="the robot's arms (default) or the floating-hand ablation")
     parser.add_argument("--perception", choices=("robot", "oracle"), default="robot",

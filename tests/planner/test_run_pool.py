@@ -100,3 +100,12 @@ def _alive(pid: int) -> bool:
         return Path(f"/proc/{pid}/stat").read_text().split(") ")[1][0] != "Z"
     except (FileNotFoundError, IndexError):
         return False
+
+
+def test_missing_weights_are_refused_before_any_run(tmp_path, capsys) -> None:
+    from planner.cli import main
+
+    out = tmp_path / "runs.jsonl"
+    missing = tmp_path / "none.pt"
+    assert main(["bench", "run", str(ONE_PUSH), "--model", str(missing), "--out", str(out)]) == 2
+    assert str(missing) in capsys.readouterr().err and not out.exists()
