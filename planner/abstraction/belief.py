@@ -9,7 +9,7 @@ from perception.pose import Pose
 from perception.scene import Scene
 from planner.abstraction.grounding import HiddenState
 from planner.refinement.plan_refinement import goal_holds
-from planner.refinement.refinement_types import RefinementContext
+from planner.refinement.refinement_context import RefinementContext
 
 __all__ = ["goal_is_close", "goal_words"]
 

@@ -16,7 +16,7 @@ import numpy as np
 import shapely
 
 from perception.rotations import rotation_from_quat
-from planner.refinement.refinement_types import RefinementConfig
+from planner.refinement.refinement_context import RefinementConfig
 
 __all__ = ["COMPARISONS", "FACTS", "compare", "facts", "orientation_error_rad", "summary"]
 

@@ -93,7 +93,7 @@ from planner.refinement.plan_refinement import (
     plan_and_refine,
     refine_plan,
 )
-from planner.refinement.refinement_types import TimeLimitReached
+from planner.refinement.refinement_context import TimeLimitReached
 from planner.scenario.loading import Scenario
 from planner.scenario.object_descriptions import describe_objects, identity_notes
 from robot.reach_map import load_reach_map

@@ -17,7 +17,7 @@ from planner.abstraction.grounding import HiddenState
 from planner.execution.run_records import RunResult, RunScore
 from planner.execution.sim_world import SimWorld
 from planner.refinement.plan_refinement import goal_holds
-from planner.refinement.refinement_types import RefinementContext
+from planner.refinement.refinement_context import RefinementContext
 from planner.scenario.place_regions import in_place_region
 
 __all__ = ["RunScore", "score_run"]

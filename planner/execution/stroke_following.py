@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from perception.scene import Scene
-from planner.refinement.refinement_types import RefinedAction, RefinementContext
+from planner.refinement.refinement_context import RefinementContext
+from planner.refinement.refinement_types import RefinedAction
 
 __all__ = ["MAX_STROKES_PER_ACTION", "STROKE_TOLERANCE_M", "StrokeVerdict", "after_stroke",
            "horizontal_offsets_m", "next_stroke_context"]

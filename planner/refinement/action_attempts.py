@@ -21,12 +21,8 @@ from planner.refinement.push_reach import reachable_mask
 from planner.refinement.push_resampling import resample_around, resample_free_around
 from planner.refinement.push_sampling import PushCandidate, sample_candidates
 from planner.refinement.push_strokes import search_strokes
-from planner.refinement.refinement_types import (
-    ActionAttempt,
-    CandidateEvaluation,
-    RefinementContext,
-    Rejection,
-)
+from planner.refinement.refinement_context import RefinementContext
+from planner.refinement.refinement_types import ActionAttempt, CandidateEvaluation, Rejection
 
 __all__ = ["evaluate_action"]
 

@@ -25,12 +25,8 @@ from planner.refinement.push_sampling import (
     extent_behind_m,
     push_path,
 )
-from planner.refinement.refinement_types import (
-    CandidateEvaluation,
-    RefinementConfig,
-    RefinementContext,
-    Rejection,
-)
+from planner.refinement.refinement_context import RefinementConfig, RefinementContext
+from planner.refinement.refinement_types import CandidateEvaluation, Rejection
 from robot.reach_map import push_arms
 from robot.skills.push import PUSH, push_tcp_height_m
 

@@ -25,7 +25,8 @@ from perception.support_graph import SupportGraph
 from planner.pddl.symbolic import GroundAction
 from planner.refinement.candidate_judging import judge_candidate
 from planner.refinement.push_sampling import PushCandidate
-from planner.refinement.refinement_types import RefinementContext, Rejection
+from planner.refinement.refinement_context import RefinementContext
+from planner.refinement.refinement_types import Rejection
 
 __all__ = ["SampledDryRuns", "drawn_scenes", "resting_drawn_scenes", "sampled_dry_runs",
            "scenes_close"]

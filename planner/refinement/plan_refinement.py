@@ -83,6 +83,11 @@ from planner.refinement.forbid import ForbiddenAction, action_context
 from planner.refinement.lift_refinement import UNSAMPLED_ACTIONS, refine_lift
 from planner.refinement.obstruction import Obstruction, find_obstruction
 from planner.refinement.push_sampling import UnsupportedAction, moved_object
+from planner.refinement.refinement_context import (
+    RefinementConfig,
+    RefinementContext,
+    TimeLimitReached,
+)
 from planner.refinement.refinement_frames import ActionFrame, LiftFrame, describe_choice
 from planner.refinement.refinement_types import (
     ActionAttempt,
@@ -90,12 +95,9 @@ from planner.refinement.refinement_types import (
     PlanningEpisode,
     PlanRefinement,
     RefinedAction,
-    RefinementConfig,
-    RefinementContext,
     RefinementStatus,
     Rejection,
     TaskRefinement,
-    TimeLimitReached,
 )
 
 __all__ = [

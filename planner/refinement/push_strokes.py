@@ -54,10 +54,10 @@ from planner.refinement.push_sampling import (
     sample_candidates,
     sample_detours,
 )
+from planner.refinement.refinement_context import RefinementContext
 from planner.refinement.refinement_types import (
     ActionAttempt,
     CandidateEvaluation,
-    RefinementContext,
     Rejection,
     StrokeSearch,
     StrokeSequence,

@@ -163,7 +163,7 @@ def goal_choices(scene: Scene, workspace: Workspace) -> list[tuple[str, str, str
     its centre in the workspace's reach, whose target's centre is at least
     `MIN_GOAL_DISTANCE_M` outside it, and whose target, centred in it, the head camera
     would see whole (a goal the robot could not see hold is no task for it)."""
-    from planner.refinement.refinement_types import RefinementConfig
+    from planner.refinement.refinement_context import RefinementConfig
     from robot.depth_camera import head_camera_over
 
     camera = head_camera_over(scene.table)

@@ -25,7 +25,7 @@ def test_a_look_turned_to_the_believed_objects_sees_the_one_the_first_aim_cuts_o
     from planner.execution.perceiving import perceive_world, view_kept
     from planner.execution.robot_body import RobotBody
     from planner.execution.sim_world import SimWorld
-    from planner.refinement.refinement_types import RefinementConfig
+    from planner.refinement.refinement_context import RefinementConfig
     from planner.scenario.object_descriptions import describe_objects
 
     scenario = _scenario_with_yellow_box_at(0.52)

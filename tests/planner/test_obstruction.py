@@ -18,11 +18,11 @@ from planner.pddl.symbolic import GroundAction
 from planner.refinement.obstruction import find_obstruction, sweep_obstruction
 from planner.refinement.plan_refinement import RefinementStatus, plan_and_refine
 from planner.refinement.push_sampling import cleared_path, push_path, sample_candidates
+from planner.refinement.refinement_context import RefinementConfig
 from planner.refinement.refinement_types import (
     ActionAttempt,
     CandidateEvaluation,
     RefinedAction,
-    RefinementConfig,
     Rejection,
 )
 from robot.reach_map import REACH_GRID, ReachMap
