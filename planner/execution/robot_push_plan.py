@@ -26,17 +26,19 @@ from prediction.push import PushAction
 from robot.models.robot_data import SIDES, RobotName
 from robot.scene_world import RobotHandles
 from robot.skills.push import PUSH, PushOptions, PushPlan, push_plans, push_tcp_height_m
-from robot.skills.self_clearance import SelfClearance, arm_geoms
+from robot.skills.self_clearance import (
+    SWEEP_CHECK_STEPS,
+    SelfClearance,
+    arm_geoms,
+    motion_poses,
+    self_contact,
+)
 from robot.world import World
 
 __all__ = ["SWEEP_CHECK_STEPS", "arm_footprint", "candidate_plans",
            "candidate_plans_and_self_blocks", "clear_plan_and_reasons",
            "first_clear_plan", "push_end_m", "self_contact", "swept_object",
            "sweeps_nothing"]
-
-SWEEP_CHECK_STEPS = 40
-"""Configurations checked along the move from the posture to the push start."""
-
 
 def push_end_m(robot: RobotName, push: PushAction, obj: SceneObject) -> np.ndarray:
     """The TCP endpoint, shape (3,), for the candidate `push` of `obj`."""
@@ -69,22 +71,12 @@ def candidate_plans_and_self_blocks(robot: RobotName, model: World, data: mujoco
         if plan.arm not in clearances:
             clearances[plan.arm] = SelfClearance(model.model, handles, plan.arm,
                                                  options.gripper_closed_m)
-        contact = clearances[plan.arm].first_contact(data, _motion_poses(data, handles, plan))
+        contact = clearances[plan.arm].first_contact(data, motion_poses(data, handles, plan))
         if contact is None:
             kept.append(plan)
         else:
             blocked.setdefault(plan.arm, contact[1])
     return kept, blocked
-
-
-def self_contact(model: World, data: mujoco.MjData, handles: RobotHandles, plan: PushPlan,
-                 gripper_closing_m: float = PUSH.gripper_closed_m) -> tuple[str, str] | None:
-    """The first (arm body, robot body) pair the arm, following `plan` in the model (the
-    configurations `swept_object` checks), would drive into each other; None when its arm
-    keeps off the rest of the robot, its fingers closed as the push closes them. IK does
-    not see the robot's own body; MuJoCo does, and a hand driven into the hip stalls there."""
-    return SelfClearance(model.model, handles, plan.arm, gripper_closing_m).first_contact(
-        data, _motion_poses(data, handles, plan))
 
 
 def first_clear_plan(robot: RobotName, model: World, data: mujoco.MjData,
@@ -151,24 +143,13 @@ def swept_object(model: World, data: mujoco.MjData, handles, plan: PushPlan,
     from robot.skills.motion import WorldClearance
 
     clearance = WorldClearance(model, handles, ignore=(moved, TABLE))
-    for pose in _motion_poses(data, handles, plan):
+    for pose in motion_poses(data, handles, plan):
         contacts = clearance.contacts(data, pose)
         if contacts:
             world_geom = contacts[0][1]
             geom = model.model.geom(int(world_geom) if world_geom.isdigit() else world_geom)
             return model.model.body(geom.bodyid[0]).name
     return None
-
-
-def _motion_poses(data: mujoco.MjData, handles, plan: PushPlan) -> list[dict[str, float]]:
-    """The arm's configurations `swept_object` checks: along the joint-space moves from the
-    posture to the first waypoint and from the last back, and every waypoint."""
-    q_now = handles.q_of(data, plan.joint_names)
-    names = plan.joint_names
-    moves = ((q_now, plan.joint_waypoints[0]), (plan.joint_waypoints[-1], q_now))
-    poses = [dict(zip(names, start + (end - start) * t, strict=True)) for start, end in moves
-             for t in np.linspace(0.0, 1.0, SWEEP_CHECK_STEPS + 2)[1:]]
-    return poses + [dict(zip(names, q, strict=True)) for q in plan.joint_waypoints]
 
 
 _CORNER_SIGNS = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
@@ -205,7 +186,7 @@ def arm_footprint(model: World, data: mujoco.MjData, handles, plan: PushPlan,
     scratch = mujoco.MjData(m)
     scratch.qpos[:] = data.qpos
     corners = []
-    for pose in _motion_poses(data, handles, plan):
+    for pose in motion_poses(data, handles, plan):
         for name, value in pose.items():
             scratch.qpos[m.joint(name).qposadr[0]] = value
         mujoco.mj_kinematics(m, scratch)

@@ -28,9 +28,10 @@ from robot.skills.bimanual import (
     choose_hands,
 )
 from robot.skills.motion import MOTION, WorldClearance, hold, hold_on_target
-from robot.skills.push import PUSH, PushOptions, plan_push
+from robot.skills.push import PUSH, PushOptions, push_plans
 from robot.skills.push_execution import execute_push_plan
 from robot.skills.secure import SECURE, SecureOptions, execute_secure_plan, plan_secure
+from robot.skills.self_clearance import self_contact
 from robot.world import World
 
 __all__ = ["SECURED_PUSH", "SecuredPushOptions", "execute_secured_push"]
@@ -70,6 +71,21 @@ def _move_clear(world: World, data: mujoco.MjData, handles: RobotHandles, push,
         options.move_margin_m)
 
 
+def _push_plan(robot: RobotName, world: World, data: mujoco.MjData, handles: RobotHandles,
+               obj, direction, end_m, arm: Side, options: SecuredPushOptions):
+    """The push plan of `arm` with the largest Δq_min (§5.2.3) among those that keep the
+    arm off the robot's own body (`self_contact`), or None and why not."""
+    plans = push_plans(robot, world, obj, direction, end_m, handles.posture(data),
+                       options.push, arms=(arm,))
+    if not plans:
+        return None, "reaches no push trajectory"
+    for plan in plans:
+        contact = self_contact(world, data, handles, plan, options.push.gripper_closed_m)
+        if contact is None:
+            return plan, ""
+    return None, f"drives into the robot's own {contact[1]} on every push trajectory"
+
+
 def execute_secured_push(
     world: World,
     data: mujoco.MjData,
@@ -90,10 +106,10 @@ def execute_secured_push(
     scene = plan_world.current_scene(plan_data)
     misses = []
     for action_hand, securing_hand in _hand_orders(scene.object(target).pose.position_m):
-        push = plan_push(robot, plan_world, scene.object(target), direction, end_m,
-                         handles.posture(data), options.push, arms=(action_hand,))
+        push, why = _push_plan(robot, plan_world, plan_data, handles, scene.object(target),
+                               direction, end_m, action_hand, options)
         if push is None:
-            misses.append(f"the {action_hand} arm reaches no push trajectory")
+            misses.append(f"the {action_hand} arm {why}")
             continue
         if not _move_clear(plan_world, plan_data, handles, push, options):
             # no dry run precedes a secured push: a move that sweeps the arm through the

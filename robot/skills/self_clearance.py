@@ -21,8 +21,13 @@ from robot.models.hands import gripper_joint_names
 from robot.models.robot_data import Side, load_robot_data
 from robot.scene_world import RobotHandles
 from robot.skills.motion import robot_geom_ids
+from robot.skills.push import PUSH
+from robot.world import World
 
-__all__ = ["SelfClearance", "arm_geoms"]
+__all__ = ["SWEEP_CHECK_STEPS", "SelfClearance", "arm_geoms", "motion_poses", "self_contact"]
+
+SWEEP_CHECK_STEPS = 40
+"""Configurations checked along a plan's joint-space moves from the posture and back."""
 
 
 def arm_geoms(model: mujoco.MjModel, handles: RobotHandles, arm: Side) -> np.ndarray:
@@ -112,3 +117,27 @@ class SelfClearance:
         if joint not in self._addresses:
             self._addresses[joint] = int(self.model.joint(joint).qposadr[0])
         return self._addresses[joint]
+
+
+def motion_poses(data: mujoco.MjData, handles: RobotHandles, plan) -> list[dict[str, float]]:
+    """The configurations an arm plan (`joint_names`, `joint_waypoints`) passes through:
+    along the joint-space moves from the posture in `data` to its first waypoint and from
+    its last back (`SWEEP_CHECK_STEPS` each), and every waypoint."""
+    q_now = handles.q_of(data, plan.joint_names)
+    names = plan.joint_names
+    moves = ((q_now, plan.joint_waypoints[0]), (plan.joint_waypoints[-1], q_now))
+    poses = [dict(zip(names, start + (end - start) * t, strict=True)) for start, end in moves
+             for t in np.linspace(0.0, 1.0, SWEEP_CHECK_STEPS + 2)[1:]]
+    return poses + [dict(zip(names, q, strict=True)) for q in plan.joint_waypoints]
+
+
+def self_contact(model: World, data: mujoco.MjData, handles: RobotHandles, plan,
+                 gripper_closing_m: float | None = PUSH.gripper_closed_m
+                 ) -> tuple[str, str] | None:
+    """The first (arm body, robot body) pair the arm, following `plan` (`motion_poses`) in
+    the model, would drive into each other, its fingers at `gripper_closing_m` (default
+    closed, as a push closes them); None when it keeps off the rest of the robot. IK does
+    not see the robot's own body; MuJoCo does, and a hand driven into the hip stalls
+    there."""
+    return SelfClearance(model.model, handles, plan.arm, gripper_closing_m).first_contact(
+        data, motion_poses(data, handles, plan))

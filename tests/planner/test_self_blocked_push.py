@@ -47,3 +47,23 @@ def test_a_push_plan_into_the_hip_is_not_feasible() -> None:
         push_end_m("armar3", case.push, obj), self_blocks)
     assert plan is None and swept == frozenset()
     assert all("into the robot's own" in reason for reason in reasons) and len(reasons) == 2
+
+
+def test_a_secured_push_does_not_drive_the_arm_into_the_hip() -> None:
+    """The same push as a secured push (the torso still): every plan of the right arm
+    drives the fingers into the hip, so the secured push refuses that arm and says why,
+    instead of following the best of them into a stall."""
+    from robot.skills.secured_push import SECURED_PUSH, _push_plan
+
+    case = draw_push(0, 4, "armar3")
+    obj = case.scene.object(case.pushed)
+    handles = RobotHandles.from_model(case.world.model, "armar3")
+    model_data = copy.deepcopy(case.data)
+    end = push_end_m("armar3", case.push, obj)
+    unchecked = push_plans("armar3", case.world, obj, np.asarray(case.push.direction), end,
+                           handles.posture(model_data), SECURED_PUSH.push, arms=("right",))
+    assert unchecked and all(self_contact(case.world, model_data, handles, plan) is not None
+                             for plan in unchecked)
+    plan, why = _push_plan("armar3", case.world, model_data, handles, obj,
+                           case.push.direction, end, "right", SECURED_PUSH)
+    assert plan is None and why == "drives into the robot's own Hip Yaw on every push trajectory"
