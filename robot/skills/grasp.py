@@ -42,6 +42,7 @@ from robot.skills.motion import (
     set_gripper,
     track,
 )
+from robot.skills.self_clearance import SelfClearance, motion_poses
 from robot.world import World
 
 
@@ -127,8 +128,21 @@ def plan_candidates(
             continue  # the joint-space move to the pre-grasp would sweep through the world
         joints = solver.active
         adr = np.array([solver.full_model.joint(j).qposadr[0] for j in joints])
-        best = GraspPlan(candidate, joints, found[0][:, adr], path, grasp_index, found[1])
+        plan = GraspPlan(candidate, joints, found[0][:, adr], path, grasp_index, found[1])
+        if clearance is not None and _touches_own_body(world, clearance, plan):
+            continue  # IK does not see the robot's own body; MuJoCo stalls the arm on it
+        best = plan
     return best
+
+
+def _touches_own_body(world: World, clearance: tuple[mujoco.MjData, WorldClearance],
+                      plan: GraspPlan) -> bool:
+    """Whether the arm, its fingers open, would touch the rest of the robot on its move to
+    the pre-grasp or along the grasp path (`robot.skills.self_clearance`)."""
+    data, world_clearance = clearance
+    check = SelfClearance(world.model, world_clearance.handles, plan.candidate.arm, 0.0)
+    return check.first_contact(data, motion_poses(data, world_clearance.handles, plan,
+                                                  back=False)) is not None
 
 
 def plan_grasp(

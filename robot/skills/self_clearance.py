@@ -119,13 +119,15 @@ class SelfClearance:
         return self._addresses[joint]
 
 
-def motion_poses(data: mujoco.MjData, handles: RobotHandles, plan) -> list[dict[str, float]]:
+def motion_poses(data: mujoco.MjData, handles: RobotHandles, plan, back: bool = True
+                 ) -> list[dict[str, float]]:
     """The configurations an arm plan (`joint_names`, `joint_waypoints`) passes through:
-    along the joint-space moves from the posture in `data` to its first waypoint and from
-    its last back (`SWEEP_CHECK_STEPS` each), and every waypoint."""
+    along the joint-space moves from the posture in `data` to its first waypoint and (with
+    `back`) from its last back (`SWEEP_CHECK_STEPS` each), and every waypoint."""
     q_now = handles.q_of(data, plan.joint_names)
     names = plan.joint_names
-    moves = ((q_now, plan.joint_waypoints[0]), (plan.joint_waypoints[-1], q_now))
+    moves = ((q_now, plan.joint_waypoints[0]),) + \
+        (((plan.joint_waypoints[-1], q_now),) if back else ())
     poses = [dict(zip(names, start + (end - start) * t, strict=True)) for start, end in moves
              for t in np.linspace(0.0, 1.0, SWEEP_CHECK_STEPS + 2)[1:]]
     return poses + [dict(zip(names, q, strict=True)) for q in plan.joint_waypoints]

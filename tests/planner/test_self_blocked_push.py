@@ -67,3 +67,31 @@ def test_a_secured_push_does_not_drive_the_arm_into_the_hip() -> None:
     plan, why = _push_plan("armar3", case.world, model_data, handles, obj,
                            case.push.direction, end, "right", SECURED_PUSH)
     assert plan is None and why == "drives into the robot's own Hip Yaw on every push trajectory"
+
+
+def test_a_grasp_path_into_the_hip_is_refused() -> None:
+    """The grasp planner's body check (`robot.skills.grasp`): an arm path through the hip
+    (that push's right-arm plan, taken as a grasp path, fingers open) touches the robot's
+    own body; the arm held at its posture does not."""
+    from robot.skills.grasp import GraspPlan, _touches_own_body
+    from robot.skills.grasp_poses import GraspCandidate, GraspKind
+    from robot.skills.motion import WorldClearance
+
+    case = draw_push(0, 4, "armar3")
+    obj = case.scene.object(case.pushed)
+    handles = RobotHandles.from_model(case.world.model, "armar3")
+    model_data = copy.deepcopy(case.data)
+    (into_hip, *_) = push_plans("armar3", case.world, obj, np.asarray(case.push.direction),
+                                push_end_m("armar3", case.push, obj),
+                                handles.posture(model_data), arms=("right",))
+    candidate = GraspCandidate(GraspKind.TOP, "right", obj.pose.position_m, np.eye(3),
+                               np.array([0.0, 0.0, -1.0]), 0.05)
+    clearance = (model_data, WorldClearance(case.world, handles))
+
+    def grasp(waypoints: np.ndarray) -> GraspPlan:
+        return GraspPlan(candidate, into_hip.joint_names, waypoints, into_hip.waypoints_m, 0,
+                         into_hip.min_limit_distance_rad)
+
+    assert _touches_own_body(case.world, clearance, grasp(into_hip.joint_waypoints))
+    at_posture = np.repeat(handles.q_of(model_data, into_hip.joint_names)[None], 2, axis=0)
+    assert not _touches_own_body(case.world, clearance, grasp(at_posture))
