@@ -31,7 +31,7 @@ from robot.skills.motion import MOTION, WorldClearance, hold, hold_on_target
 from robot.skills.push import PUSH, PushOptions, push_plans
 from robot.skills.push_execution import execute_push_plan
 from robot.skills.secure import SECURE, SecureOptions, execute_secure_plan, plan_secure
-from robot.skills.self_clearance import self_contact
+from robot.skills.self_clearance import SelfClearance, motion_poses
 from robot.world import World
 
 __all__ = ["SECURED_PUSH", "SecuredPushOptions", "execute_secured_push"]
@@ -74,13 +74,14 @@ def _move_clear(world: World, data: mujoco.MjData, handles: RobotHandles, push,
 def _push_plan(robot: RobotName, world: World, data: mujoco.MjData, handles: RobotHandles,
                obj, direction, end_m, arm: Side, options: SecuredPushOptions):
     """The push plan of `arm` with the largest Δq_min (§5.2.3) among those that keep the
-    arm off the robot's own body (`self_contact`), or None and why not."""
+    arm off the robot's own body (`robot.skills.self_clearance`), or None and why not."""
     plans = push_plans(robot, world, obj, direction, end_m, handles.posture(data),
                        options.push, arms=(arm,))
     if not plans:
         return None, "reaches no push trajectory"
+    clearance = SelfClearance(world.model, handles, arm, options.push.gripper_closed_m)
     for plan in plans:
-        contact = self_contact(world, data, handles, plan, options.push.gripper_closed_m)
+        contact = clearance.first_contact(data, motion_poses(data, handles, plan))
         if contact is None:
             return plan, ""
     return None, f"drives into the robot's own {contact[1]} on every push trajectory"
