@@ -69,6 +69,14 @@ class PushOptions:
     fingertip_clearance_m: float = 0.015
     """`execute_push_by`: the closed fingers' lowest point this far above the object's bottom."""
     ik_limit_margin_rad: float = 0.05
+    ik_max_iterations: int = 30
+    """IK iterations per attempt of a push plan. Of 6,425 successful attempts of recorded
+    push plans none took more than 29 (99 % at most 9), while 84 % of all iterations went
+    to attempts that failed, a third of them running on to 60 (docs/benchmarks.md, Run
+    speed)."""
+    ik_stall_step_rad: float = 3e-3
+    """A push plan's IK attempt whose step moves no joint more than this [rad] stops: none
+    of those successful attempts took so small a step before it succeeded."""
     use_torso: bool = True
     """The arm's IK moves the torso too (ARMAR-6's lift, ARMAR-III's hip: pitch, roll,
     yaw), as thesis §5.2.3 allows; the other arm rides along, and the sweep check of the
@@ -229,7 +237,9 @@ def _plans(
     spec = ik_spec(world.scene, robot)
     heading = float(np.arctan2(d[1], d[0]))
     plans: list[PushPlan] = []
-    ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad)
+    ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad,
+                           max_iterations=options.ik_max_iterations,
+                           stall_step_rad=options.ik_stall_step_rad)
     motion = motion_options(options)
     rng = np.random.default_rng(0)
     torso = load_robot_data(robot).chains["torso"] if options.use_torso else ()
