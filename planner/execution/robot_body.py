@@ -42,9 +42,10 @@ class RobotBody:
         self._grasps: dict[str, tuple[HeldGrasp, SceneObject]] = {}
         """What the robot knows of each object it holds: its grasp, and the object as seen
         when it was lifted."""
-        self._compiled: dict[int, tuple[Scene, World, mujoco.MjData]] = {}
-        """id(scene) -> (scene, its robot world, data settled at the start posture): each
-        imagined scene is compiled once (0.3-0.6 s) and its settled data copied per use."""
+        self._compiled: dict[int, tuple[Scene, World, dict[bool, mujoco.MjData]]] = {}
+        """id(scene) -> (scene, its robot world, its data at the start posture as placed
+        (False) and settled (True)): each imagined scene is compiled once (0.3-0.6 s), for
+        planning and dry runs alike, and its data copied per use."""
 
     # --- what the robot knows of itself ---------------------------------------------------
 
@@ -101,25 +102,27 @@ class RobotBody:
     # --- the robot's model of the scene ---------------------------------------------------
 
     def _imagined(self, scene: Scene, settled: bool) -> tuple[World, mujoco.MjData]:
-        """The robot world of `scene` (compiled once) and a fresh copy of its data at the
-        start posture, settled or as placed."""
+        """The robot world of `scene` (compiled once, settled or not) and a fresh copy of
+        its data at the start posture, settled or as placed."""
         import copy
 
         from robot.scene_world import build_robot_world, new_robot_data
         from robot.settle import RestCriteria, settle
 
-        key = (id(scene), settled)
-        entry = self._compiled.get(key)  # dry runs call this from several threads
+        entry = self._compiled.get(id(scene))  # dry runs call this from several threads
         if entry is None:
             world = build_robot_world(scene, self.robot)
+            entry = (scene, world, {})
+            if len(self._compiled) > 32:  # scenes of earlier looks are not asked for again
+                self._compiled.clear()
+            self._compiled[id(scene)] = entry
+        _, world, datas = entry
+        data = datas.get(settled)
+        if data is None:
             data = new_robot_data(world)
             if settled:
                 settle(world, data, RestCriteria(max_time_s=1.0))
-            entry = (scene, world, data)
-            if len(self._compiled) > 32:  # scenes of earlier looks are not asked for again
-                self._compiled.clear()
-            self._compiled[key] = entry
-        _, world, data = entry
+            datas[settled] = data
         return world, copy.deepcopy(data)
 
     def model_of(self, perceived: Scene) -> tuple[World, mujoco.MjData]:

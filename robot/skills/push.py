@@ -70,13 +70,15 @@ class PushOptions:
     """`execute_push_by`: the closed fingers' lowest point this far above the object's bottom."""
     ik_limit_margin_rad: float = 0.05
     ik_max_iterations: int = 30
-    """IK iterations per attempt of a push plan. Of 6,425 successful attempts of recorded
-    push plans none took more than 29 (99 % at most 9), while 84 % of all iterations went
-    to attempts that failed, a third of them running on to 60 (docs/benchmarks.md, Run
-    speed)."""
+    """IK iterations per attempt of a push plan (the solver's default is 60). In 57
+    recorded push plannings (default seeds 0 and 2-4, four random tasks), 81 % of the
+    iterations went to attempts that failed, 2,004 of 5,764 of them running on to 60, while
+    of 35,026 successful attempts 6 took more than 30 (at most 51; 99.9 % took ≤ 16)."""
     ik_stall_step_rad: float = 3e-3
-    """A push plan's IK attempt whose step moves no joint more than this [rad] stops: none
-    of those successful attempts took so small a step before it succeeded."""
+    """A push plan's IK attempt whose step moves no joint more than this [rad] stops (the
+    solver's default: 1e-8); one of those 35,026 successful attempts took so small a step
+    before it succeeded. With both, an attempt that would have succeeded fails in 7 of
+    35,026 and planning takes 56 % of the iterations (docs/benchmarks.md, Run speed)."""
     use_torso: bool = True
     """The arm's IK moves the torso too (ARMAR-6's lift, ARMAR-III's hip: pitch, roll,
     yaw), as thesis §5.2.3 allows; the other arm rides along, and the sweep check of the

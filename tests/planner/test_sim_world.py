@@ -52,6 +52,27 @@ def test_a_dry_run_leaves_the_world_as_it_was_and_predicts_the_push(world: SimWo
                                after.object("sponge").pose.position_m, atol=0.01)
 
 
+def test_planning_and_dry_runs_share_one_compiled_model_of_a_scene(
+        world: SimWorld, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The perceived scene is compiled once for the push's planning and all its dry runs,
+    whose data each start from the same settled copy."""
+    import robot.scene_world
+
+    built = []
+    build = robot.scene_world.build_robot_world
+    monkeypatch.setattr(robot.scene_world, "build_robot_world",
+                        lambda *args: built.append(args) or build(*args))
+    perceived = world.visible_scene()
+    body = RobotBody(world)
+    plan = body.plan_push(_sponge_push(world), perceived)
+    first = body.dry_run(plan, perceived)[2]
+    second = body.dry_run(plan, perceived)[2]
+    assert len(built) == 1
+    for name in ("sponge", "small_box", "large_box"):
+        np.testing.assert_array_equal(first.object(name).pose.position_m,
+                                      second.object(name).pose.position_m)
+
+
 def test_a_push_whose_arm_would_sweep_another_object_is_left_to_the_dry_run(
         world: SimWorld) -> None:
     """The sweep check sees an object in the arm's way: the same push is planned clear in
