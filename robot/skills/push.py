@@ -70,7 +70,7 @@ class PushOptions:
     """`execute_push_by`: the closed fingers' lowest point this far above the object's bottom."""
     ik_limit_margin_rad: float = 0.05
     ik_max_iterations: int = 30
-    """IK iterations per attempt of a push plan (the solver's default is 60). In 57
+    """IK iterations per attempt of a push plan (the solver's default is 60). In 60
     recorded push plannings (default seeds 0 and 2-4, four random tasks), 81 % of the
     iterations went to attempts that failed, 2,004 of 5,764 of them running on to 60, while
     of 35,026 successful attempts 6 took more than 30 (at most 51; 99.9 % took ≤ 16)."""
