@@ -70,3 +70,28 @@ def _solves_stopped_early(name: str) -> int:
                 np.testing.assert_array_equal(quick.q, full.q)
             fewer += quick.iterations < full.iterations
     return fewer
+
+
+def test_the_push_skills_ik_limits_keep_nearly_every_solve_in_fewer_iterations():
+    """The push skill's IK attempts stop at `PushOptions.ik_max_iterations` or a step under
+    `ik_stall_step_rad`: random reachable targets from random starts are solved as with the
+    solver's defaults (nearly always), in fewer iterations."""
+    from robot.ik import IkOptions
+    from robot.skills.push import PUSH
+
+    limited = IkOptions(max_attempts=2, max_iterations=PUSH.ik_max_iterations,
+                        stall_step_rad=PUSH.ik_stall_step_rad)
+    same = total = iterations_limited = iterations_default = 0
+    for name in ROBOT_NAMES:
+        fast = arm_solver(name, "right", options=limited)
+        slow = arm_solver(name, "right", options=IkOptions(max_attempts=2))
+        starts = np.random.default_rng(7).uniform(fast._lower, fast._upper, (4, len(fast.active)))
+        for target in sample_reachable_targets(fast, 6, seed=8):
+            for start in starts:
+                quick, full = fast.solve(target, start), slow.solve(target, start)
+                same += quick.success == full.success
+                total += 1
+                iterations_limited += quick.iterations
+                iterations_default += full.iterations
+    assert same >= 0.9 * total, (same, total)
+    assert iterations_limited < 0.8 * iterations_default, (iterations_limited, iterations_default)
