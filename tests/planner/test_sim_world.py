@@ -113,7 +113,7 @@ def test_a_push_whose_arm_would_sweep_another_object_is_left_to_the_dry_run(
     before, _, after = body.dry_run(touching, blocked)
     moved = np.linalg.norm(after.object("block").pose.position_m[:2]
                            - before.object("block").pose.position_m[:2])
-    assert moved > 0.01  # the dry run shows the touch: the block is shoved (untouched: µm)
+    assert moved > 0.03  # the dry run shows the touch: the block is shoved
 
 
 def test_a_push_out_of_reach_says_for_each_arm_where_the_hand_would_go(world: SimWorld) -> None:
