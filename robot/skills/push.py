@@ -95,10 +95,6 @@ class PushOptions:
     max_joint_step_rad: float = 0.35
     """A larger jump between consecutive waypoints means IK switched branch: reject."""
     speed_m_s: float = 0.10
-    retreat_speed_m_s: float = 0.3
-    """Mean TCP speed back from the endpoint to the pre-pose: the hand leaves the object
-    at once, so the retreat need not be as slow as the push (it took a third of a push's
-    simulated time at `speed_m_s`)."""
     move_time_s: float = 1.0
     """Joint-space move from the current posture to the pre-pose (and back)."""
     hold_s: float = 0.3

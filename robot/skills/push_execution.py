@@ -92,8 +92,8 @@ def execute_push_plan(
            on_step)
     hold(world, data, options.hold_s, motion, on_step)
     end_error = float(np.linalg.norm(data.site(f"tcp_{plan.arm}").xpos - ps[e]))
-    follow(world, data, handles, names, qs[e:last + 1], ps[e:last + 1],
-           options.retreat_speed_m_s, motion, on_step)
+    follow(world, data, handles, names, qs[e:last + 1], ps[e:last + 1], options.speed_m_s,
+           motion, on_step)
     if k:
         follow(world, data, handles, names, qs[last:], ps[last:], options.transit_speed_m_s,
                motion, on_step)
