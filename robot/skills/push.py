@@ -213,6 +213,13 @@ def push_waypoints(
     return path, len(forward) - 1
 
 
+def push_ik_options(options: PushOptions) -> IkOptions:
+    """The IK settings of a push plan's solvers (two attempts per solve, the push's limits)."""
+    return IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad,
+                     max_iterations=options.ik_max_iterations,
+                     stall_step_rad=options.ik_stall_step_rad)
+
+
 EndFor = Callable[[Side, np.ndarray, float], np.ndarray]
 """(arm, TCP rotation, lead [m]) -> endpoint e, shape (3,)."""
 
@@ -239,9 +246,7 @@ def _plans(
     spec = ik_spec(world.scene, robot)
     heading = float(np.arctan2(d[1], d[0]))
     plans: list[PushPlan] = []
-    ik_options = IkOptions(max_attempts=2, limit_margin_rad=options.ik_limit_margin_rad,
-                           max_iterations=options.ik_max_iterations,
-                           stall_step_rad=options.ik_stall_step_rad)
+    ik_options = push_ik_options(options)
     motion = motion_options(options)
     rng = np.random.default_rng(0)
     torso = load_robot_data(robot).chains["torso"] if options.use_torso else ()

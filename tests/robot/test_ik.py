@@ -76,15 +76,18 @@ def test_the_push_skills_ik_limits_keep_nearly_every_solve_in_fewer_iterations()
     """The push skill's IK attempts stop at `PushOptions.ik_max_iterations` or a step under
     `ik_stall_step_rad`: random reachable targets from random starts are solved as with the
     solver's defaults (nearly always), in fewer iterations."""
-    from robot.ik import IkOptions
-    from robot.skills.push import PUSH
+    from dataclasses import replace
 
-    limited = IkOptions(max_attempts=2, max_iterations=PUSH.ik_max_iterations,
-                        stall_step_rad=PUSH.ik_stall_step_rad)
+    from robot.ik import IkOptions
+    from robot.skills.push import PUSH, push_ik_options
+
+    limited = push_ik_options(PUSH)
+    defaults = replace(limited, max_iterations=IkOptions().max_iterations,
+                       stall_step_rad=IkOptions().stall_step_rad)
     same = total = iterations_limited = iterations_default = 0
     for name in ROBOT_NAMES:
         fast = arm_solver(name, "right", options=limited)
-        slow = arm_solver(name, "right", options=IkOptions(max_attempts=2))
+        slow = arm_solver(name, "right", options=defaults)
         starts = np.random.default_rng(7).uniform(fast._lower, fast._upper, (4, len(fast.active)))
         for target in sample_reachable_targets(fast, 6, seed=8):
             for start in starts:
