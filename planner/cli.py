@@ -90,11 +90,8 @@ def set_gl_backend(environ: MutableMapping[str, str]) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from planner.execution.process_memory import fix_mmap_threshold
-
     argv = sys.argv[1:] if argv is None else list(argv)
     set_gl_backend(os.environ)  # before any command imports MuJoCo
-    fix_mmap_threshold()  # a flat memory over long runs (planner.execution.process_memory)
     args = build_parser([command_named(argv)]).parse_args(argv)
     try:
         status = int(args.func(args))

@@ -15,7 +15,7 @@ from collections import OrderedDict
 
 import mujoco
 
-__all__ = ["MAX_KEPT", "shared_renderer"]
+__all__ = ["MAX_KEPT", "close_kept_renderers", "shared_renderer"]
 
 MAX_KEPT = 4
 """Renderers kept per thread (each holds a GL context and the model's meshes)."""
@@ -43,3 +43,16 @@ def shared_renderer(model: mujoco.MjModel, height_px: int, width_px: int) -> muj
     renderer.disable_segmentation_rendering()
     renderer.scene.flags[:] = default_flags
     return renderer
+
+
+def close_kept_renderers() -> int:
+    """Closes the renderers kept on this thread, how many: at the end of a run, whose
+    models the next run does not render (each holds about 220 MB of GL context and
+    meshes, so a process running runs one after another would keep `MAX_KEPT` of them)."""
+    kept: OrderedDict | None = getattr(_kept, "renderers", None)
+    if not kept:
+        return 0
+    closed = len(kept)
+    while kept:
+        kept.popitem(last=False)[1][1].close()
+    return closed

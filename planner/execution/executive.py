@@ -53,6 +53,7 @@ from planner.execution.action_outcomes import ActionOutcomes
 from planner.execution.clear_table_loop import ClearingTable
 from planner.execution.oracle import OracleSensor
 from planner.execution.perceiving import perceive_world, view_kept
+from planner.execution.process_memory import release_free_memory
 from planner.execution.robot_body import RobotBody
 from planner.execution.run_records import (
     DEFAULT_OPTIONS,
@@ -229,6 +230,7 @@ class _Run(ClearingTable, ActionOutcomes):
             record = perceive_world(self.body, self.oracle, self.scenario, self.table,
                                     self.descriptions, self.perception_rng, step, believed,
                                     views=self.options.views, camera=self.aim(believed))
+            release_free_memory()  # a look's images and clouds (process_memory)
             self.perceptions.append(record)
             seen = {obj.name.lower() for obj in record.scene.objects} | gone
             missing = sorted(w for w in named if w in known and w not in seen)
@@ -296,6 +298,8 @@ class _Run(ClearingTable, ActionOutcomes):
             raise _Stop(RunStatus.TIME_LIMIT, f"the wall-clock limit of "
                         f"{self.options.time_limit_s:g} s passed while the robot tried the "
                         f"pushes of {refined.action}") from None
+        finally:
+            release_free_memory()  # the dry runs' simulations
 
     # --- the loop -----------------------------------------------------------------------
 

@@ -40,10 +40,14 @@ def run_one(job: RunJob, record: Callable) -> dict:
     peak resident memory during the run and its open files after it (`process`): a soak
     over many runs shows whether either grows."""
     from planner.execution.executive import run_scenario
+    from planner.execution.process_memory import release_free_memory
     from planner.scenario.loading import load_scenario
+    from robot.renderers import close_kept_renderers
 
     with MemorySampler() as memory:
         entry = record(run_scenario(load_scenario(job.scenario_path), job.options))
+    close_kept_renderers()  # the next run renders other models
+    release_free_memory()
     return entry | {"process": {"peak_rss_mb": round(memory.peak_mb, 1),
                                 "open_files": _open_files(), "pid": os.getpid()}}
 
@@ -90,11 +94,9 @@ def _open_files() -> int | None:
 def _share_cpus(workers: int) -> None:
     """A worker's share of this machine's CPUs for its simulation threads; on Linux the
     worker ends with the process that started it."""
-    from planner.execution.process_memory import fix_mmap_threshold
     from prediction.push.simulate import SIMULATION_THREADS_VARIABLE, simulation_threads
 
     os.environ[SIMULATION_THREADS_VARIABLE] = str(max(1, simulation_threads() // workers))
-    fix_mmap_threshold()
     _end_with_parent()
 
 

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 
 from robot.depth_camera import NamedCamera, render_depth
-from robot.renderers import MAX_KEPT, shared_renderer
+from robot.renderers import MAX_KEPT, close_kept_renderers, shared_renderer
 from robot.world import OVERVIEW_CAMERA, build_world
 from tests.robot.test_depth_camera import box_scene
 
@@ -45,3 +45,14 @@ def test_other_models_and_sizes_get_their_own_and_old_ones_are_dropped() -> None
     assert shared_renderer(worlds[-1].model, 60, 80) is renderers[-1]
     assert shared_renderer(worlds[-1].model, 30, 40) is not renderers[-1]
     assert shared_renderer(worlds[0].model, 60, 80) is not renderers[0]  # closed, made anew
+
+
+def test_closing_the_kept_renderers_frees_them_for_a_next_run() -> None:
+    world = build_world(box_scene())
+    first = shared_renderer(world.model, 60, 80)
+    assert close_kept_renderers() >= 1
+    assert close_kept_renderers() == 0
+    again = shared_renderer(world.model, 60, 80)
+    assert again is not first
+    again.update_scene(world.new_data(), camera=OVERVIEW_CAMERA)
+    assert again.render().any()
