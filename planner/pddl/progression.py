@@ -118,7 +118,17 @@ def progress(
     and, at the end, `goal` (None: none)."""
     if objects is None:
         raise TypeError("progress needs the objects (name -> type) its quantifiers range over")
-    facts = frozenset(facts)
+    return _progress(domain, frozenset(facts), tuple(plan), goal,
+                     tuple(sorted(objects.items())))
+
+
+@functools.lru_cache(maxsize=1024)
+def _progress(domain: Domain, facts: frozenset[Atom], plan: tuple[GroundAction, ...],
+              goal: str | None, object_types: tuple[tuple[str, str], ...]) -> Progression:
+    """`progress`, cached: refinement checks the rest of the plan after each of hundreds
+    of candidates, whose predicted scenes ground to a few distinct states (bench refine on
+    default: 740 checks, 5 states)."""
+    objects = dict(object_types)
     task = task_problem(domain, objects, goal)
     state = task.state(facts)
     touched: set[Atom] = set(facts)

@@ -98,6 +98,21 @@ def test_progression_adds_what_an_action_both_deletes_and_adds() -> None:
     assert ("free", "b", "front") not in outcome.final
 
 
+def test_progression_is_the_same_from_the_cache_in_any_order_of_its_inputs() -> None:
+    from planner.pddl.progression import _progress
+
+    push = GroundAction("push-to-side", ("a", "b", "front"))
+    first = progress(DOMAIN, BEHIND, [push], "(on-side a b front)", TWO_BOXES)
+    again = progress(DOMAIN, list(reversed(sorted(BEHIND))), (push,), "(on-side a b front)",
+                     dict(reversed(list(TWO_BOXES.items()))))
+    assert again is first
+    fresh = _progress.__wrapped__(DOMAIN, frozenset(BEHIND), (push,), "(on-side a b front)",
+                                  tuple(sorted(TWO_BOXES.items())))
+    assert fresh == first
+    blocked = progress(DOMAIN, BEHIND - {("free", "b", "front")}, [push], None, TWO_BOXES)
+    assert not blocked.valid and blocked.failed_at == 0
+
+
 # --- progression and goals -------------------------------------------------------------------
 
 
