@@ -35,8 +35,7 @@ def shared_renderer(model: mujoco.MjModel, height_px: int, width_px: int) -> muj
         renderer = mujoco.Renderer(model, height=height_px, width=width_px)
         entry = (model, renderer, renderer.scene.flags.copy())
         kept[key] = entry
-        while len(kept) > MAX_KEPT:
-            kept.popitem(last=False)[1][1].close()
+        _close_oldest(kept, MAX_KEPT)
     kept.move_to_end(key)
     _, renderer, default_flags = entry
     renderer.disable_depth_rendering()
@@ -50,9 +49,12 @@ def close_kept_renderers() -> int:
     models the next run does not render (each holds about 220 MB of GL context and
     meshes, so a process running runs one after another would keep `MAX_KEPT` of them)."""
     kept: OrderedDict | None = getattr(_kept, "renderers", None)
-    if not kept:
-        return 0
-    closed = len(kept)
-    while kept:
+    return 0 if kept is None else _close_oldest(kept, 0)
+
+
+def _close_oldest(kept: OrderedDict, keep: int) -> int:
+    """Closes the least recently used renderers of `kept` beyond `keep`, how many."""
+    closed = max(0, len(kept) - keep)
+    for _ in range(closed):
         kept.popitem(last=False)[1][1].close()
     return closed
