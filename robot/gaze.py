@@ -1,5 +1,6 @@
 """Where the head looks: the first look's aim, turned by the neck toward the objects when
-that aim would not see them all (a head follows the work; a fixed camera does not).
+that aim would not see them all (a head follows the work; a fixed camera does not), and
+several turned aims, one view each, where no single aim sees them all.
 
 The eye stays where it is (the neck's own small offset when it turns is left out, as in
 `robot.viewpoints`); only the direction turns, within the neck's range (`neck_turn_rad`).
@@ -41,10 +42,42 @@ class FollowingGaze:
         """The camera that looks at `objects`: `home` where it sees at least `share` of each
         one's footprint inside its central `margin` (`FreeCamera.footprint_share_seen`),
         else `turned_to` them."""
-        if not self.turns or not objects or bool(
-                (self.home.footprint_share_seen(objects, margin) >= share).all()):
+        if not self.turns or not objects or self._sees_all(self.home, objects, margin, share):
             return self.home
         return self.turned_to(objects)
+
+    def cameras_for(self, objects: Sequence[SceneObject], margin: float, share: float,
+                    max_views: int) -> tuple[FreeCamera, ...]:
+        """The cameras of a look at `objects`: `camera_for` them where that one sees each;
+        else `covering` them with up to `max_views` turned aims."""
+        camera = self.camera_for(objects, margin, share)
+        if camera is self.home or max_views < 2 or self._sees_all(camera, objects, margin,
+                                                                  share):
+            return (camera,)
+        return self.covering(objects, margin, share, max_views) or (camera,)
+
+    def covering(self, objects: Sequence[SceneObject], margin: float, share: float,
+                 max_views: int) -> tuple[FreeCamera, ...]:
+        """Turned aims, at most `max_views`, each `turned_to` a group of `objects` neighbouring
+        in bearing that it sees (`share` of each footprint inside `margin`), the group with
+        the most objects first; an object no aim of the neck sees is left out."""
+        eye = np.asarray(self.home.eye_m, dtype=float)
+        bearing = [np.arctan2(o.pose.position_m[1] - eye[1], o.pose.position_m[0] - eye[0])
+                   for o in objects]
+        groups: list[list[SceneObject]] = []
+        for obj in (objects[i] for i in np.argsort(bearing, kind="stable")):
+            grown = [*groups[-1], obj] if groups else []
+            if grown and self._sees_all(self.turned_to(grown), grown, margin, share):
+                groups[-1] = grown
+            elif self._sees_all(self.turned_to([obj]), [obj], margin, share):
+                groups.append([obj])
+        groups.sort(key=len, reverse=True)  # stable: ties keep their bearing order
+        return tuple(self.turned_to(group) for group in groups[:max_views])
+
+    @staticmethod
+    def _sees_all(camera: FreeCamera, objects: Sequence[SceneObject], margin: float,
+                  share: float) -> bool:
+        return bool((camera.footprint_share_seen(objects, margin) >= share).all())
 
     def turned_to(self, objects: Sequence[SceneObject]) -> FreeCamera:
         """The neck's aim at the centre of the bounds of `objects`' footprints."""
@@ -62,6 +95,13 @@ class FollowingGaze:
         unit = np.array([np.cos(pitch) * np.cos(yaw), np.cos(pitch) * np.sin(yaw), np.sin(pitch)])
         target = eye + unit * np.linalg.norm(direction)
         return FreeCamera(self.home.eye_m, tuple(float(v) for v in target), self.home.fovy_deg)
+
+
+def shares_seen(cameras: Sequence[FreeCamera], objects: Sequence[SceneObject], margin: float
+                ) -> np.ndarray:
+    """The largest share of each object's footprint that one of `cameras` sees
+    (`FreeCamera.footprint_share_seen`; shape (K,))."""
+    return np.max([camera.footprint_share_seen(objects, margin) for camera in cameras], axis=0)
 
 
 def yaw_pitch_rad(direction: np.ndarray) -> tuple[float, float]:

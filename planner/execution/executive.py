@@ -229,7 +229,7 @@ class _Run(ClearingTable, ActionOutcomes):
             believed = self.expected or previous
             record = perceive_world(self.body, self.oracle, self.scenario, self.table,
                                     self.descriptions, self.perception_rng, step, believed,
-                                    views=self.options.views, camera=self.aim(believed))
+                                    views=self.options.views, cameras=self.aim(believed))
             release_free_memory()  # a look's images and clouds (process_memory)
             self.perceptions.append(record)
             seen = {obj.name.lower() for obj in record.scene.objects} | gone
@@ -240,14 +240,15 @@ class _Run(ClearingTable, ActionOutcomes):
                     f"{', '.join(missing)}, which the goal names, in {looks} looks")
 
     def aim(self, believed: Scene | None):
-        """The camera of the next look, turned to follow the objects where the robot
-        believes them to be (`RefinementConfig.view`); None: the first aim."""
+        """The cameras of the next look, turned to follow the objects where the robot
+        believes them to be, in several views where one does not see them all
+        (`RefinementConfig.view`, `max_look_views`); None: the first aim."""
         gaze = self.config.view
         if gaze is None or believed is None:
             return None
-        camera = gaze.camera_for(believed.objects, self.config.view_margin,
-                                 self.config.view_share)
-        return None if camera is gaze.home else camera
+        cameras = gaze.cameras_for(believed.objects, self.config.view_margin,
+                                   self.config.view_share, self.config.max_look_views)
+        return None if cameras == (gaze.home,) else cameras
 
     def believed_done(self, perception: PerceptionRecord, looks: int = 3) -> bool:
         """Whether the goal holds in the perceived scene. A close decision (an object within

@@ -189,15 +189,18 @@ def _robot_objects(views: Sequence[_RobotView], table: Table,
 
 def _robot_look(body: RobotBody, scenario: Scenario, table: Table,
                 descriptions: Sequence[ObjectDescription], last_seen: Mapping[str, np.ndarray],
-                rng: np.random.Generator, camera=None):
-    """(scene, distributions, skipped, identity notes, (view, unrested fits, completions))
-    from one RGB-D image (from `camera`, where the head turned; else the scenario's):
-    auto segmentation, colour identity, fits, estimated physics."""
-    view = _robot_view(body, camera or _scenario_camera(scenario), scenario.perception.noise,
-                       table, descriptions, last_seen, rng)
-    scene, distributions, skipped, raw, completed = _robot_objects([view], table, descriptions,
+                rng: np.random.Generator, cameras=None):
+    """(scene, distributions, skipped, identity notes, (views, unrested fits, completions))
+    from one RGB-D image of each of `cameras` (where the head turned; None: the scenario's
+    camera), fused: auto segmentation, colour identity, fits, estimated physics."""
+    views = [_robot_view(body, camera, scenario.perception.noise, table, descriptions,
+                         last_seen, rng)
+             for camera in (cameras or (_scenario_camera(scenario),))]
+    scene, distributions, skipped, raw, completed = _robot_objects(views, table, descriptions,
                                                                    rng)
-    return scene, distributions, skipped, view.notes, (view, raw, completed)
+    notes = views[0].notes + tuple(note for view in views[1:] for note in view.notes
+                                   if note not in views[0].notes)
+    return scene, distributions, skipped, notes, (tuple(views), raw, completed)
 
 
 def view_kept(scenario: Scenario):
@@ -254,24 +257,25 @@ class _SecondLook:
 def _look_again(body: RobotBody, scenario: Scenario, table: Table,
                 descriptions: Sequence[ObjectDescription], seen, scene: Scene,
                 distributions: Mapping, graph, rng: np.random.Generator,
-                camera=None) -> _SecondLook:
+                cameras=None) -> _SecondLook:
     """A second look (`planner.execution.second_look`) where the first look's support is in
-    doubt: the reachable view that sees the doubtful space best, the two views' named points
-    fused per object and fitted again."""
+    doubt: the reachable view that sees the doubtful space best, its named points fused per
+    object with the first look's views and fitted again."""
     from perception.support.doubt import in_doubt
     from planner.execution.second_look import changed_edges, plan_second_view
 
     t0 = time.perf_counter()
-    view, raw, completed = seen
+    views, raw, completed = seen
     plan = plan_second_view(graph, distributions, completed, raw, table, scenario.robot,
-                            camera or robot_camera(scenario))
+                            cameras[0] if cameras else robot_camera(scenario))
     if not plan.looked:
         return _SecondLook(plan.to_json(time.perf_counter() - t0))
     choice = plan.choice
     last_seen = {obj.name: obj.pose.position_m for obj in scene.objects}
     second = _robot_view(body, choice.candidate.camera, scenario.perception.noise, table,
                          descriptions, last_seen, rng)
-    scene2, distributions, _, _, _ = _robot_objects([view, second], table, descriptions, rng)
+    scene2, distributions, _, _, _ = _robot_objects([*views, second], table, descriptions,
+                                                    rng)
     estimate = probabilistic_support(
         table, distributions, rng, scenario.perception.support_samples,
         ExtractionStrategy.from_name(SUPPORT_STRATEGY), SUPPORT)
@@ -282,14 +286,14 @@ def _look_again(body: RobotBody, scenario: Scenario, table: Table,
             f"doubtful space seen {choice.first_share:.0%} -> {choice.best_share:.0%}; "
             f"{len(changes)} support edges changed")
     return _SecondLook(plan.to_json(time.perf_counter() - t0, changes), scene2, distributions,
-                       estimate, note, (view.image.colour, second.image.colour))
+                       estimate, note, (views[0].image.colour, second.image.colour))
 
 
-def _look(body, oracle, scenario, table, descriptions, last_seen, rng, camera):
+def _look(body, oracle, scenario, table, descriptions, last_seen, rng, cameras):
     try:
         if oracle is not None:
             return _oracle_look(oracle, scenario, rng)
-        return _robot_look(body, scenario, table, descriptions, last_seen, rng, camera)
+        return _robot_look(body, scenario, table, descriptions, last_seen, rng, cameras)
     except (InputError, StacktampError, RunStopped):
         raise
     except Exception as error:  # rendering backends fail in many ways
@@ -298,28 +302,36 @@ def _look(body, oracle, scenario, table, descriptions, last_seen, rng, camera):
                          f"{error}); on a machine without a display set MUJOCO_GL=egl") from None
 
 
+def _turned_note(cameras) -> str:
+    """The report's note on where the head turned for a look."""
+    if len(cameras) == 1:
+        return ("the head turned toward ({:.2f}, {:.2f}) m: from its first aim it would not see "
+                "all of the objects where it believed them to be".format(*cameras[0].target_m[:2]))
+    toward = ", ".join("({:.2f}, {:.2f})".format(*c.target_m[:2]) for c in cameras)
+    return (f"the head turned toward {toward} m, one view each, fused: no single aim of its "
+            "neck sees all of the objects where it believed them to be")
+
+
 def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scenario,
                    table: Table, descriptions: Sequence[ObjectDescription],
                    rng: np.random.Generator, step: int, previous: Scene | None,
-                   looks: int = 3, views: int = 2, camera=None) -> PerceptionRecord:
+                   looks: int = 3, views: int = 2, cameras=None) -> PerceptionRecord:
     """Perceives the world; looks again (up to `looks` times in all) while a fitted object
     is implausible (`_implausible`), keeping the look with the fewest such objects; an
     object still implausible keeps its previous perception (it is probably occluded).
     `previous` is where the robot last believed the objects to be (identity permanence).
     With `views` 2, the robot looks again from a second viewpoint where the look leaves
-    support in doubt (`_look_again`). `camera`: where the head turned to look (None: the
-    scenario's camera)."""
+    support in doubt (`_look_again`). `cameras`: where the head turned to look, one view
+    each, fused (None: the scenario's camera)."""
     t0 = time.perf_counter()
-    notes: list[str] = [] if camera is None or oracle is not None else [
-        "the head turned toward ({:.2f}, {:.2f}) m: from its first aim it would not see all of "
-        "the objects where it believed them to be".format(*camera.target_m[:2])]
+    notes = [] if cameras is None or oracle is not None else [_turned_note(cameras)]
     last_seen = {} if previous is None else {o.name: o.pose.position_m for o in previous.objects}
     with warnings.catch_warnings(record=True) as recorded:
         warnings.simplefilter("always")
         best = None
         for look in range(looks):
             scene, distributions, skipped, identity, seen = _look(
-                body, oracle, scenario, table, descriptions, last_seen, rng, camera)
+                body, oracle, scenario, table, descriptions, last_seen, rng, cameras)
             bad = _implausible(scene, previous)
             if best is None or len(bad) < len(best[3]):
                 best = (scene, distributions, skipped, bad, identity, seen)
@@ -348,7 +360,7 @@ def perceive_world(body: RobotBody, oracle: OracleSensor | None, scenario: Scena
         second = None
         if views > 1 and seen is not None and not bad:
             second = _look_again(body, scenario, table, descriptions, seen, scene,
-                                 distributions, estimate.graph(), rng, camera)
+                                 distributions, estimate.graph(), rng, cameras)
             if second.estimate is not None:
                 scene, distributions, estimate = second.scene, second.distributions, \
                     second.estimate

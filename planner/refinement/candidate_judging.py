@@ -27,27 +27,30 @@ from planner.refinement.push_sampling import (
 )
 from planner.refinement.refinement_context import RefinementConfig, RefinementContext
 from planner.refinement.refinement_types import CandidateEvaluation, Rejection
+from robot.gaze import shares_seen
 from robot.reach_map import push_arms
 from robot.skills.push import PUSH, push_tcp_height_m
 
 __all__ = ["judge_candidate"]
 
 
-def _lost_from_view(gaze, margin: float, share: float, start: Scene, predicted: Scene
-                    ) -> list[str]:
-    """The objects of which the look at `start` saw at least `share` of the footprint, at
-    the bottom and the top (`FreeCamera.footprint_share_seen`), and the look at `predicted`
-    would see less; each look's camera is `gaze.camera_for` its scene (the head turns to
-    follow the objects where the robot's neck can)."""
+def _lost_from_view(gaze, config, start: Scene, predicted: Scene) -> list[str]:
+    """The objects of which the look at `start` saw at least `view_share` of the footprint,
+    at the bottom and the top (`FreeCamera.footprint_share_seen`), and the look at
+    `predicted` would see less; each look's cameras are `gaze.cameras_for` its scene (the
+    head turns to follow the objects where the robot's neck can, in several views where
+    one does not see them all)."""
+    margin, share = config.view_margin, config.view_share
     after = gaze.home.footprint_share_seen(predicted.objects, margin)
     # most pushes keep everything in the home view: then nothing more is computed
     if (after >= share).all():
         return []
     if gaze.turns:  # the next look turns to them (the home shares are known already)
-        after = gaze.turned_to(predicted.objects).footprint_share_seen(predicted.objects,
-                                                                       margin)
+        after = shares_seen(gaze.cameras_for(predicted.objects, margin, share,
+                                             config.max_look_views), predicted.objects, margin)
     leaving = after < share
-    before = gaze.camera_for(start.objects, margin, share).footprint_share_seen(
+    before = shares_seen(
+        gaze.cameras_for(start.objects, margin, share, config.max_look_views),
         [obj for obj, out in zip(start.objects, leaving, strict=True) if out], margin)
     return [obj.name for obj, seen in zip(
         [o for o, out in zip(predicted.objects, leaving, strict=True) if out], before >= share,
@@ -194,8 +197,7 @@ def judge_candidate(
     if fallen:
         return verdict(Rejection.FELL, f"{', '.join(fallen)} toppled or left the table", fallen)
     lost = [] if config.view is None else \
-        _lost_from_view(config.view, config.view_margin, config.view_share, start,
-                        predicted)
+        _lost_from_view(config.view, config, start, predicted)
     if lost:
         return verdict(Rejection.OUT_OF_VIEW, f"{', '.join(lost)} would leave the camera's "
                        "view")

@@ -68,6 +68,11 @@ class RefinementConfig:
     the near edge: fitted within 0.4 cm, its base on the table, while 0.96 of the footprint
     at its bottom (and all at its top) was seen; with 0.82 and 0.77 seen at the bottom the
     fit lost the box's lower part (its bottom 8-9 cm above the table)."""
+    max_look_views: int = 3
+    """Where no single aim of the head sees every object, a look takes up to this many views,
+    each turned to a group of them (`robot.gaze.FollowingGaze.cameras_for`), and fuses
+    them; the view check judges the next look the same way. 1: one view, aimed at the
+    centre of them all."""
     diversity_m: float = 0.03
     second_round: bool = True
     """When no candidate is valid, sample as many again around the best near misses."""

@@ -400,28 +400,33 @@ def test_a_push_that_would_leave_an_object_out_of_the_cameras_view_is_rejected()
 def test_a_push_out_of_the_first_aim_is_kept_where_the_head_can_turn_to_see_it(robot):
     """The pushes the fixed camera loses (the large box near the robot, or far left) stay
     seen by a head that turns with its neck; one that spreads the objects wider than one
-    image loses them for either (the sponge too, for the turned head)."""
+    image loses them for a head that looks once (the sponge too), and not for one that
+    looks in several views."""
     from planner.refinement.candidate_judging import judge_candidate
     from robot.depth_camera import head_camera_over
     from robot.gaze import FollowingGaze
 
     camera = head_camera_over(TABLE)
-    fixed, turning = (context(KinematicEffects(), view=view) for view in (
-        FollowingGaze(camera), FollowingGaze.of_head(robot, camera)))
+    fixed, once, several = (
+        context(KinematicEffects(), view=view, max_look_views=views) for view, views in (
+            (FollowingGaze(camera), 3), (FollowingGaze.of_head(robot, camera), 1),
+            (FollowingGaze.of_head(robot, camera), 3)))
     start = THESIS_SCENE
     large = start.object("large_box")
     (candidate,) = sample_candidates(PTS_RIGHT, start, {o.name: o.name for o in start.objects},
                                      np.random.default_rng(0), 1)
-    for (x_m, y_m), lost_turning in (((0.30, 0.22), ""), ((0.70, 0.75), ""),
-                                     ((0.35, 0.70), "large_box, sponge")):
+    for (x_m, y_m), lost_once in (((0.30, 0.22), ""), ((0.70, 0.75), ""),
+                                  ((0.35, 0.70), "large_box, sponge")):
         moved = Pose([x_m, y_m, large.pose.position_m[2]], large.pose.quat_wxyz)
         predicted = start.with_poses({"large_box": moved})
         assert judge_candidate(candidate, predicted, start, PTS_RIGHT, (),
                                fixed).detail == "large_box would leave the camera's view"
-        verdict = judge_candidate(candidate, predicted, start, PTS_RIGHT, (), turning)
-        assert (verdict.rejection is Rejection.OUT_OF_VIEW) is bool(lost_turning)
-        if lost_turning:
-            assert verdict.detail == f"{lost_turning} would leave the camera's view"
+        verdict = judge_candidate(candidate, predicted, start, PTS_RIGHT, (), once)
+        assert (verdict.rejection is Rejection.OUT_OF_VIEW) is bool(lost_once)
+        if lost_once:
+            assert verdict.detail == f"{lost_once} would leave the camera's view"
+        verdict = judge_candidate(candidate, predicted, start, PTS_RIGHT, (), several)
+        assert verdict.rejection is not Rejection.OUT_OF_VIEW
 
 
 def test_refinement_reports_the_action_that_failed():
