@@ -58,10 +58,10 @@ class RefinementConfig:
     hand of `--executor hand`)."""
     view: "FollowingGaze | None" = None
     """Where the robot's camera looks (`robot.gaze.FollowingGaze`): a candidate after which
-    the next look (the head turned to follow the objects, where the neck can) would see
-    less than `view_share` of an object's footprint, at its bottom or at its top, inside
-    the central `view_margin` of its image, where the look at the start saw at least that
-    much, is rejected; None: no such check."""
+    the next look (the head turned to follow the objects, where the neck can, in up to
+    `max_look_views` views) would see less than `view_share` of an object's footprint, at
+    its bottom or at its top, inside the central `view_margin` of any one of its images,
+    where the look at the start saw at least that much, is rejected; None: no such check."""
     view_margin: float = 0.95
     view_share: float = 0.95
     """Measured on the robot's own perception (docs/DESIGN.md §6), moving one box toward
