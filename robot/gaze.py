@@ -50,9 +50,16 @@ class FollowingGaze:
                     max_views: int) -> tuple[FreeCamera, ...]:
         """The cameras of a look at `objects`: `camera_for` them where that one sees each;
         else `covering` them with up to `max_views` turned aims."""
-        camera = self.camera_for(objects, margin, share)
-        if camera is self.home or max_views < 2 or self._sees_all(camera, objects, margin,
-                                                                  share):
+        if not self.turns or not objects or self._sees_all(self.home, objects, margin, share):
+            return (self.home,)
+        return self.turned_cameras(objects, margin, share, max_views)
+
+    def turned_cameras(self, objects: Sequence[SceneObject], margin: float, share: float,
+                       max_views: int) -> tuple[FreeCamera, ...]:
+        """`cameras_for` where `home` is known not to see every object: `turned_to` them
+        where that sees each, else `covering` them."""
+        camera = self.turned_to(objects)
+        if max_views < 2 or self._sees_all(camera, objects, margin, share):
             return (camera,)
         return self.covering(objects, margin, share, max_views) or (camera,)
 

@@ -46,8 +46,9 @@ def _lost_from_view(gaze, config, start: Scene, predicted: Scene) -> list[str]:
     if (after >= share).all():
         return []
     if gaze.turns:  # the next look turns to them (the home shares are known already)
-        after = shares_seen(gaze.cameras_for(predicted.objects, margin, share,
-                                             config.max_look_views), predicted.objects, margin)
+        after = shares_seen(gaze.turned_cameras(predicted.objects, margin, share,
+                                                config.max_look_views), predicted.objects,
+                            margin)
     leaving = after < share
     before = shares_seen(
         gaze.cameras_for(start.objects, margin, share, config.max_look_views),
